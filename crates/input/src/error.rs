@@ -1,0 +1,136 @@
+//! The one error type of the input crate, split by whose fault it is, and the limits on what a
+//! header may claim.
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Limits checked before any allocation a file header asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest number of values one frame (or one array) may hold.
+    pub max_values: u64,
+    /// Largest number of cells, nodes, points or faces in a mesh.
+    pub max_mesh_items: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        // 2^28 values is 1 GiB of f32 per frame: far above any case this tool is meant for.
+        Limits {
+            max_values: 1 << 28,
+            max_mesh_items: 1 << 28,
+        }
+    }
+}
+
+/// Where in a file something went wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// 1-based line of a text file.
+    Line(usize),
+    /// Byte offset of a binary file.
+    Offset(u64),
+    /// The whole file.
+    File,
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::Line(l) => write!(f, "line {l}"),
+            Place::Offset(o) => write!(f, "byte offset {o}"),
+            Place::File => write!(f, "file"),
+        }
+    }
+}
+
+/// Why input could not be read.
+#[derive(Debug, Error)]
+pub enum InputError {
+    /// The file could not be opened or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file the case names does not exist.
+    #[error("{path}: missing; it is named by {named_by} ({place}). {hint}")]
+    Missing {
+        /// The missing file.
+        path: PathBuf,
+        /// The file that names it.
+        named_by: PathBuf,
+        /// Where it is named.
+        place: Place,
+        /// What the user can do.
+        hint: String,
+    },
+    /// The file's contents are malformed: the user's data is at fault.
+    #[error("{path}, {place}: {message}")]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// Where.
+        place: Place,
+        /// What is wrong: expected vs found.
+        message: String,
+    },
+    /// The file is well-formed but uses something sightline does not read.
+    #[error("{path}, {place}: not supported: {message}")]
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// Where.
+        place: Place,
+        /// What is not supported.
+        message: String,
+    },
+    /// A header claims more than the file holds or more than the limits allow.
+    #[error("{path}, {place}: {message} (limit {limit})")]
+    Limit {
+        /// The file.
+        path: PathBuf,
+        /// Where.
+        place: Place,
+        /// What was claimed.
+        message: String,
+        /// The limit that was exceeded.
+        limit: u64,
+    },
+    /// The caller asked for something the case does not have (an unknown quantity, a field
+    /// name that does not exist).
+    #[error("{message}")]
+    Request {
+        /// What was asked and what exists.
+        message: String,
+    },
+    /// The pieces read are inconsistent as a mesh.
+    #[error("{path}: {source}")]
+    Mesh {
+        /// The file (or case folder).
+        path: PathBuf,
+        /// What is inconsistent.
+        #[source]
+        source: sightline_field::FieldError,
+    },
+}
+
+impl InputError {
+    /// Shorthand for [`InputError::Malformed`].
+    pub fn malformed(path: impl Into<PathBuf>, place: Place, message: impl Into<String>) -> Self {
+        InputError::Malformed {
+            path: path.into(),
+            place,
+            message: message.into(),
+        }
+    }
+    /// Shorthand for [`InputError::Io`].
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        InputError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,96 @@
+//! # sightline-input — readers of fire-CFD output
+//!
+//! Turns what a CFD run left on disk into the field model of `sightline-field`: a [`Case`] holds
+//! the [`Domain`] (meshes, solids, openings) and every smoke source found, each a
+//! [`FrameReader`] that reads one time step at a time.
+//!
+//! Invariants: nothing here writes to disk; no reader allocates what a header claims before
+//! checking it against the file's size and [`Limits`]; every error names the file and the place
+//! (byte offset or line) and says what was expected. Values come out in SI units (kg/m³, 1/m),
+//! in the domain's global sample order, time in s.
+//!
+//! Formats: FDS (`.smv` with 3-D slices, SMOKE3D, Plot3D) in [`fds`], OpenFOAM cases in
+//! [`openfoam`], legacy and XML VTK in [`vtk`].
+#![deny(missing_docs)]
+
+mod error;
+pub mod fds;
+pub mod openfoam;
+pub mod vtk;
+
+pub use error::{InputError, Limits, Place};
+use sightline_field::{Domain, Location, SmokeFrame, SmokeQuantity};
+use std::path::PathBuf;
+
+/// What kind of data a smoke source is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SourceKind {
+    /// FDS 3-D slice file (`.sf`, SLCF/SLCC with a volume).
+    FdsSlice3d,
+    /// FDS SMOKE3D density bytes (`.s3dd`), linear in density.
+    FdsSmoke3dDensity,
+    /// FDS SMOKE3D opacity bytes (`.s3d`), quantised.
+    FdsSmoke3d,
+    /// FDS Plot3D (`.q`), static node data.
+    FdsPlot3d,
+    /// OpenFOAM time directories.
+    OpenFoam,
+    /// VTK files (one or a series).
+    Vtk,
+}
+
+/// Description of one smoke source: what it holds and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceInfo {
+    /// Human label, e.g. `SOOT DENSITY` or `rho*Ysoot`.
+    pub label: String,
+    /// Units as the input states them (before conversion to SI).
+    pub units: String,
+    /// The physical quantity the frames hold.
+    pub quantity: SmokeQuantity,
+    /// Cells or nodes.
+    pub location: Location,
+    /// Where it comes from.
+    pub kind: SourceKind,
+    /// Frame times (s), increasing.
+    pub times: Vec<f64>,
+    /// Files it reads (for messages and summaries).
+    pub files: Vec<PathBuf>,
+}
+
+/// Reads the frames of one smoke source, one at a time and in any order.
+///
+/// Implementations hold no frame data between calls, so memory stays bounded by the frames in
+/// flight. They are `Sync` so that several frames can be read in parallel.
+pub trait FrameReader: Send + Sync {
+    /// What this source holds.
+    fn info(&self) -> &SourceInfo;
+    /// Reads frame `index` (`0..info().times.len()`), in SI units, in global sample order.
+    fn read(&self, index: usize) -> Result<SmokeFrame, InputError>;
+}
+
+/// Everything a reader found in a case.
+pub struct Case {
+    /// The meshes, solids and openings.
+    pub domain: Domain,
+    /// Smoke sources, best first (the order sightline picks from when the user names none).
+    pub sources: Vec<Box<dyn FrameReader>>,
+    /// Things the user should know (a mesh treated as smoke-free, a source skipped, …).
+    pub warnings: Vec<String>,
+    /// Format and version, e.g. `FDS 6.7.9` or `OpenFOAM`.
+    pub format: String,
+}
+
+impl std::fmt::Debug for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Case")
+            .field("format", &self.format)
+            .field("cells", &self.domain.cell_count())
+            .field(
+                "sources",
+                &self.sources.iter().map(|s| s.info().label.clone()).collect::<Vec<_>>(),
+            )
+            .field("warnings", &self.warnings)
+            .finish()
+    }
+}

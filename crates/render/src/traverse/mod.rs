@@ -1,0 +1,127 @@
+//! Traversal: walk a ray through the domain and yield the segments it spends in each cell, up to
+//! the first surface it hits. Traversal never computes light.
+//!
+//! Methods: [`Method::Exact`] gives each crossed cell's exact entry and exit distance (voxel
+//! stepping on rectilinear grids, [`dda`]; face-to-face walking on polyhedral meshes,
+//! [`cell_walk`]). [`Method::FixedStep`] is the paper's method, kept as the reference: constant
+//! steps, each step's length given to the cell nearest its midpoint ([`march`] on
+//! rectilinear grids, [`poly_march`] on polyhedral meshes with a k-d tree).
+//!
+//! Invariant: segments come out in increasing t, never overlap, and end at or before `Hit::t`.
+use crate::ray::{Hit, Ray, Segment};
+use sightline_field::Domain;
+use thiserror::Error;
+
+pub mod cell_walk;
+pub mod dda;
+pub mod march;
+pub mod poly_march;
+
+/// How rays are integrated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Exact cell entry and exit distances.
+    Exact,
+    /// Fixed steps of `step_m` metres (the paper's method); `None` means half the smallest cell.
+    FixedStep {
+        /// Step length (m).
+        step_m: Option<f64>,
+    },
+}
+
+/// Why a ray could not be traced.
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum TraceError {
+    /// The ray starts outside every mesh.
+    #[error("the point ({:.3}, {:.3}, {:.3}) m is outside the domain", .0[0], .0[1], .0[2])]
+    OutsideDomain([f64; 3]),
+    /// The ray starts inside a solid.
+    #[error("the point ({:.3}, {:.3}, {:.3}) m is inside the solid '{name}'", .point[0], .point[1], .point[2])]
+    InsideSolid {
+        /// The point (m).
+        point: [f64; 3],
+        /// Name of the solid's surface.
+        name: String,
+    },
+    /// A step size that cannot be used.
+    #[error("fixed step must be a positive finite length in m, got {0}")]
+    BadStep(f64),
+    /// The walk could not go on (a mesh defect the walker cannot cross).
+    #[error("the ray from ({:.3}, {:.3}, {:.3}) m stalled in cell {cell} at t = {t:.6} m: {why}", .origin[0], .origin[1], .origin[2])]
+    Stalled {
+        /// Ray origin (m).
+        origin: [f64; 3],
+        /// Cell where the walk stopped.
+        cell: u32,
+        /// Distance reached (m).
+        t: f64,
+        /// What went wrong.
+        why: String,
+    },
+}
+
+/// A traversal prepared for one domain and method (acceleration structures built once).
+pub struct Tracer<'a> {
+    domain: &'a Domain,
+    kind: TracerKind,
+}
+
+enum TracerKind {
+    Dda,
+    RectMarch { step: f64 },
+    CellWalk(cell_walk::CellWalker),
+    PolyMarch(poly_march::PolyMarcher),
+}
+
+impl<'a> Tracer<'a> {
+    /// Prepares `method` over `domain`.
+    pub fn new(domain: &'a Domain, method: Method) -> Result<Self, TraceError> {
+        let kind = match (domain, method) {
+            (Domain::Rectilinear(_), Method::Exact) => TracerKind::Dda,
+            (Domain::Rectilinear(m), Method::FixedStep { step_m }) => TracerKind::RectMarch {
+                step: check_step(step_m.unwrap_or(0.5 * m.min_cell_size()))?,
+            },
+            (Domain::Polyhedral(p), Method::Exact) => TracerKind::CellWalk(cell_walk::CellWalker::new(p)),
+            (Domain::Polyhedral(p), Method::FixedStep { step_m }) => {
+                let marcher = poly_march::PolyMarcher::new(p);
+                let step = check_step(step_m.unwrap_or(0.5 * marcher.min_cell_size()))?;
+                TracerKind::PolyMarch(marcher.with_step(step))
+            }
+        };
+        Ok(Tracer { domain, kind })
+    }
+
+    /// The domain this tracer walks.
+    pub fn domain(&self) -> &Domain {
+        self.domain
+    }
+
+    /// Step length of a fixed-step tracer (m), `None` for exact tracers.
+    pub fn step(&self) -> Option<f64> {
+        match &self.kind {
+            TracerKind::RectMarch { step } => Some(*step),
+            TracerKind::PolyMarch(m) => Some(m.step()),
+            _ => None,
+        }
+    }
+
+    /// Clears `out`, then appends the segments of `ray` up to the first surface, which it returns.
+    pub fn trace(&self, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, TraceError> {
+        out.clear();
+        match (&self.kind, self.domain) {
+            (TracerKind::Dda, Domain::Rectilinear(m)) => dda::trace(m, ray, out),
+            (TracerKind::RectMarch { step }, Domain::Rectilinear(m)) => march::trace_rect(m, *step, ray, out),
+            (TracerKind::CellWalk(w), Domain::Polyhedral(p)) => w.trace(p, ray, out),
+            (TracerKind::PolyMarch(w), Domain::Polyhedral(p)) => w.trace(p, ray, out),
+            _ => unreachable!("a tracer is built for its own domain kind"),
+        }
+    }
+}
+
+fn check_step(step: f64) -> Result<f64, TraceError> {
+    if step.is_finite() && step > 0.0 {
+        Ok(step)
+    } else {
+        Err(TraceError::BadStep(step))
+    }
+}

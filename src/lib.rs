@@ -1,0 +1,1 @@
+//! sightline: scene files, plans and jobs (placeholder).
