@@ -15,6 +15,8 @@
 //! assert_eq!(domain.cell_count(), 120);
 //! ```
 #![deny(missing_docs)]
+// Index loops over the three axes read like the maths they implement.
+#![allow(clippy::needless_range_loop)]
 
 mod domain;
 mod error;

@@ -256,7 +256,7 @@ impl PolyMesh {
                 }
                 vol += pyr;
             }
-            if !(vol > 0.0) {
+            if vol.is_nan() || vol <= 0.0 {
                 return Err(FieldError::Invalid(format!(
                     "cell {c} has non-positive volume {vol:e} (faces inverted or not closed)"
                 )));

@@ -21,8 +21,13 @@
 //! assert_eq!(segments.len(), 10);
 //! ```
 #![deny(missing_docs)]
+// Index loops over the three axes read like the maths they implement.
+#![allow(clippy::needless_range_loop)]
 
+pub mod camera;
+pub mod optics;
 pub mod ray;
+pub mod table;
 pub mod traverse;
 
 pub use ray::{Hit, Ray, Segment};

@@ -1,0 +1,373 @@
+//! The ray table: every ray's list of (sample id, weight), built once per camera and geometry,
+//! so that each time step is one sparse product τ = A·α (the paper's "index table").
+//!
+//! Invariants: rows are rays in pixel order; within a row, ids are strictly increasing (weights
+//! of one sample are summed). Weights are in m: for cell data, the length of the ray in the
+//! cell; for node data, the exact integral over the ray of the node's trilinear basis function
+//! (so τ = Σ w·α integrates the trilinear interpolant of α exactly). Storage is CSR with `u32`
+//! ids and `f32` weights; products accumulate in f64.
+use crate::camera::Camera;
+use crate::ray::{Hit, Ray, Segment};
+use crate::traverse::{TraceError, Tracer};
+use rayon::prelude::*;
+use sightline_field::{Domain, Location, MultiMesh};
+use thiserror::Error;
+
+/// Rays per parallel work item: large enough to amortise scheduling, small enough to balance.
+const RAYS_PER_CHUNK: usize = 256;
+
+/// Why a table cannot be built or read.
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum TableError {
+    /// A ray could not be traced.
+    #[error("pixel (column {col}, row {row}): {source}")]
+    Trace {
+        /// Column.
+        col: usize,
+        /// Row.
+        row: usize,
+        /// Why.
+        #[source]
+        source: TraceError,
+    },
+    /// Node data on a mesh kind that has no nodes.
+    #[error("node-located data needs a rectilinear domain")]
+    NodesOnPolyhedral,
+    /// A frame with the wrong number of samples.
+    #[error("the frame has {found} samples but the table expects {expected}")]
+    FrameSize {
+        /// Found.
+        found: usize,
+        /// Expected.
+        expected: usize,
+    },
+    /// Bytes that are not a saved table.
+    #[error("not a sightline ray table: {0}")]
+    Corrupt(String),
+}
+
+/// A compressed sparse row matrix of ray weights.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RayTable {
+    offsets: Vec<u64>,
+    ids: Vec<u32>,
+    weights: Vec<f32>,
+    location: Location,
+    samples: usize,
+}
+
+/// Adds to `out` the (sample, weight) pairs of one segment of `ray`.
+///
+/// Cell data: the segment's length. Node data: two-point Gauss–Legendre over the segment of each
+/// trilinear basis function of the segment's cell; the basis restricted to a line is a cubic in
+/// t, which two-point Gauss integrates exactly.
+pub fn segment_weights(
+    domain: &Domain,
+    location: Location,
+    ray: &Ray,
+    seg: &Segment,
+    out: &mut Vec<(u32, f64)>,
+) -> Result<(), TableError> {
+    match location {
+        Location::Cell => {
+            out.push((seg.cell, seg.length()));
+            Ok(())
+        }
+        Location::Node => match domain {
+            Domain::Rectilinear(mm) => {
+                node_weights(mm, ray, seg, out);
+                Ok(())
+            }
+            Domain::Polyhedral(_) => Err(TableError::NodesOnPolyhedral),
+        },
+    }
+}
+
+fn node_weights(mm: &MultiMesh, ray: &Ray, seg: &Segment, out: &mut Vec<(u32, f64)>) {
+    let (m, local) = mm.mesh_of_cell(seg.cell);
+    let grid = &mm.meshes()[m];
+    let [nx, ny, _] = grid.cells();
+    let (i, j, k) = (local % nx, (local / nx) % ny, local / (nx * ny));
+    let x = grid.nodes(0);
+    let y = grid.nodes(1);
+    let z = grid.nodes(2);
+    let h = seg.length();
+    let mid = 0.5 * (seg.t0 + seg.t1);
+    let off = 0.5 * h / 3f64.sqrt();
+    let base = mm.node_offset(m);
+    let mut w = [0.0f64; 8];
+    for t in [mid - off, mid + off] {
+        let p = ray.at(t);
+        let u = (p[0] - x[i]) / (x[i + 1] - x[i]);
+        let v = (p[1] - y[j]) / (y[j + 1] - y[j]);
+        let s = (p[2] - z[k]) / (z[k + 1] - z[k]);
+        for (c, wc) in w.iter_mut().enumerate() {
+            let fu = if c & 1 == 1 { u } else { 1.0 - u };
+            let fv = if c & 2 == 2 { v } else { 1.0 - v };
+            let fs = if c & 4 == 4 { s } else { 1.0 - s };
+            *wc += 0.5 * h * fu * fv * fs;
+        }
+    }
+    for (c, &wc) in w.iter().enumerate() {
+        let node = grid.node_index(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        out.push((base + node as u32, wc));
+    }
+}
+
+/// Sorts `pairs` by id and sums the weights of equal ids, in place.
+fn merge_ids(pairs: &mut Vec<(u32, f64)>) {
+    pairs.sort_unstable_by_key(|p| p.0);
+    let mut w = 0;
+    for r in 0..pairs.len() {
+        if w > 0 && pairs[w - 1].0 == pairs[r].0 {
+            pairs[w - 1].1 += pairs[r].1;
+        } else {
+            pairs[w] = pairs[r];
+            w += 1;
+        }
+    }
+    pairs.truncate(w);
+}
+
+/// The rows of one chunk of rays: row lengths, ids, weights, hits.
+type ChunkRows = (Vec<u32>, Vec<u32>, Vec<f32>, Vec<Hit>);
+
+/// One traced ray: where it stopped and its weights.
+fn trace_pixel(
+    tracer: &Tracer,
+    camera: &Camera,
+    location: Location,
+    p: usize,
+    segs: &mut Vec<Segment>,
+    pairs: &mut Vec<(u32, f64)>,
+) -> Result<Hit, TableError> {
+    let ray = camera.ray_of_pixel(p);
+    let hit = tracer.trace(&ray, segs).map_err(|source| TableError::Trace {
+        col: p % camera.width(),
+        row: p / camera.width(),
+        source,
+    })?;
+    pairs.clear();
+    for s in segs.iter() {
+        segment_weights(tracer.domain(), location, &ray, s, pairs)?;
+    }
+    merge_ids(pairs);
+    Ok(hit)
+}
+
+impl RayTable {
+    /// Traces every pixel of `camera` and stores its weights for data at `location`. Returns the
+    /// table and each pixel's hit. Deterministic whatever the thread count.
+    pub fn build(tracer: &Tracer, camera: &Camera, location: Location) -> Result<(RayTable, Vec<Hit>), TableError> {
+        let samples = tracer
+            .domain()
+            .sample_count(location)
+            .ok_or(TableError::NodesOnPolyhedral)?;
+        let n = camera.pixel_count();
+        let chunks: Vec<Result<ChunkRows, TableError>> = (0..n.div_ceil(RAYS_PER_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (mut segs, mut pairs) = (Vec::new(), Vec::new());
+                let (mut lens, mut ids, mut ws, mut hits) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                for p in c * RAYS_PER_CHUNK..((c + 1) * RAYS_PER_CHUNK).min(n) {
+                    hits.push(trace_pixel(tracer, camera, location, p, &mut segs, &mut pairs)?);
+                    lens.push(pairs.len() as u32);
+                    ids.extend(pairs.iter().map(|q| q.0));
+                    ws.extend(pairs.iter().map(|q| q.1 as f32));
+                }
+                Ok((lens, ids, ws, hits))
+            })
+            .collect();
+        let mut table = RayTable {
+            offsets: Vec::with_capacity(n + 1),
+            ids: Vec::new(),
+            weights: Vec::new(),
+            location,
+            samples,
+        };
+        let mut all_hits = Vec::with_capacity(n);
+        table.offsets.push(0);
+        for chunk in chunks {
+            let (lens, ids, ws, hits) = chunk?;
+            for l in lens {
+                let last = *table.offsets.last().unwrap_or(&0);
+                table.offsets.push(last + l as u64);
+            }
+            table.ids.extend(ids);
+            table.weights.extend(ws);
+            all_hits.extend(hits);
+        }
+        Ok((table, all_hits))
+    }
+
+    /// Number of rays.
+    pub fn ray_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+    /// Number of stored (id, weight) entries.
+    pub fn entry_count(&self) -> usize {
+        self.ids.len()
+    }
+    /// Where the data this table expects sits.
+    pub fn location(&self) -> Location {
+        self.location
+    }
+    /// Number of samples a frame must have.
+    pub fn sample_count(&self) -> usize {
+        self.samples
+    }
+    /// Bytes held by the table.
+    pub fn size_bytes(&self) -> usize {
+        self.offsets.len() * 8 + self.ids.len() * 4 + self.weights.len() * 4
+    }
+    /// The (ids, weights) of ray `r`.
+    pub fn row(&self, r: usize) -> (&[u32], &[f32]) {
+        let (a, b) = (self.offsets[r] as usize, self.offsets[r + 1] as usize);
+        (&self.ids[a..b], &self.weights[a..b])
+    }
+
+    /// Optical depth τ of every ray for extinction coefficients `alpha` (1/m, one per sample):
+    /// τ_r = Σ w·α (paper Eq. 9). Parallel over rays; each ray sums in a fixed order.
+    pub fn optical_depth(&self, alpha: &[f32]) -> Result<Vec<f64>, TableError> {
+        if alpha.len() != self.samples {
+            return Err(TableError::FrameSize {
+                found: alpha.len(),
+                expected: self.samples,
+            });
+        }
+        let mut tau = vec![0.0f64; self.ray_count()];
+        tau.par_chunks_mut(RAYS_PER_CHUNK * 4)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let first = c * RAYS_PER_CHUNK * 4;
+                for (k, out) in chunk.iter_mut().enumerate() {
+                    let (ids, ws) = self.row(first + k);
+                    let mut sum = 0.0f64;
+                    for (&id, &w) in ids.iter().zip(ws) {
+                        // Ids were checked against `samples` when the table was built or read.
+                        sum += f64::from(w) * f64::from(alpha[id as usize]);
+                    }
+                    *out = sum;
+                }
+            });
+        Ok(tau)
+    }
+
+    /// Serialises the table with a caller-given key (a hash of what it was built from).
+    pub fn to_bytes(&self, key: &[u8; 32]) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + self.size_bytes());
+        b.extend_from_slice(b"SLRAYTB1");
+        b.extend_from_slice(key);
+        b.push(match self.location {
+            Location::Cell => 0,
+            Location::Node => 1,
+        });
+        b.extend_from_slice(&(self.samples as u64).to_le_bytes());
+        b.extend_from_slice(&(self.ray_count() as u64).to_le_bytes());
+        b.extend_from_slice(&(self.ids.len() as u64).to_le_bytes());
+        for o in &self.offsets {
+            b.extend_from_slice(&o.to_le_bytes());
+        }
+        for i in &self.ids {
+            b.extend_from_slice(&i.to_le_bytes());
+        }
+        for w in &self.weights {
+            b.extend_from_slice(&w.to_le_bytes());
+        }
+        b
+    }
+
+    /// Reads a table written by [`RayTable::to_bytes`]; `None` when its key differs from `key`
+    /// (the table is stale), an error when the bytes are damaged.
+    pub fn from_bytes(bytes: &[u8], key: &[u8; 32]) -> Result<Option<RayTable>, TableError> {
+        let corrupt = |m: &str| TableError::Corrupt(m.to_string());
+        if bytes.len() < 8 + 32 + 1 + 24 || &bytes[..8] != b"SLRAYTB1" {
+            return Err(corrupt("bad magic or short header"));
+        }
+        if &bytes[8..40] != key {
+            return Ok(None);
+        }
+        let location = match bytes[40] {
+            0 => Location::Cell,
+            1 => Location::Node,
+            _ => return Err(corrupt("bad location")),
+        };
+        let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap_or([0; 8]));
+        let (samples, rays, entries) = (u64_at(41), u64_at(49), u64_at(57));
+        let need = 65u64
+            .checked_add(
+                rays.checked_add(1)
+                    .and_then(|r| r.checked_mul(8))
+                    .ok_or_else(|| corrupt("size overflow"))?,
+            )
+            .and_then(|s| s.checked_add(entries.checked_mul(8)?))
+            .ok_or_else(|| corrupt("size overflow"))?;
+        if need != bytes.len() as u64 {
+            return Err(corrupt("sizes disagree with the file length"));
+        }
+        let mut o = 65usize;
+        let mut offsets = Vec::with_capacity(rays as usize + 1);
+        for _ in 0..=rays {
+            offsets.push(u64_at(o));
+            o += 8;
+        }
+        if offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) || offsets[rays as usize] != entries {
+            return Err(corrupt("row offsets are not monotone"));
+        }
+        let mut ids = Vec::with_capacity(entries as usize);
+        for _ in 0..entries {
+            let id = u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap_or([0; 4]));
+            if id as u64 >= samples {
+                return Err(corrupt("sample id out of range"));
+            }
+            ids.push(id);
+            o += 4;
+        }
+        let mut weights = Vec::with_capacity(entries as usize);
+        for _ in 0..entries {
+            let w = f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap_or([0; 4]));
+            if !w.is_finite() {
+                return Err(corrupt("weight not finite"));
+            }
+            weights.push(w);
+            o += 4;
+        }
+        Ok(Some(RayTable {
+            offsets,
+            ids,
+            weights,
+            location,
+            samples: samples as usize,
+        }))
+    }
+}
+
+/// The reference beside the table: τ of every pixel computed straight from traversal in f64,
+/// without storing weights.
+pub fn optical_depth_direct(
+    tracer: &Tracer,
+    camera: &Camera,
+    location: Location,
+    alpha: &[f32],
+) -> Result<Vec<f64>, TableError> {
+    let samples = tracer
+        .domain()
+        .sample_count(location)
+        .ok_or(TableError::NodesOnPolyhedral)?;
+    if alpha.len() != samples {
+        return Err(TableError::FrameSize {
+            found: alpha.len(),
+            expected: samples,
+        });
+    }
+    (0..camera.pixel_count())
+        .into_par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(segs, pairs), p| {
+                trace_pixel(tracer, camera, location, p, segs, pairs)?;
+                Ok(pairs.iter().map(|&(id, w)| w * f64::from(alpha[id as usize])).sum())
+            },
+        )
+        .collect()
+}
