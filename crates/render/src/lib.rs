@@ -25,6 +25,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod camera;
+pub mod compose;
 pub mod optics;
 pub mod ray;
 pub mod table;
