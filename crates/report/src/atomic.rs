@@ -1,0 +1,150 @@
+//! Atomic file output: every sightline output is written through here.
+//!
+//! Invariant: the output path only ever holds a complete file. Data goes to a temporary file in
+//! the same directory (so the final rename stays on one file system), which is flushed, fsynced
+//! and then renamed over the output. On any error, or if an [`AtomicFile`] is dropped without
+//! [`AtomicFile::commit`], the temporary file is removed and the output path is untouched. The
+//! temporary file's random name never appears inside any output, so outputs stay deterministic.
+
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::error::{ReportError, Result};
+
+/// A file being written atomically. Write into it (it implements [`Write`], buffered), then call
+/// [`AtomicFile::commit`]. Dropping it without committing discards everything.
+pub struct AtomicFile {
+    path: PathBuf,
+    writer: BufWriter<tempfile::NamedTempFile>,
+}
+
+impl std::fmt::Debug for AtomicFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AtomicFile")
+            .field("path", &self.path)
+            .field("temp", &self.writer.get_ref().path())
+            .finish()
+    }
+}
+
+impl AtomicFile {
+    /// Starts writing `path`: creates `.<name>.<random>.tmp` in the same directory. The directory
+    /// must exist. The file gets mode 0644 (less the umask) on Unix, like `File::create`.
+    pub fn create(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let name = match path.file_name() {
+            Some(n) => n.to_string_lossy().into_owned(),
+            None => return Err(ReportError::input(path, "the output path has no file name")),
+        };
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let tmp = builder.tempfile_in(&dir).map_err(|source| ReportError::CreateTemp {
+            path: path.to_path_buf(),
+            dir: dir.clone(),
+            source,
+        })?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            writer: BufWriter::with_capacity(1 << 16, tmp),
+        })
+    }
+
+    /// The final output path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The temporary file's path (removed or renamed when this value is committed or dropped).
+    pub fn temp_path(&self) -> &Path {
+        self.writer.get_ref().path()
+    }
+
+    /// Flushes, fsyncs and renames the temporary file onto the output path, then fsyncs the
+    /// directory (best effort: some file systems refuse to sync a directory, which is ignored).
+    pub fn commit(self) -> Result<()> {
+        let path = self.path;
+        let tmp = self.writer.into_inner().map_err(|e| ReportError::Write {
+            path: path.clone(),
+            what: "flushing",
+            source: e.into_error(),
+        })?;
+        tmp.as_file().sync_all().map_err(|source| ReportError::Write {
+            path: path.clone(),
+            what: "fsync",
+            source,
+        })?;
+        tmp.persist(&path).map_err(|e| ReportError::Persist {
+            path: path.clone(),
+            source: e.error,
+        })?;
+        sync_parent(&path);
+        Ok(())
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.writer.write(buf)
+    }
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        self.writer.write_all(buf)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.writer.flush()
+    }
+}
+
+/// Best-effort fsync of the directory holding `path`, so the rename itself is durable.
+fn sync_parent(path: &Path) {
+    #[cfg(unix)]
+    {
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = path;
+}
+
+/// Writes `path` atomically with the bytes that `f` writes. If `f` fails, nothing is written and
+/// the error is returned as [`ReportError::Write`].
+///
+/// ```
+/// use std::io::Write;
+/// let path = std::env::temp_dir().join("sightline-report-doc-atomic.txt");
+/// sightline_report::atomic_write(&path, |w| w.write_all(b"hello\n")).unwrap();
+/// assert_eq!(std::fs::read(&path).unwrap(), b"hello\n");
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn atomic_write(path: impl AsRef<Path>, f: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+    atomic_write_as(path.as_ref(), "writing", f)
+}
+
+/// [`atomic_write`] with the name of the step for error messages ("PNG encoding", …).
+pub(crate) fn atomic_write_as(
+    path: &Path,
+    what: &'static str,
+    f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<()> {
+    let mut file = AtomicFile::create(path)?;
+    f(&mut file).map_err(|source| ReportError::Write {
+        path: path.to_path_buf(),
+        what,
+        source,
+    })?;
+    file.commit()
+}

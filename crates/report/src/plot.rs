@@ -1,0 +1,362 @@
+//! Line plots of per-frame numbers over time (the paper's Fig. 6a), as PNG and SVG.
+//!
+//! Invariant: both outputs come from one drawing routine, so PNG and SVG show the same plot; the
+//! PNG is drawn into an RGB buffer by plotters' bitmap backend and encoded by [`crate::image`],
+//! the SVG is plotters' text output; neither contains a timestamp or random id, so equal input
+//! gives equal bytes. Times are in s on the x axis. Non-finite points are left out, breaking the
+//! line there. Axis ranges come from the finite data (or are given).
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::atomic::atomic_write_as;
+use crate::error::{ReportError, Result};
+use crate::font::{ensure_font, FONT_FAMILY};
+use crate::image::{write_png_raw, PixelFormat};
+
+/// One curve of a [`LinePlot`].
+#[derive(Debug, Clone, Copy)]
+pub struct Series<'a> {
+    /// Legend text (shown when the plot has more than one series).
+    pub label: &'a str,
+    /// x values (e.g. time, s).
+    pub x: &'a [f64],
+    /// y values, as many as `x`.
+    pub y: &'a [f64],
+    /// Line colour, 8-bit sRGB.
+    pub color: [u8; 3],
+}
+
+/// A labelled point drawn as a dot with its label above (e.g. the paper's points A and B).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    /// Text drawn next to the dot.
+    pub label: String,
+    /// x coordinate (data units).
+    pub x: f64,
+    /// y coordinate (data units).
+    pub y: f64,
+}
+
+/// A 2-D line plot.
+#[derive(Debug, Clone)]
+pub struct LinePlot<'a> {
+    /// Caption above the plot (may be empty).
+    pub title: &'a str,
+    /// x axis description.
+    pub x_label: &'a str,
+    /// y axis description.
+    pub y_label: &'a str,
+    /// Curves.
+    pub series: Vec<Series<'a>>,
+    /// Labelled points.
+    pub marks: Vec<Mark>,
+    /// y axis range; `None`: from min(0, y_min) to y_max plus 8 %.
+    pub y_range: Option<(f64, f64)>,
+    /// Image size in pixels (width, height); also the SVG's size.
+    pub size: (u32, u32),
+}
+
+/// Default plot size, pixels.
+pub const DEFAULT_PLOT_SIZE: (u32, u32) = (800, 500);
+
+/// The points A (global maximum of λ) and B (minimum of λ after A) of the paper's Fig. 6a.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LambdaMarks {
+    /// (time s, λ) of the global maximum (first one if tied).
+    pub a: (f64, f64),
+    /// (time s, λ) of the smallest λ after A (first one if tied); `None` if A is the last point.
+    pub b: Option<(f64, f64)>,
+}
+
+impl LambdaMarks {
+    /// Finds A and B in a λ(t) series, ignoring non-finite values. B is the minimum over all
+    /// points after A (the paper's B at t = 200 s after A at t = 135 s, before λ climbs back).
+    /// Returns `None` if the lengths differ or no point is finite.
+    pub fn find(times: &[f64], lambda: &[f64]) -> Option<LambdaMarks> {
+        if times.len() != lambda.len() {
+            return None;
+        }
+        let finite = |i: &usize| times[*i].is_finite() && lambda[*i].is_finite();
+        let ia = (0..lambda.len())
+            .filter(finite)
+            .fold(None, |best: Option<usize>, i| match best {
+                Some(b) if lambda[b] >= lambda[i] => Some(b),
+                _ => Some(i),
+            })?;
+        let ib = (ia + 1..lambda.len())
+            .filter(finite)
+            .fold(None, |best: Option<usize>, i| match best {
+                Some(b) if lambda[b] <= lambda[i] => Some(b),
+                _ => Some(i),
+            });
+        Some(LambdaMarks {
+            a: (times[ia], lambda[ia]),
+            b: ib.map(|i| (times[i], lambda[i])),
+        })
+    }
+}
+
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values.filter(|v| v.is_finite()).fold(None, |r, v| match r {
+        None => Some((v, v)),
+        Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+    })
+}
+
+fn widen((lo, hi): (f64, f64)) -> (f64, f64) {
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, hi + 0.5)
+    }
+}
+
+fn plot_err<E: std::error::Error + Send + Sync>(path: &Path, e: DrawingAreaErrorKind<E>) -> ReportError {
+    ReportError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Draws `plot` on any plotters backend.
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    plot: &LinePlot,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let xr = widen(
+        finite_range(
+            plot.series
+                .iter()
+                .flat_map(|s| s.x.iter().copied())
+                .chain(plot.marks.iter().map(|m| m.x)),
+        )
+        .unwrap_or((0.0, 1.0)),
+    );
+    let yr = match plot.y_range {
+        Some(r) => widen(r),
+        None => {
+            let (lo, hi) = finite_range(
+                plot.series
+                    .iter()
+                    .flat_map(|s| s.y.iter().copied())
+                    .chain(plot.marks.iter().map(|m| m.y)),
+            )
+            .unwrap_or((0.0, 1.0));
+            let lo = lo.min(0.0);
+            widen((lo, hi + 0.08 * (hi - lo)))
+        }
+    };
+    let mut builder = ChartBuilder::on(root);
+    builder.margin(16).x_label_area_size(48).y_label_area_size(72);
+    if !plot.title.is_empty() {
+        builder.caption(plot.title, (FONT_FAMILY, 22));
+    }
+    let mut chart = builder.build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
+    chart
+        .configure_mesh()
+        .x_desc(plot.x_label)
+        .y_desc(plot.y_label)
+        .label_style((FONT_FAMILY, 14))
+        .axis_desc_style((FONT_FAMILY, 16))
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()?;
+    for s in &plot.series {
+        let color = RGBColor(s.color[0], s.color[1], s.color[2]);
+        let style = ShapeStyle {
+            color: color.to_rgba(),
+            filled: false,
+            stroke_width: 2,
+        };
+        // Split at non-finite points so gaps stay gaps.
+        let mut first = true;
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let pts = s.x.iter().zip(s.y.iter()).map(|(&x, &y)| (x, y));
+        for p in pts.chain(std::iter::once((f64::NAN, f64::NAN))) {
+            if p.0.is_finite() && p.1.is_finite() {
+                run.push(p);
+                continue;
+            }
+            if !run.is_empty() {
+                let drawn = chart.draw_series(LineSeries::new(run.drain(..), style))?;
+                if first && plot.series.len() > 1 {
+                    drawn
+                        .label(s.label)
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+                }
+                first = false;
+            }
+        }
+    }
+    for m in &plot.marks {
+        if !(m.x.is_finite() && m.y.is_finite()) {
+            continue;
+        }
+        chart.draw_series(std::iter::once(Circle::new((m.x, m.y), 5, BLACK.filled())))?;
+        chart.draw_series(std::iter::once(Text::new(
+            m.label.clone(),
+            (m.x, m.y),
+            TextStyle::from((FONT_FAMILY, 16))
+                .color(&BLACK)
+                .pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Left,
+                    plotters::style::text_anchor::VPos::Bottom,
+                )),
+        )))?;
+    }
+    if plot.series.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .label_font((FONT_FAMILY, 14))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()?;
+    }
+    root.present()
+}
+
+fn check_plot(path: &Path, plot: &LinePlot) -> Result<()> {
+    if plot.size.0 < 64 || plot.size.1 < 64 || plot.size.0 > 16384 || plot.size.1 > 16384 {
+        return Err(ReportError::input(
+            path,
+            format!("plot size {:?} outside 64..=16384 pixels", plot.size),
+        ));
+    }
+    for s in &plot.series {
+        if s.x.len() != s.y.len() {
+            return Err(ReportError::input(
+                path,
+                format!(
+                    "series {:?} has {} x values but {} y values",
+                    s.label,
+                    s.x.len(),
+                    s.y.len()
+                ),
+            ));
+        }
+    }
+    if !ensure_font() {
+        return Err(ReportError::Plot {
+            path: path.to_path_buf(),
+            message: "the embedded font was refused".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Draws `plot` as a PNG (8-bit RGB).
+pub fn write_line_plot_png(path: impl AsRef<Path>, plot: &LinePlot) -> Result<()> {
+    let path = path.as_ref();
+    check_plot(path, plot)?;
+    let (w, h) = plot.size;
+    let mut buf = vec![255u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        draw(&root, plot).map_err(|e| plot_err(path, e))?;
+    }
+    write_png_raw(path, w, h, PixelFormat::Rgb8, &buf)
+}
+
+/// Draws `plot` as an SVG document (text uses `font-family="sans-serif"`).
+pub fn write_line_plot_svg(path: impl AsRef<Path>, plot: &LinePlot) -> Result<()> {
+    let path = path.as_ref();
+    check_plot(path, plot)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, plot.size).into_drawing_area();
+        draw(&root, plot).map_err(|e| plot_err(path, e))?;
+    }
+    svg.push('\n');
+    atomic_write_as(path, "writing SVG", |w| w.write_all(svg.as_bytes()))
+}
+
+/// The paper's Fig. 6a: image standard deviation λ against time (s), with the global maximum A
+/// and the following minimum B marked and labelled ("A (t = 135 s)"). Writes both PNG and SVG.
+pub fn plot_lambda(
+    path_png: impl AsRef<Path>,
+    path_svg: impl AsRef<Path>,
+    times: &[f64],
+    lambda: &[f64],
+    marks: Option<LambdaMarks>,
+) -> Result<()> {
+    let mut m = Vec::new();
+    if let Some(lm) = marks {
+        m.push(Mark {
+            label: format!(" A (t = {} s)", fmt_time(lm.a.0)),
+            x: lm.a.0,
+            y: lm.a.1,
+        });
+        if let Some(b) = lm.b {
+            m.push(Mark {
+                label: format!(" B (t = {} s)", fmt_time(b.0)),
+                x: b.0,
+                y: b.1,
+            });
+        }
+    }
+    let plot = LinePlot {
+        title: "Standard deviation of view-port opacity",
+        x_label: "time (s)",
+        y_label: "standard deviation λ",
+        series: vec![Series {
+            label: "λ",
+            x: times,
+            y: lambda,
+            color: [31, 119, 180],
+        }],
+        marks: m,
+        y_range: None,
+        size: DEFAULT_PLOT_SIZE,
+    };
+    write_line_plot_png(path_png, &plot)?;
+    write_line_plot_svg(path_svg, &plot)
+}
+
+/// Mean view-port opacity and obscured fraction against time (s), both on a 0..1 axis, with a
+/// legend. Writes both PNG and SVG.
+pub fn plot_opacity_series(
+    path_png: impl AsRef<Path>,
+    path_svg: impl AsRef<Path>,
+    times: &[f64],
+    mean_opacity: &[f64],
+    obscured_fraction: &[f64],
+) -> Result<()> {
+    let plot = LinePlot {
+        title: "View-port opacity over time",
+        x_label: "time (s)",
+        y_label: "opacity / fraction",
+        series: vec![
+            Series {
+                label: "mean opacity",
+                x: times,
+                y: mean_opacity,
+                color: [31, 119, 180],
+            },
+            Series {
+                label: "obscured fraction",
+                x: times,
+                y: obscured_fraction,
+                color: [214, 39, 40],
+            },
+        ],
+        marks: Vec::new(),
+        y_range: Some((0.0, 1.0)),
+        size: DEFAULT_PLOT_SIZE,
+    };
+    write_line_plot_png(path_png, &plot)?;
+    write_line_plot_svg(path_svg, &plot)
+}
+
+/// Time for a label: whole seconds without decimals, else up to 2 decimals.
+fn fmt_time(t: f64) -> String {
+    if (t - t.round()).abs() < 1e-9 {
+        format!("{t:.0}")
+    } else {
+        format!("{t:.2}")
+    }
+}
