@@ -1,0 +1,57 @@
+//! Benchmark (prints figures, asserts nothing): exact voxel stepping through a 200×200×100 grid.
+//!
+//! Run: `cargo bench -p sightline-render --bench dda`. Reports segments per second on one core
+//! at 1920×1080 and the time per frame at 240×160 (the paper's viewport), traversal plus table
+//! build, and the per-frame table product.
+use sightline_field::{Domain, Location, MultiMesh, RectGrid};
+use sightline_render::camera::{Aim, Camera, Viewport};
+use sightline_render::table::RayTable;
+use sightline_render::traverse::{Method, Tracer};
+use std::time::Instant;
+
+fn main() {
+    let grid = RectGrid::uniform("bench", [0.0; 3], [20.0, 20.0, 10.0], [200, 200, 100]).unwrap();
+    let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
+    let tracer = Tracer::new(&domain, Method::Exact).unwrap();
+    let vp = Viewport::Plane { distance_m: 1.0, width_m: 2.4, height_m: 1.6 };
+    let up = [0.0, 0.0, 1.0];
+    let eye = [0.05, 10.0, 2.0];
+    for (w, h, reps) in [(1920usize, 1080usize, 1usize), (240, 160, 20)] {
+        let cam = Camera::new(eye, Aim::LookAt([20.0, 10.0, 5.0]), up, vp, [w, h]).unwrap();
+        let mut segs = Vec::new();
+        let mut total = 0usize;
+        let start = Instant::now();
+        for _ in 0..reps {
+            for p in 0..cam.pixel_count() {
+                tracer.trace(&cam.ray_of_pixel(p), &mut segs).unwrap();
+                total += segs.len();
+            }
+        }
+        let secs = start.elapsed().as_secs_f64();
+        println!(
+            "dda {w}x{h}: {:.1} M segments/s on one core ({} segments/frame, {:.2} ms/frame traversal)",
+            total as f64 / secs / 1e6,
+            total / reps,
+            1e3 * secs / reps as f64
+        );
+    }
+    let cam = Camera::new(eye, Aim::LookAt([20.0, 10.0, 5.0]), up, vp, [240, 160]).unwrap();
+    let start = Instant::now();
+    let (table, _) = RayTable::build(&tracer, &cam, Location::Cell).unwrap();
+    let build = start.elapsed().as_secs_f64();
+    let alpha = vec![0.1f32; domain.cell_count()];
+    let start = Instant::now();
+    let reps = 50;
+    for _ in 0..reps {
+        std::hint::black_box(table.optical_depth(&alpha).unwrap());
+    }
+    let apply = start.elapsed().as_secs_f64() / reps as f64;
+    println!(
+        "table 240x160: build {:.2} ms ({} threads), {} entries, {:.1} MB; apply {:.3} ms/frame",
+        build * 1e3,
+        rayon::current_num_threads(),
+        table.entry_count(),
+        table.size_bytes() as f64 / 1e6,
+        apply * 1e3
+    );
+}
