@@ -23,6 +23,8 @@
 #![deny(missing_docs)]
 
 pub mod ray;
+#[doc(hidden)]
+pub mod testmesh;
 pub mod traverse;
 
 pub use ray::{Hit, Ray, Segment};

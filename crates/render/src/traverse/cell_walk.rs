@@ -1,18 +1,472 @@
-//! Exact face-to-face walking through polyhedral cells (placeholder until implemented).
+//! Exact face-to-face walking through polyhedral cells ([`crate::traverse::Method::Exact`] on a
+//! [`PolyMesh`]).
+//!
+//! Role: from the cell that holds the eye, follow the ray through shared faces and emit one
+//! [`Segment`] per cell crossed with its exact entry and exit distance, up to the first boundary
+//! patch (a wall stops the ray; an opening lets it out into clear ambient: both end the walk and
+//! give the [`Hit`]).
+//!
+//! Invariants: segments are contiguous (each `t0` is the previous `t1`), increasing, of positive
+//! length, and the last `t1` is `Hit::t`; their lengths therefore add up to the chord from the eye
+//! to the boundary. Lengths in m, t is distance along the unit ray, world frame.
+//!
+//! Numerics (the rules that keep the walk from leaking out of the mesh or stalling):
+//! - Every face is one surface shared by its two cells: a planar face is its plane (unit normal
+//!   from the area vector, through the face centre); a non-planar face is the fan of triangles
+//!   about its face centre (OpenFOAM's decomposition). Both cells use the same numbers, with the
+//!   sign flipped, so a ray can only leave a cell into the cell across the face it crossed.
+//! - Convex cells with planar faces (checked once per cell) use convex clipping: the exit is the
+//!   smallest plane distance among the faces the ray points out of (`n·d > 1e-12`); faces the ray
+//!   runs parallel to or along are skipped. Other cells intersect the face triangles
+//!   (barycentric tolerance 1e-9) and take the smallest exit `t ≥ t_entry − tol`, falling back to
+//!   plane clipping when no triangle is hit.
+//! - Exit distances below the entry distance (rounding at edges and vertices) are clamped to it:
+//!   such a cell gets no segment. Ties keep the first face in the cell's face order
+//!   (deterministic). The face the ray entered by is never its exit, and while the ray stays at
+//!   one point (zero-length visits, a ray through an edge or a vertex shared by many cells) the
+//!   cells already visited there are excluded, so the walk moves on to the cell the ray really
+//!   enters. A step counter (4 × cells + 64) ends any other loop with
+//!   [`TraceError::Stalled`].
+//! - The eye's cell: nearest cell centres from a k-d tree ([`kiddo`]), then a point-in-cell test
+//!   (half-spaces with tolerance 1e-10 × the mesh diagonal; generalised winding number for
+//!   non-convex or warped cells) over the 1, then 16 nearest, then all cells. No cell →
+//!   [`TraceError::OutsideDomain`].
 use crate::ray::{Hit, Ray, Segment};
 use crate::traverse::TraceError;
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use sightline_field::PolyMesh;
+use std::num::NonZeroUsize;
 
-/// Prepared walker over one polyhedral mesh.
-pub struct CellWalker {}
+/// Marks a boundary side (no cell across it).
+const NO_CELL: u32 = u32::MAX;
+/// Marks "no face" (the eye's cell was not entered through a face).
+const NO_FACE: u32 = u32::MAX;
+/// `|n·d|` at or below this (unit vectors) means the ray runs parallel to the face.
+const PARALLEL: f64 = 1e-12;
+/// Barycentric tolerance of the ray-triangle test.
+const BARY: f64 = 1e-9;
+/// Most cells visited at one point before the walk gives up.
+const MAX_RUN: usize = 64;
+/// Candidates tried after the nearest centre when locating the eye.
+const LOCATE_CANDIDATES: usize = 16;
+
+/// One face of one cell, oriented out of that cell: the plane `n·x = d`, the cell across it.
+#[derive(Debug, Clone, Copy)]
+struct Side {
+    n: [f64; 3],
+    d: f64,
+    next: u32,
+    face: u32,
+}
+
+/// One triangle of a face's fan, in the owner's orientation (`n` unit, out of the owner).
+#[derive(Debug, Clone, Copy)]
+struct Tri {
+    p0: [f64; 3],
+    e1: [f64; 3],
+    e2: [f64; 3],
+    n: [f64; 3],
+}
+
+/// Prepared walker over one polyhedral mesh: oriented face planes per cell, face triangles
+/// where needed, and a k-d tree of cell centres.
+pub struct CellWalker {
+    side_off: Vec<u32>,
+    sides: Vec<Side>,
+    fast: Vec<bool>,
+    tri_off: Vec<u32>,
+    tris: Vec<Tri>,
+    tree: Option<ImmutableKdTree<f64, 3>>,
+    centres: Vec<[f64; 3]>,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    tol: f64,
+    tol_t: f64,
+    max_steps: usize,
+}
+
+#[inline]
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline]
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+#[inline]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline]
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+#[inline]
+fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// The exit found from one cell: distance, index into `sides`, outward unit normal there.
+#[derive(Debug, Clone, Copy)]
+struct Exit {
+    t: f64,
+    k: usize,
+    n: [f64; 3],
+}
 
 impl CellWalker {
-    /// Prepares the walker.
-    pub fn new(_mesh: &PolyMesh) -> Self {
-        CellWalker {}
+    /// Prepares the walker: face planes and planarity, per-cell convexity, triangles of the
+    /// faces of non-convex or warped cells, the k-d tree of cell centres.
+    pub fn new(mesh: &PolyMesh) -> Self {
+        let n_faces = mesh.face_count();
+        let n_cells = mesh.cell_count();
+        let (lo, hi) = mesh.bounds();
+        let diag = norm(sub(hi, lo)).max(f64::MIN_POSITIVE);
+        let pts = mesh.points();
+        // Face planes and planarity.
+        let mut planes = Vec::with_capacity(n_faces);
+        let mut planar = Vec::with_capacity(n_faces);
+        for f in 0..n_faces {
+            let (c, a) = mesh.face_centre_and_area(f);
+            let mag = norm(a);
+            let n = if mag > 0.0 { scale(a, 1.0 / mag) } else { [0.0; 3] };
+            let d = dot(n, c);
+            let tol = 1e-10 * mag.sqrt().max(1e-12 * diag);
+            let flat = mesh.face(f).iter().all(|&p| (dot(n, pts[p as usize]) - d).abs() <= tol);
+            planes.push((n, d, c));
+            planar.push(flat && mag > 0.0);
+        }
+        // Oriented sides per cell, convexity.
+        let mut side_off = Vec::with_capacity(n_cells + 1);
+        let mut sides = Vec::new();
+        let mut fast = Vec::with_capacity(n_cells);
+        let (owner, neighbour) = (mesh.owner(), mesh.neighbour());
+        side_off.push(0u32);
+        for c in 0..n_cells {
+            let cf = mesh.cell_faces(c);
+            let mut ok = true;
+            let first = sides.len();
+            for &f in cf {
+                let fu = f as usize;
+                let (n, d, _) = planes[fu];
+                let is_owner = owner[fu] as usize == c;
+                let next = if is_owner {
+                    neighbour.get(fu).copied().unwrap_or(NO_CELL)
+                } else {
+                    owner[fu]
+                };
+                let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
+                sides.push(Side { n, d, next, face: f });
+                ok &= planar[fu];
+            }
+            // Convex: every point of the cell lies on the inner side of every face plane.
+            if ok {
+                let size = mesh.cell_volumes()[c].cbrt();
+                let tol = 1e-9 * size.max(1e-12 * diag);
+                'outer: for s in &sides[first..] {
+                    for &f in cf {
+                        for &p in mesh.face(f as usize) {
+                            if dot(s.n, pts[p as usize]) - s.d > tol {
+                                ok = false;
+                                break 'outer;
+                            }
+                        }
+                    }
+                }
+            }
+            fast.push(ok);
+            side_off.push(sides.len() as u32);
+        }
+        // Triangles of faces of slow cells.
+        let mut need = vec![false; n_faces];
+        for c in 0..n_cells {
+            if !fast[c] {
+                for &f in mesh.cell_faces(c) {
+                    need[f as usize] = true;
+                }
+            }
+        }
+        let mut tri_off = Vec::with_capacity(n_faces + 1);
+        let mut tris = Vec::new();
+        tri_off.push(0u32);
+        for f in 0..n_faces {
+            if need[f] {
+                let fp = mesh.face(f);
+                let mut push = |p0: [f64; 3], p1: [f64; 3], p2: [f64; 3]| {
+                    let (e1, e2) = (sub(p1, p0), sub(p2, p0));
+                    let a = cross(e1, e2);
+                    let m = norm(a);
+                    let n = if m > 0.0 { scale(a, 1.0 / m) } else { [0.0; 3] };
+                    tris.push(Tri { p0, e1, e2, n });
+                };
+                if fp.len() == 3 {
+                    push(pts[fp[0] as usize], pts[fp[1] as usize], pts[fp[2] as usize]);
+                } else {
+                    let c = planes[f].2;
+                    for i in 0..fp.len() {
+                        push(c, pts[fp[i] as usize], pts[fp[(i + 1) % fp.len()] as usize]);
+                    }
+                }
+            }
+            tri_off.push(tris.len() as u32);
+        }
+        let centres = mesh.cell_centres().to_vec();
+        let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&centres).ok();
+        let max_steps = n_cells.saturating_mul(4).saturating_add(64);
+        CellWalker {
+            side_off,
+            sides,
+            fast,
+            tri_off,
+            tris,
+            tree,
+            centres,
+            lo,
+            hi,
+            tol: 1e-10 * diag,
+            tol_t: 1e-12 * diag,
+            max_steps,
+        }
     }
-    /// Traces one ray.
-    pub fn trace(&self, _mesh: &PolyMesh, ray: &Ray, _out: &mut Vec<Segment>) -> Result<Hit, TraceError> {
-        Err(TraceError::OutsideDomain(ray.origin))
+
+    /// Number of cells walked with the fast convex-clipping rule (convex, planar faces); the rest
+    /// use face triangles.
+    pub fn convex_cell_count(&self) -> usize {
+        self.fast.iter().filter(|&&f| f).count()
+    }
+
+    /// Appends to `out` the segments of `ray` from its origin to the first boundary patch, which
+    /// it returns (class `Wall`/`Obstruction` where the ray stops at a solid, `Opening` where it
+    /// leaves into clear ambient; `normal` points back to the ray's side).
+    pub fn trace(&self, mesh: &PolyMesh, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, TraceError> {
+        self.walk(mesh, ray, &mut |cell, t0, t1| out.push(Segment { cell, t0, t1 }))
+    }
+
+    /// The cell holding `p`, if any (see the module doc for the rule).
+    pub fn locate(&self, mesh: &PolyMesh, p: [f64; 3]) -> Option<u32> {
+        if !p.iter().all(|c| c.is_finite()) {
+            return None;
+        }
+        for a in 0..3 {
+            if p[a] < self.lo[a] - self.tol || p[a] > self.hi[a] + self.tol {
+                return None;
+            }
+        }
+        if let Some(tree) = &self.tree {
+            let c = tree.query(&p).nearest_one::<SquaredEuclidean<f64>>().execute().item;
+            if self.contains(mesh, c as usize, p) {
+                return Some(c);
+            }
+            let k = NonZeroUsize::new(LOCATE_CANDIDATES.min(self.centres.len()))?;
+            for r in tree.query(&p).nearest_n::<SquaredEuclidean<f64>>(k).execute() {
+                if self.contains(mesh, r.item as usize, p) {
+                    return Some(r.item);
+                }
+            }
+        }
+        (0..self.centres.len())
+            .find(|&c| self.contains(mesh, c, p))
+            .map(|c| c as u32)
+    }
+
+    /// The cell whose centre is nearest to `p` (k-d tree; linear scan if the tree could not be
+    /// built). `None` only for a mesh without cells.
+    pub fn nearest_centre(&self, p: [f64; 3]) -> Option<u32> {
+        if let Some(tree) = &self.tree {
+            return Some(tree.query(&p).nearest_one::<SquaredEuclidean<f64>>().execute().item);
+        }
+        let d2 = |c: &[f64; 3]| {
+            let v = sub(*c, p);
+            dot(v, v)
+        };
+        self.centres
+            .iter()
+            .enumerate()
+            .min_by(|a, b| d2(a.1).total_cmp(&d2(b.1)))
+            .map(|(i, _)| i as u32)
+    }
+
+    fn cell_sides(&self, c: usize) -> std::ops::Range<usize> {
+        self.side_off[c] as usize..self.side_off[c + 1] as usize
+    }
+
+    fn contains(&self, mesh: &PolyMesh, c: usize, p: [f64; 3]) -> bool {
+        let r = self.cell_sides(c);
+        if self.sides[r.clone()].iter().all(|s| dot(s.n, p) - s.d <= self.tol) {
+            return true;
+        }
+        if self.fast[c] {
+            return false;
+        }
+        // Generalised winding number over the outward-oriented face triangles.
+        let mut omega = 0.0;
+        for s in &self.sides[r] {
+            let f = s.face as usize;
+            let flip = mesh.owner()[f] as usize != c;
+            for t in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
+                let a = sub(t.p0, p);
+                let (b1, b2) = (add(a, t.e1), add(a, t.e2));
+                let (b, cc) = if flip { (b2, b1) } else { (b1, b2) };
+                let (la, lb, lc) = (norm(a), norm(b), norm(cc));
+                let num = dot(a, cross(b, cc));
+                let den = la * lb * lc + dot(a, b) * lc + dot(a, cc) * lb + dot(b, cc) * la;
+                omega += 2.0 * num.atan2(den);
+            }
+        }
+        omega / (4.0 * std::f64::consts::PI) > 0.5 - 1e-6
+    }
+
+    /// Exit from a convex cell with planar faces: smallest plane distance among outward faces.
+    #[inline]
+    fn exit_planes(&self, cell: usize, ray: &Ray, entry: u32, run: &[u32]) -> Option<Exit> {
+        let (o, d) = (ray.origin, ray.dir);
+        let mut best = f64::INFINITY;
+        let mut bk = usize::MAX;
+        let skip_run = run.len() > 1;
+        for k in self.cell_sides(cell) {
+            let s = &self.sides[k];
+            let nd = dot(s.n, d);
+            if nd <= PARALLEL || s.face == entry || (skip_run && run.contains(&s.next)) {
+                continue;
+            }
+            let t = (s.d - dot(s.n, o)) / nd;
+            if t < best {
+                best = t;
+                bk = k;
+            }
+        }
+        (bk != usize::MAX).then(|| Exit {
+            t: best,
+            k: bk,
+            n: self.sides[bk].n,
+        })
+    }
+
+    /// Exit from any cell: smallest `t ≥ t0 − tol` where the ray leaves through a face triangle.
+    fn exit_triangles(
+        &self,
+        mesh: &PolyMesh,
+        cell: usize,
+        ray: &Ray,
+        t0: f64,
+        entry: u32,
+        run: &[u32],
+    ) -> Option<Exit> {
+        let (o, d) = (ray.origin, ray.dir);
+        let mut best: Option<Exit> = None;
+        let skip_run = run.len() > 1;
+        for k in self.cell_sides(cell) {
+            let s = &self.sides[k];
+            if s.face == entry || (skip_run && run.contains(&s.next)) {
+                continue;
+            }
+            let f = s.face as usize;
+            let sign = if mesh.owner()[f] as usize == cell { 1.0 } else { -1.0 };
+            for tri in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
+                let n = scale(tri.n, sign);
+                let nd = dot(n, d);
+                if nd <= PARALLEL {
+                    continue;
+                }
+                let t = dot(n, sub(tri.p0, o)) / nd;
+                if t < t0 - self.tol_t || best.is_some_and(|b| t >= b.t) {
+                    continue;
+                }
+                // Barycentric coordinates of the crossing point.
+                let w = sub(ray.at(t), tri.p0);
+                let (d00, d01, d11) = (dot(tri.e1, tri.e1), dot(tri.e1, tri.e2), dot(tri.e2, tri.e2));
+                let (d20, d21) = (dot(w, tri.e1), dot(w, tri.e2));
+                let den = d00 * d11 - d01 * d01;
+                if !(den > 0.0) {
+                    continue;
+                }
+                let v = (d11 * d20 - d01 * d21) / den;
+                let u = (d00 * d21 - d01 * d20) / den;
+                if v >= -BARY && u >= -BARY && u + v <= 1.0 + BARY {
+                    best = Some(Exit { t, k, n });
+                }
+            }
+        }
+        best.or_else(|| self.exit_planes(cell, ray, entry, run))
+    }
+
+    /// The walk; `emit(cell, t0, t1)` gets each positive-length segment in order.
+    pub(crate) fn walk<F: FnMut(u32, f64, f64)>(
+        &self,
+        mesh: &PolyMesh,
+        ray: &Ray,
+        emit: &mut F,
+    ) -> Result<Hit, TraceError> {
+        let mut cell = self
+            .locate(mesh, ray.origin)
+            .ok_or(TraceError::OutsideDomain(ray.origin))?;
+        let stalled = |cell: u32, t: f64, why: &str| TraceError::Stalled {
+            origin: ray.origin,
+            cell,
+            t,
+            why: why.to_string(),
+        };
+        let mut t0 = 0.0f64;
+        let mut entry = NO_FACE;
+        let mut run = [0u32; MAX_RUN];
+        run[0] = cell;
+        let mut run_len = 1usize;
+        for _ in 0..self.max_steps {
+            let c = cell as usize;
+            let exit = if self.fast[c] {
+                self.exit_planes(c, ray, entry, &run[..run_len])
+            } else {
+                self.exit_triangles(mesh, c, ray, t0, entry, &run[..run_len])
+            };
+            let Some(ex) = exit else {
+                return Err(stalled(
+                    cell,
+                    t0,
+                    "no face of the cell lets the ray out (degenerate cell?)",
+                ));
+            };
+            let t1 = if ex.t > t0 { ex.t } else { t0 };
+            if t1 > t0 {
+                emit(cell, t0, t1);
+            }
+            let positive = t1 - t0 > self.tol_t;
+            let s = self.sides[ex.k];
+            if s.next == NO_CELL {
+                let patch = mesh
+                    .face_patch(s.face as usize)
+                    .and_then(|p| mesh.patches().get(p))
+                    .ok_or_else(|| stalled(cell, t1, "a boundary face belongs to no patch"))?;
+                let surface = mesh
+                    .surfaces()
+                    .get(patch.surface as usize)
+                    .ok_or_else(|| stalled(cell, t1, "a patch names a missing surface"))?;
+                return Ok(Hit {
+                    t: t1,
+                    surface: patch.surface,
+                    class: surface.class,
+                    normal: scale(ex.n, -1.0),
+                });
+            }
+            if positive {
+                run_len = 0;
+            }
+            if run_len == MAX_RUN {
+                return Err(stalled(cell, t1, "too many cells meet at one point of the ray"));
+            }
+            run[run_len] = s.next;
+            run_len += 1;
+            entry = s.face;
+            cell = s.next;
+            t0 = t1;
+        }
+        Err(stalled(cell, t0, "step limit reached (the walk loops)"))
     }
 }

@@ -1,0 +1,93 @@
+//! Throughput of the exact polyhedral walker (and, for scale, the fixed-step reference) on a mesh
+//! shaped like the room-fire case: a 30 × 30 × 10 m box of 0.5 m cells (60 × 60 × 20 hexes, and
+//! the same box split into 6 tetrahedra per hex), a camera at (0.5, 15, 2) m looking +x with
+//! 240 × 160 rays over a 60° horizontal field of view. One thread; prints segments per second.
+//!
+//! Run: `cargo bench -p sightline-render --bench cell_walk`.
+use sightline_render::testmesh::{BoxSpec, CellShape};
+use sightline_render::traverse::cell_walk::CellWalker;
+use sightline_render::traverse::poly_march::PolyMarcher;
+use sightline_render::Ray;
+use std::time::Instant;
+
+fn camera_rays(eye: [f64; 3], w: usize, h: usize, hfov_deg: f64) -> Vec<Ray> {
+    let tx = (0.5 * hfov_deg).to_radians().tan();
+    let ty = tx * h as f64 / w as f64;
+    let mut rays = Vec::with_capacity(w * h);
+    for j in 0..h {
+        for i in 0..w {
+            let x = (2.0 * (i as f64 + 0.5) / w as f64 - 1.0) * tx;
+            let y = (1.0 - 2.0 * (j as f64 + 0.5) / h as f64) * ty;
+            // forward +x, right -y, up +z
+            rays.push(Ray::new(eye, [1.0, -x, y]).expect("finite direction"));
+        }
+    }
+    rays
+}
+
+fn bench(name: &str, shape: CellShape, marcher: bool) {
+    let t = Instant::now();
+    let mesh = BoxSpec::uniform([0.0; 3], [30.0, 30.0, 10.0], [60, 60, 20], shape)
+        .build()
+        .expect("mesh builds");
+    let build_mesh = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let walker = CellWalker::new(&mesh);
+    let build_walker = t.elapsed().as_secs_f64();
+    let rays = camera_rays([0.5, 15.0, 2.0], 240, 160, 60.0);
+    let mut out = Vec::new();
+    // Warm-up and count.
+    let mut segs = 0usize;
+    for r in &rays {
+        out.clear();
+        walker.trace(&mesh, r, &mut out).expect("ray traces");
+        segs += out.len();
+    }
+    let mut passes = 0usize;
+    let t = Instant::now();
+    while passes < 3 || t.elapsed().as_secs_f64() < 2.0 {
+        for r in &rays {
+            out.clear();
+            std::hint::black_box(walker.trace(&mesh, r, &mut out).expect("ray traces"));
+        }
+        passes += 1;
+    }
+    let secs = t.elapsed().as_secs_f64();
+    let rate = (segs * passes) as f64 / secs;
+    println!(
+        "{name}: {} cells, mesh {:.2} s, walker setup {:.2} s ({} convex-fast cells); {} rays, {} segments/pass ({:.1}/ray); \
+         walker {:.1} M segments/s/core ({:.1} ns/segment, {:.2} µs/ray)",
+        mesh.cell_count(),
+        build_mesh,
+        build_walker,
+        walker.convex_cell_count(),
+        rays.len(),
+        segs,
+        segs as f64 / rays.len() as f64,
+        rate / 1e6,
+        1e9 / rate,
+        secs / (passes * rays.len()) as f64 * 1e6
+    );
+    if marcher {
+        let m = PolyMarcher::new(&mesh);
+        let t = Instant::now();
+        let mut msegs = 0usize;
+        for r in &rays {
+            out.clear();
+            m.trace(&mesh, r, &mut out).expect("ray traces");
+            msegs += out.len();
+        }
+        let secs = t.elapsed().as_secs_f64();
+        println!(
+            "{name}: fixed step {:.3} m (k-d tree): {:.2} µs/ray, {} merged segments/pass",
+            m.step(),
+            secs / rays.len() as f64 * 1e6,
+            msegs
+        );
+    }
+}
+
+fn main() {
+    bench("hex 60x60x20", CellShape::Hex, true);
+    bench("tet6 60x60x20", CellShape::Tet6, false);
+}

@@ -1,0 +1,323 @@
+//! Test support: generated polyhedral box meshes (hexahedra, wedges, tetrahedra) in
+//! OpenFOAM's face-based form, for tests and benches of the polyhedral traversals.
+//!
+//! Not part of the stable API (hidden from the docs). Invariants of every mesh made here: the
+//! cells tile the axis-aligned box spanned by the node coordinates `xs × ys × zs` exactly
+//! (conforming: every internal face is shared by exactly two cells), internal faces come
+//! first, then six patches in the order `xmin, xmax, ymin, ymax, zmin, zmax`, patch `p` using
+//! surface `p`. Face points are ordered so their right-hand normal points out of the owner, and
+//! the owner is the lower cell id. Lengths in m, world frame.
+use sightline_field::{FieldError, Patch, PolyMesh, Surface, SurfaceClass};
+use std::collections::HashMap;
+
+/// Names of the six box patches, in patch (and surface) order.
+pub const SIDE_NAMES: [&str; 6] = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"];
+
+/// How each hexahedron of the structured lattice is split into cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellShape {
+    /// One hexahedron per lattice cell.
+    Hex,
+    /// Two triangular prisms (wedges) per lattice cell, split along the xy diagonal.
+    Prism,
+    /// Five tetrahedra per lattice cell (a central one and four corners), mirrored on
+    /// alternate cells so that the face diagonals match.
+    Tet5,
+    /// Six tetrahedra per lattice cell around the main diagonal (Kuhn/Freudenthal split).
+    Tet6,
+}
+
+/// A box mesh recipe: node coordinates along each axis, the cell shape, the class of each side,
+/// and an optional jitter of the interior nodes.
+#[derive(Debug, Clone)]
+pub struct BoxSpec {
+    /// Node x coordinates, strictly increasing (m).
+    pub xs: Vec<f64>,
+    /// Node y coordinates, strictly increasing (m).
+    pub ys: Vec<f64>,
+    /// Node z coordinates, strictly increasing (m).
+    pub zs: Vec<f64>,
+    /// How lattice cells are split.
+    pub shape: CellShape,
+    /// Surface class of each side, in [`SIDE_NAMES`] order.
+    pub classes: [SurfaceClass; 6],
+    /// Interior nodes are moved by up to `jitter` times the smallest spacing along each axis
+    /// (0 = none). Hex faces then become non-planar; boundary nodes never move.
+    pub jitter: f64,
+    /// Seed of the jitter.
+    pub seed: u64,
+}
+
+impl BoxSpec {
+    /// A uniform box from `lo` to `hi` with `n` lattice cells per axis, all sides walls.
+    pub fn uniform(lo: [f64; 3], hi: [f64; 3], n: [usize; 3], shape: CellShape) -> Self {
+        let axis = |a: usize| -> Vec<f64> {
+            (0..=n[a])
+                .map(|i| lo[a] + (hi[a] - lo[a]) * i as f64 / n[a] as f64)
+                .collect()
+        };
+        BoxSpec {
+            xs: axis(0),
+            ys: axis(1),
+            zs: axis(2),
+            shape,
+            classes: [SurfaceClass::Wall; 6],
+            jitter: 0.0,
+            seed: 1,
+        }
+    }
+
+    /// Lower and upper corner of the box (m).
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
+        let last = |v: &[f64]| v.last().copied().unwrap_or(0.0);
+        (
+            [first(&self.xs), first(&self.ys), first(&self.zs)],
+            [last(&self.xs), last(&self.ys), last(&self.zs)],
+        )
+    }
+
+    /// Builds the mesh.
+    pub fn build(&self) -> Result<PolyMesh, FieldError> {
+        build(self)
+    }
+}
+
+/// Deterministic splitmix64 stream in [-1, 1).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+// Local corner numbering of a lattice cell: bit 0 = +x, bit 1 = +y, bit 2 = +z.
+const HEX_FACES: [[usize; 4]; 6] = [
+    [0, 2, 6, 4],
+    [1, 3, 7, 5],
+    [0, 1, 5, 4],
+    [2, 3, 7, 6],
+    [0, 1, 3, 2],
+    [4, 5, 7, 6],
+];
+
+fn tet_faces(t: [usize; 4]) -> Vec<Vec<usize>> {
+    vec![
+        vec![t[0], t[1], t[2]],
+        vec![t[0], t[1], t[3]],
+        vec![t[0], t[2], t[3]],
+        vec![t[1], t[2], t[3]],
+    ]
+}
+
+/// Cells of one lattice cell as lists of faces over local corners (orientation fixed later).
+fn split(shape: CellShape, parity: bool) -> Vec<Vec<Vec<usize>>> {
+    match shape {
+        CellShape::Hex => vec![HEX_FACES.iter().map(|f| f.to_vec()).collect()],
+        CellShape::Prism => {
+            // Split along the diagonal 0-3 (xy), extruded to 4-7.
+            let a = vec![
+                vec![0, 1, 3],
+                vec![4, 5, 7],
+                vec![0, 1, 5, 4],
+                vec![1, 3, 7, 5],
+                vec![0, 3, 7, 4],
+            ];
+            let b = vec![
+                vec![0, 3, 2],
+                vec![4, 7, 6],
+                vec![0, 2, 6, 4],
+                vec![2, 3, 7, 6],
+                vec![0, 3, 7, 4],
+            ];
+            vec![a, b]
+        }
+        CellShape::Tet6 => {
+            // Paths 0 -> 0+ea -> 0+ea+eb -> 7 over all axis orders.
+            let orders = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+            orders
+                .iter()
+                .map(|o| {
+                    let a = 1 << o[0];
+                    let b = a | (1 << o[1]);
+                    tet_faces([0, a, b, 7])
+                })
+                .collect()
+        }
+        CellShape::Tet5 => {
+            // Even cells: corners 1, 2, 4, 7 are cut off; the central tet is 0-3-5-6. Odd cells
+            // are mirrored in x (corner c -> c ^ 1) so shared faces get the same diagonal.
+            let m = |c: usize| if parity { c ^ 1 } else { c };
+            let tets = [[0, 3, 5, 6], [1, 0, 3, 5], [2, 0, 3, 6], [4, 0, 5, 6], [7, 3, 5, 6]];
+            tets.iter()
+                .map(|t| tet_faces([m(t[0]), m(t[1]), m(t[2]), m(t[3])]))
+                .collect()
+        }
+    }
+}
+
+fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
+    let (xs, ys, zs) = (&spec.xs, &spec.ys, &spec.zs);
+    for (name, v) in [("x", xs), ("y", ys), ("z", zs)] {
+        if v.len() < 2 || v.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(FieldError::Invalid(format!(
+                "{name} node coordinates must be at least two, strictly increasing"
+            )));
+        }
+    }
+    let (nx, ny, nz) = (xs.len() - 1, ys.len() - 1, zs.len() - 1);
+    let node = |i: usize, j: usize, k: usize| (i + (nx + 1) * (j + (ny + 1) * k)) as u32;
+    // Nodes, with interior jitter.
+    let min_d = |v: &[f64]| v.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    let dmin = [min_d(xs), min_d(ys), min_d(zs)];
+    let mut rng = Rng(spec.seed);
+    let mut points = Vec::with_capacity((nx + 1) * (ny + 1) * (nz + 1));
+    for k in 0..=nz {
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let mut p = [xs[i], ys[j], zs[k]];
+                let interior = [i > 0 && i < nx, j > 0 && j < ny, k > 0 && k < nz];
+                if spec.jitter > 0.0 && interior.iter().all(|&b| b) {
+                    for a in 0..3 {
+                        p[a] += spec.jitter * dmin[a] * rng.next();
+                    }
+                }
+                points.push(p);
+            }
+        }
+    }
+    // Cells as outward-oriented faces; faces deduplicated by their sorted point ids.
+    let mut key_to_face: HashMap<Vec<u32>, usize> = HashMap::new();
+    let mut faces: Vec<Vec<u32>> = Vec::new();
+    let mut owner: Vec<u32> = Vec::new();
+    let mut neigh: Vec<Option<u32>> = Vec::new();
+    let mut cell = 0u32;
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let corner = |c: usize| node(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+                for cf in split(spec.shape, (i + j + k) % 2 == 1) {
+                    let ids: Vec<Vec<u32>> = cf.iter().map(|f| f.iter().map(|&c| corner(c)).collect()).collect();
+                    let mut cen = [0.0; 3];
+                    let mut n = 0.0;
+                    for f in &ids {
+                        for &p in f {
+                            for a in 0..3 {
+                                cen[a] += points[p as usize][a];
+                            }
+                            n += 1.0;
+                        }
+                    }
+                    let cen = [cen[0] / n, cen[1] / n, cen[2] / n];
+                    for mut f in ids {
+                        let mut key = f.clone();
+                        key.sort_unstable();
+                        match key_to_face.get(&key) {
+                            Some(&fi) => {
+                                if neigh[fi].is_some() {
+                                    return Err(FieldError::Invalid(format!("face {fi} shared by three cells")));
+                                }
+                                neigh[fi] = Some(cell);
+                            }
+                            None => {
+                                // Orient out of this (owner) cell.
+                                let p = |q: u32| points[q as usize];
+                                let mut area = [0.0; 3];
+                                let mut fc = [0.0; 3];
+                                for (m, &q) in f.iter().enumerate() {
+                                    let c = cross(p(q), p(f[(m + 1) % f.len()]));
+                                    for a in 0..3 {
+                                        area[a] += c[a];
+                                        fc[a] += p(q)[a] / f.len() as f64;
+                                    }
+                                }
+                                if dot(area, sub(fc, cen)) < 0.0 {
+                                    f.reverse();
+                                }
+                                key_to_face.insert(key, faces.len());
+                                faces.push(f);
+                                owner.push(cell);
+                                neigh.push(None);
+                            }
+                        }
+                    }
+                    cell += 1;
+                }
+            }
+        }
+    }
+    // Boundary side of each unmatched face from its point coordinates.
+    let (lo, hi) = spec.bounds();
+    let side_of = |f: &[u32]| -> Option<usize> {
+        (0..6).find(|&s| {
+            let (a, v) = (s / 2, if s % 2 == 0 { lo[s / 2] } else { hi[s / 2] });
+            f.iter().all(|&q| points[q as usize][a] == v)
+        })
+    };
+    let mut order: Vec<usize> = (0..faces.len()).filter(|&f| neigh[f].is_some()).collect();
+    let mut counts = [0u32; 6];
+    for s in 0..6 {
+        for f in 0..faces.len() {
+            if neigh[f].is_none() && side_of(&faces[f]) == Some(s) {
+                order.push(f);
+                counts[s] += 1;
+            }
+        }
+    }
+    if order.len() != faces.len() {
+        return Err(FieldError::Invalid(
+            "an unmatched face lies inside the box (non-conforming split)".into(),
+        ));
+    }
+    let n_internal = faces.len() - counts.iter().map(|&c| c as usize).sum::<usize>();
+    let mut face_offsets = vec![0u32];
+    let mut face_points = Vec::new();
+    let mut owners = Vec::new();
+    let mut neighbours = Vec::new();
+    for &f in &order {
+        face_points.extend_from_slice(&faces[f]);
+        face_offsets.push(face_points.len() as u32);
+        owners.push(owner[f]);
+        if let Some(n) = neigh[f] {
+            neighbours.push(n);
+        }
+    }
+    let mut patches = Vec::new();
+    let mut start = n_internal as u32;
+    for s in 0..6 {
+        patches.push(Patch {
+            name: SIDE_NAMES[s].to_string(),
+            kind: if spec.classes[s] == SurfaceClass::Opening {
+                "patch"
+            } else {
+                "wall"
+            }
+            .to_string(),
+            start,
+            count: counts[s],
+            surface: s as u32,
+        });
+        start += counts[s];
+    }
+    let surfaces = (0..6).map(|s| Surface::new(SIDE_NAMES[s], spec.classes[s])).collect();
+    PolyMesh::new(points, face_offsets, face_points, owners, neighbours, patches, surfaces)
+}
