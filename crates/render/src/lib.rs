@@ -29,6 +29,8 @@ pub mod compose;
 pub mod optics;
 pub mod ray;
 pub mod table;
+#[doc(hidden)]
+pub mod testmesh;
 pub mod traverse;
 
 pub use ray::{Hit, Ray, Segment};
