@@ -39,8 +39,8 @@ mod font;
 mod grid;
 mod image;
 mod npy;
-mod read;
 mod plot;
+mod read;
 mod table;
 
 pub use anim::{write_apng, write_mp4_if_ffmpeg, write_mp4_with};
@@ -53,10 +53,10 @@ pub use image::{
     quantize8, srgb_encode8, write_opacity_png, write_png_gray8, write_png_raw, write_png_rgb8, write_png_rgba8,
     PixelFormat,
 };
-pub use read::read_png_rgb8;
 pub use npy::{write_npy_f32, write_npy_f32_nd, write_npy_f64_nd};
 pub use plot::{
     plot_lambda, plot_opacity_series, write_line_plot_png, write_line_plot_svg, LambdaMarks, LinePlot, Mark, Series,
     DEFAULT_PLOT_SIZE,
 };
+pub use read::read_png_rgb8;
 pub use table::{write_csv_columns, write_frames_csv, write_json, FrameRow, FRAMES_CSV_HEADER};

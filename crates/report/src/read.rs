@@ -11,9 +11,13 @@ pub fn read_png_rgb8(path: impl AsRef<Path>) -> Result<(u32, u32, Vec<u8>)> {
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(|e| fail(format!("not a PNG: {e}")))?;
-    let size = reader.output_buffer_size().ok_or_else(|| fail("image too large".into()))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| fail("image too large".into()))?;
     let mut buf = vec![0u8; size];
-    let info = reader.next_frame(&mut buf).map_err(|e| fail(format!("cannot decode: {e}")))?;
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| fail(format!("cannot decode: {e}")))?;
     if info.bit_depth != png::BitDepth::Eight {
         return Err(fail("only 8-bit PNGs are read".into()));
     }

@@ -1,0 +1,117 @@
+//! Frame selection: from the scene's time range and stride, or list of times, to the frames of
+//! the source (nearest frame, or linear interpolation between the two around a time).
+//!
+//! Units: s. Invariant: picks are in increasing output order; `ordinal` numbers the outputs.
+use crate::error::{RunError, SceneError};
+use crate::scene::{FrameSpec, Plan};
+
+/// One output frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FramePick {
+    /// Output number (0, 1, …), used in file names.
+    pub ordinal: usize,
+    /// Source frame read.
+    pub index: usize,
+    /// Time of the output (s).
+    pub time_s: f64,
+    /// Second source frame and its weight in 0..1, when interpolating.
+    pub blend: Option<(usize, f64)>,
+}
+
+/// Index of the source time nearest `t` (the earlier one on a tie).
+pub fn nearest(times: &[f64], t: f64) -> usize {
+    let mut best = 0;
+    for (i, &ti) in times.iter().enumerate() {
+        if (ti - t).abs() < (times[best] - t).abs() {
+            best = i;
+        }
+    }
+    best
+}
+
+/// The frames a plan asks for, given the source's frame times.
+pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, RunError> {
+    let err = |key: &str, message: String| -> RunError {
+        SceneError::Value {
+            path: plan.scene_path.clone(),
+            key: key.into(),
+            message,
+        }
+        .into()
+    };
+    if times.is_empty() {
+        return Err(err(
+            "data",
+            format!("{}: the smoke source has no frames", plan.data_path.display()),
+        ));
+    }
+    let (first, last) = (times[0], times[times.len() - 1]);
+    let picks: Vec<FramePick> = match &plan.frames {
+        FrameSpec::Range { start_s, end_s, stride } => times
+            .iter()
+            .enumerate()
+            .filter(|(_, &t)| t >= *start_s - 1e-9 && t <= *end_s + 1e-9)
+            .step_by(*stride)
+            .enumerate()
+            .map(|(ordinal, (index, &time_s))| FramePick {
+                ordinal,
+                index,
+                time_s,
+                blend: None,
+            })
+            .collect(),
+        FrameSpec::Times { times_s, interpolate } => {
+            let mut out = Vec::new();
+            for (ordinal, &t) in times_s.iter().enumerate() {
+                if *interpolate {
+                    if t < first - 1e-9 || t > last + 1e-9 {
+                        return Err(err(
+                            "frames.times_s",
+                            format!(
+                                "{t} s is outside the data's {first}..{last} s; interpolation does not extrapolate"
+                            ),
+                        ));
+                    }
+                    let upper = times.partition_point(|&x| x < t).min(times.len() - 1);
+                    let lower = upper.saturating_sub(1);
+                    let pick = if upper == lower || (times[upper] - t).abs() < 1e-12 {
+                        FramePick {
+                            ordinal,
+                            index: upper,
+                            time_s: t,
+                            blend: None,
+                        }
+                    } else {
+                        let w = (t - times[lower]) / (times[upper] - times[lower]);
+                        FramePick {
+                            ordinal,
+                            index: lower,
+                            time_s: t,
+                            blend: Some((upper, w)),
+                        }
+                    };
+                    out.push(pick);
+                } else {
+                    let index = nearest(times, t);
+                    out.push(FramePick {
+                        ordinal,
+                        index,
+                        time_s: times[index],
+                        blend: None,
+                    });
+                }
+            }
+            out
+        }
+    };
+    if picks.is_empty() {
+        return Err(err(
+            "frames",
+            format!(
+                "no frame falls in the range; the data has {} frames from {first} s to {last} s",
+                times.len()
+            ),
+        ));
+    }
+    Ok(picks)
+}

@@ -1,0 +1,112 @@
+//! The saved ray table: a key that hashes everything the table depends on (camera, method,
+//! data location, mesh geometry and solids), and the file layout `ray_table.bin`.
+//!
+//! Layout: `u64` length of the table bytes, the table ([`RayTable::to_bytes`]), then per pixel
+//! its hit: `t` f64, surface u32, class u8, normal 3 × f64, little-endian.
+use sha2::{Digest, Sha256};
+use sightline_field::{Domain, Location, SurfaceClass};
+use sightline_render::camera::Camera;
+use sightline_render::table::RayTable;
+use sightline_render::traverse::Method;
+use sightline_render::Hit;
+
+/// SHA-256 of the table's inputs.
+pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &Domain) -> [u8; 32] {
+    let mut h = Sha256::new();
+    h.update(b"sightline ray table v1\n");
+    h.update(camera.fingerprint().as_bytes());
+    h.update(format!("{method:?}{location:?}").as_bytes());
+    match domain {
+        Domain::Rectilinear(mm) => {
+            for g in mm.meshes() {
+                for a in 0..3 {
+                    for x in g.nodes(a) {
+                        h.update(x.to_le_bytes());
+                    }
+                }
+                for b in g.blockers() {
+                    h.update(b.to_le_bytes());
+                }
+            }
+            for o in mm.openings() {
+                h.update(format!("{o:?}").as_bytes());
+            }
+        }
+        Domain::Polyhedral(p) => {
+            for pt in p.points() {
+                for c in pt {
+                    h.update(c.to_le_bytes());
+                }
+            }
+            for f in 0..p.face_count() {
+                for v in p.face(f) {
+                    h.update(v.to_le_bytes());
+                }
+                h.update(p.owner()[f].to_le_bytes());
+            }
+            for n in p.neighbour() {
+                h.update(n.to_le_bytes());
+            }
+        }
+    }
+    for s in domain.surfaces() {
+        h.update(format!("{}:{:?};", s.name, s.class).as_bytes());
+    }
+    h.finalize().into()
+}
+
+const HIT_BYTES: usize = 8 + 4 + 1 + 24;
+
+/// Serialises a table and its hits.
+pub fn encode_table(table: &RayTable, hits: &[Hit], key: &[u8; 32]) -> Vec<u8> {
+    let t = table.to_bytes(key);
+    let mut b = Vec::with_capacity(8 + t.len() + hits.len() * HIT_BYTES);
+    b.extend_from_slice(&(t.len() as u64).to_le_bytes());
+    b.extend_from_slice(&t);
+    for hit in hits {
+        b.extend_from_slice(&hit.t.to_le_bytes());
+        b.extend_from_slice(&hit.surface.to_le_bytes());
+        b.push(match hit.class {
+            SurfaceClass::Wall => 0,
+            SurfaceClass::Obstruction => 1,
+            SurfaceClass::Opening => 2,
+        });
+        for c in hit.normal {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    b
+}
+
+/// Reads what [`encode_table`] wrote; `Ok(None)` when the key differs (stale table).
+pub fn decode_table(bytes: &[u8], key: &[u8; 32]) -> Result<Option<(RayTable, Vec<Hit>)>, String> {
+    let len = bytes.get(..8).ok_or("short file")?;
+    let len = u64::from_le_bytes(len.try_into().map_err(|_| "short file")?) as usize;
+    let body = bytes
+        .get(8..8usize.checked_add(len).ok_or("bad length")?)
+        .ok_or("short file")?;
+    let Some(table) = RayTable::from_bytes(body, key).map_err(|e| e.to_string())? else {
+        return Ok(None);
+    };
+    let rest = &bytes[8 + len..];
+    if rest.len() != table.ray_count() * HIT_BYTES {
+        return Err("hit records disagree with the ray count".into());
+    }
+    let f64_at = |c: &[u8], o: usize| f64::from_le_bytes(c[o..o + 8].try_into().unwrap_or([0; 8]));
+    let mut hits = Vec::with_capacity(table.ray_count());
+    for c in rest.chunks_exact(HIT_BYTES) {
+        let class = match c[12] {
+            0 => SurfaceClass::Wall,
+            1 => SurfaceClass::Obstruction,
+            2 => SurfaceClass::Opening,
+            _ => return Err("bad hit class".into()),
+        };
+        hits.push(Hit {
+            t: f64_at(c, 0),
+            surface: u32::from_le_bytes(c[8..12].try_into().unwrap_or([0; 4])),
+            class,
+            normal: [f64_at(c, 13), f64_at(c, 21), f64_at(c, 29)],
+        });
+    }
+    Ok(Some((table, hits)))
+}

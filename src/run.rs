@@ -1,0 +1,357 @@
+//! A render job: open the case, build (or reuse) the ray table once for the fixed camera, then
+//! stream the selected frames through τ = A·α and write every output.
+//!
+//! Invariants: only the frames in flight are in memory (a batch of about two per thread); every
+//! output is written atomically; outputs are byte-identical whatever the thread count (frames
+//! are independent and each ray sums in a fixed order). Nothing is written under the input.
+use crate::error::{RunError, SceneError};
+use crate::frames::{select_frames, FramePick};
+use crate::scene::{Animation, Plan, SourceChoice};
+use crate::{figures, key};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use sightline_analysis::{peak_and_dip, ImageStats};
+use sightline_field::{Domain, Location, SmokeFrame, SurfaceClass};
+use sightline_input::{Case, FrameReader, SourceKind};
+use sightline_render::compose::{clear_scene, composite, smoke_mask, ClearScene};
+use sightline_render::optics::opacity;
+use sightline_render::table::RayTable;
+use sightline_render::traverse::{TraceError, Tracer};
+use sightline_render::Hit;
+use sightline_report as report;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// What a finished run did.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// The output folder.
+    pub out_dir: PathBuf,
+    /// Frames rendered.
+    pub frames: usize,
+    /// The source used.
+    pub source: String,
+    /// Warnings for the user.
+    pub warnings: Vec<String>,
+    /// Whether a saved ray table was reused.
+    pub table_reused: bool,
+    /// Entries in the ray table.
+    pub table_entries: usize,
+}
+
+/// Opens the case a plan names, whatever its format.
+pub fn open_case(plan: &Plan) -> Result<Case, RunError> {
+    let path = &plan.data_path;
+    let limits = sightline_input::Limits::default();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let _ = (&ext, SourceKind::FdsSmoke3d);
+    if plan.source.is_some() {
+        return Err(SceneError::Value {
+            path: plan.scene_path.clone(),
+            key: "data.source".into(),
+            message: "source kinds apply to FDS cases (.smv) only".into(),
+        }
+        .into());
+    }
+    let names = &plan.field_names;
+    if path.is_dir() || name.ends_with(".foam") {
+        let options = sightline_input::openfoam::FoamOptions {
+            density: names.density.clone(),
+            soot_mass_fraction: names.soot_mass_fraction.clone(),
+            extinction: names.extinction.clone(),
+            soot_density: names.soot_density.clone(),
+            patch_classes: plan.patch_classes.clone(),
+            limits,
+        };
+        return Ok(sightline_input::openfoam::open(path, &options)?);
+    }
+    Err(RunError::Output {
+        path: path.clone(),
+        message: "vtk not wired".into(),
+    })
+}
+
+/// Picks the smoke source: the one the scene names (label or its suffix, case-insensitive),
+/// else the first (best) one.
+pub fn select_source<'c>(plan: &Plan, case: &'c Case) -> Result<&'c dyn FrameReader, RunError> {
+    let available = || {
+        case.sources
+            .iter()
+            .map(|s| format!("'{}'", s.info().label))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if case.sources.is_empty() {
+        return Err(sightline_input::InputError::Request {
+            message: format!(
+                "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
+                plan.data_path.display()
+            ),
+        }
+        .into());
+    }
+    match &plan.quantity {
+        None => Ok(case.sources[0].as_ref()),
+        Some(q) => {
+            let want = q.to_ascii_uppercase();
+            case.sources
+                .iter()
+                .find(|s| {
+                    let label = s.info().label.to_ascii_uppercase();
+                    label == want || label.ends_with(&want)
+                })
+                .map(|s| s.as_ref())
+                .ok_or_else(|| {
+                    SceneError::Value {
+                        path: plan.scene_path.clone(),
+                        key: "data.quantity".into(),
+                        message: format!("no source holds '{q}'; available: {}", available()),
+                    }
+                    .into()
+                })
+        }
+    }
+}
+
+/// The output folder must not be inside the input's folder tree unless it is the folder the
+/// scene file sits in (outputs never go into input folders).
+fn check_out_dir(plan: &Plan) -> Result<(), RunError> {
+    let input_root = if plan.data_path.is_dir() {
+        plan.data_path.clone()
+    } else {
+        plan.data_path.parent().map(Path::to_path_buf).unwrap_or_default()
+    };
+    let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let (out, input) = (canon(&plan.out_dir), canon(&input_root));
+    let scene_dir = canon(plan.scene_path.parent().unwrap_or(Path::new(".")));
+    if out.starts_with(&input) && input != scene_dir {
+        return Err(RunError::Output {
+            path: plan.out_dir.clone(),
+            message: format!(
+                "is inside the input folder {}; choose an output.dir outside it",
+                input.display()
+            ),
+        });
+    }
+    std::fs::create_dir_all(&plan.out_dir).map_err(|e| RunError::Output {
+        path: plan.out_dir.clone(),
+        message: e.to_string(),
+    })
+}
+
+fn camera_error(plan: &Plan, e: TraceError) -> RunError {
+    SceneError::Value {
+        path: plan.scene_path.clone(),
+        key: "camera.eye".into(),
+        message: e.to_string(),
+    }
+    .into()
+}
+
+/// Reads, interpolates and converts one picked frame to α (1/m).
+fn alpha_of(plan: &Plan, reader: &dyn FrameReader, pick: &FramePick) -> Result<(Vec<f32>, SmokeFrame), RunError> {
+    let info = reader.info();
+    let files = info.files.first().map(|p| p.display().to_string()).unwrap_or_default();
+    let optics_err = |source| RunError::Optics {
+        file: files.clone(),
+        time_s: pick.time_s,
+        source,
+    };
+    let frame = reader.read(pick.index)?;
+    let mut alpha = plan.optics.alpha(&frame).map_err(optics_err)?;
+    if let Some((other, w)) = pick.blend {
+        let frame2 = reader.read(other)?;
+        let alpha2 = plan.optics.alpha(&frame2).map_err(optics_err)?;
+        for (a, b) in alpha.iter_mut().zip(alpha2) {
+            *a = ((1.0 - w) * f64::from(*a) + w * f64::from(b)) as f32;
+        }
+    }
+    Ok((alpha, frame))
+}
+
+fn progress(len: usize, what: &str) -> ProgressBar {
+    if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(len as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_message(what.to_string());
+        bar
+    } else {
+        ProgressBar::hidden()
+    }
+}
+
+/// The ray table and hits, from `ray_table.bin` when its key matches, else traced and saved.
+fn table_for(plan: &Plan, tracer: &Tracer, location: Location) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
+    let key = key::table_key(&plan.camera, plan.method, location, tracer.domain());
+    let path = plan.out_dir.join("ray_table.bin");
+    if plan.reuse_table {
+        if let Ok(bytes) = std::fs::read(&path) {
+            if let Ok(Some((table, hits))) = key::decode_table(&bytes, &key) {
+                if hits.len() == plan.camera.pixel_count()
+                    && table.sample_count() == tracer.domain().sample_count(location).unwrap_or(0)
+                {
+                    return Ok((table, hits, true));
+                }
+            }
+        }
+    }
+    let (table, hits) = RayTable::build(tracer, &plan.camera, location)?;
+    if plan.reuse_table {
+        let bytes = key::encode_table(&table, &hits, &key);
+        report::atomic_write(&path, |w| w.write_all(&bytes))?;
+    }
+    Ok((table, hits, false))
+}
+
+/// Runs a plan. `quiet` hides the progress bar even on a terminal.
+pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
+    let mut case = open_case(plan)?;
+    let mut warnings = std::mem::take(&mut case.warnings);
+    let reader = select_source(plan, &case)?;
+    let info = reader.info().clone();
+    let picks = select_frames(plan, &info.times)?;
+    let domain = &case.domain;
+    if info.location == Location::Node && matches!(domain, Domain::Polyhedral(_)) {
+        return Err(sightline_render::table::TableError::NodesOnPolyhedral.into());
+    }
+
+    // Validate the eye once: the centre ray must start in gas inside the domain.
+    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
+    let centre = plan.camera.ray(plan.camera.width() / 2, plan.camera.height() / 2);
+    tracer
+        .trace(&centre, &mut Vec::new())
+        .map_err(|e| camera_error(plan, e))?;
+    check_out_dir(plan)?;
+
+    let (table, hits, table_reused) = table_for(plan, &tracer, info.location)?;
+    let mut palette = plan.palette.clone();
+    palette.per_surface = figures::surface_colours(plan, domain)?;
+    let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), &palette, &plan.signs);
+    let (w, h) = (plan.camera.width(), plan.camera.height());
+    report::write_png_rgb8(plan.out_dir.join("clear.png"), w as u32, h as u32, &clear.colour)?;
+
+    // Frames stream in batches of about two per thread: memory stays bounded.
+    let batch = 2 * rayon::current_num_threads().max(1);
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        progress(picks.len(), "frames")
+    };
+    let mut rows = Vec::with_capacity(picks.len());
+    let mut quantisation_notes = Vec::new();
+    for chunk in picks.chunks(batch) {
+        let results: Vec<Result<FrameResult, RunError>> = chunk
+            .par_iter()
+            .map(|pick| render_frame(plan, reader, &table, &clear, &hits, pick))
+            .collect();
+        for r in results {
+            let r = r?;
+            if let Some(n) = r.note {
+                quantisation_notes.push(n);
+            }
+            rows.push(r.row);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    if !quantisation_notes.is_empty() {
+        warnings.push(format!(
+            "{} frame(s): {}",
+            quantisation_notes.len(),
+            quantisation_notes[0]
+        ));
+    }
+
+    report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
+    let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
+    let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
+    let marks = peak_and_dip(&times, &lambda);
+    figures::write_series_plots(plan, &rows)?;
+    figures::write_animation(plan, &picks)?;
+    figures::write_grid(plan, &picks)?;
+    figures::write_contours(plan, domain, reader, &picks, &info)?;
+    let summary = figures::summary_json(plan, &case, &info, &rows, marks, table_reused, &table, &hits, &clear);
+    report::write_json(plan.out_dir.join("summary.json"), &summary)?;
+    figures::publish_gallery(plan)?;
+    Ok(RunSummary {
+        out_dir: plan.out_dir.clone(),
+        frames: rows.len(),
+        source: info.label.clone(),
+        warnings,
+        table_reused,
+        table_entries: table.entry_count(),
+    })
+}
+
+struct FrameResult {
+    row: report::FrameRow,
+    note: Option<String>,
+}
+
+/// File stem of frame `n` of the run: `NNNN`.
+pub fn frame_stem(n: usize) -> String {
+    format!("{n:04}")
+}
+
+fn render_frame(
+    plan: &Plan,
+    reader: &dyn FrameReader,
+    table: &RayTable,
+    clear: &ClearScene,
+    hits: &[Hit],
+    pick: &FramePick,
+) -> Result<FrameResult, RunError> {
+    let (alpha, _frame) = alpha_of(plan, reader, pick)?;
+    let tau = table.optical_depth(&alpha)?;
+    let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
+    let stats = ImageStats::of(&op, plan.obscured_threshold);
+    let (w, h) = (plan.camera.width(), plan.camera.height());
+    let stem = frame_stem(pick.ordinal);
+    let out = &plan.out_dir;
+    if plan.arrays {
+        let tau32: Vec<f32> = tau.iter().map(|&t| t as f32).collect();
+        let op32: Vec<f32> = op.iter().map(|&o| o as f32).collect();
+        report::write_npy_f32(out.join(format!("optical_depth_{stem}.npy")), h, w, &tau32)?;
+        report::write_npy_f32(out.join(format!("opacity_{stem}.npy")), h, w, &op32)?;
+    }
+    let op32: Vec<f32> = op.iter().map(|&o| o as f32).collect();
+    if plan.images || plan.animation != Animation::None || !plan.grid_times_s.is_empty() {
+        report::write_opacity_png(out.join(format!("opacity_{stem}.png")), w as u32, h as u32, &op32)?;
+        report::write_png_rgba8(
+            out.join(format!("smoke_{stem}.png")),
+            w as u32,
+            h as u32,
+            &smoke_mask(&op, plan.palette.smoke),
+        )?;
+        report::write_png_rgb8(
+            out.join(format!("view_{stem}.png")),
+            w as u32,
+            h as u32,
+            &composite(&clear.colour, &op, plan.palette.smoke),
+        )?;
+    }
+    let _ = hits;
+    Ok(FrameResult {
+        row: report::FrameRow {
+            frame: pick.ordinal,
+            time_s: pick.time_s,
+            mean_opacity: stats.mean,
+            std_opacity: stats.std_dev,
+            obscured_fraction: stats.obscured_fraction,
+        },
+        note: None,
+    })
+}
+
+/// Surface classes, for summaries.
+pub fn class_name(c: SurfaceClass) -> &'static str {
+    c.name()
+}
