@@ -166,16 +166,13 @@ fn display_field(frame: &SmokeFrame) -> (&'static str, &[f32]) {
     }
 }
 
-/// Samples `values` on a plane: rows of rays cast along the plane's horizontal axis, each
-/// pixel taking the value of the cell its centre lies in (trilinear for node data). Pixels in
-/// solids or outside the domain are NaN. Returns (nx, ny, values with row 0 at the bottom, extents).
-fn sample_plane(
-    domain: &Domain,
-    location: Location,
-    values: &[f32],
-    axis: usize,
-    coord: f64,
-) -> Result<(usize, usize, Vec<f32>, (f64, f64), (f64, f64)), RunError> {
+/// Samples `values` on a plane: each row is walked by a ray along the plane's horizontal axis
+/// from the low side, and, if a solid stops it early, by a second ray from the high side; each
+/// pixel takes the value of the cell its centre lies in (trilinear for node data). Pixels in
+/// solids, outside the domain, or between two solids of one row are NaN (no data). Returns
+/// (nx, ny, values with row 0 at the bottom, horizontal extent, vertical extent).
+#[allow(clippy::type_complexity)]
+fn sample_plane(domain: &Domain, location: Location, values: &[f32], axis: usize, coord: f64) -> Result<(usize, usize, Vec<f32>, (f64, f64), (f64, f64)), RunError> {
     let (lo, hi) = domain.bounds();
     let (ha, va) = match axis {
         0 => (1, 2),
@@ -185,45 +182,49 @@ fn sample_plane(
     let (hext, vext) = (hi[ha] - lo[ha], hi[va] - lo[va]);
     let nx = 480usize;
     let ny = ((nx as f64 * vext / hext).round() as usize).clamp(8, 960);
-    let tracer = Tracer::new(domain, Method::Exact).map_err(|e| RunError::Output {
-        path: "contour".into(),
-        message: e.to_string(),
-    })?;
+    let tracer = Tracer::new(domain, Method::Exact).map_err(|e| RunError::Output { path: "contour".into(), message: e.to_string() })?;
     let mut out = vec![f32::NAN; nx * ny];
     let mut segs = Vec::new();
+    let dh = hext / nx as f64;
+    // Rays start a hundredth of a pixel inside the domain.
+    let inset = 0.01 * dh;
     for r in 0..ny {
-        let v = lo[va] + (r as f64 + 0.5) / ny as f64 * vext;
-        let mut origin = [0.0; 3];
-        origin[axis] = coord;
-        origin[va] = v;
-        let mut dir = [0.0; 3];
-        dir[ha] = 1.0;
-        let dh = hext / nx as f64;
-        let mut col = 0usize;
-        while col < nx {
-            origin[ha] = lo[ha] + (col as f64 + 0.5) * dh;
-            let Some(ray) = Ray::new(origin, dir) else { break };
-            let Ok(hit) = tracer.trace(&ray, &mut segs) else {
-                col += 1;
-                continue;
-            };
-            let mut s = 0usize;
-            while col < nx {
-                let t = (col as f64 + 0.5) * dh - (origin[ha] - lo[ha]);
-                if t > hit.t {
-                    break;
-                }
-                while s < segs.len() && segs[s].t1 < t {
-                    s += 1;
-                }
-                let Some(seg) = segs.get(s) else { break };
-                out[r * nx + col] = match location {
-                    Location::Cell => values[seg.cell as usize],
-                    Location::Node => node_value(domain, values, seg.cell, ray.at(t)),
-                };
-                col += 1;
+        let row = &mut out[r * nx..(r + 1) * nx];
+        for forward in [true, false] {
+            if !forward && row.last().is_some_and(|v| !v.is_nan()) {
+                break;
             }
-            col += 1;
+            let mut origin = [0.0; 3];
+            origin[axis] = coord;
+            origin[va] = lo[va] + (r as f64 + 0.5) / ny as f64 * vext;
+            origin[ha] = if forward { lo[ha] + inset } else { hi[ha] - inset };
+            let mut dir = [0.0; 3];
+            dir[ha] = if forward { 1.0 } else { -1.0 };
+            let Some(ray) = Ray::new(origin, dir) else { continue };
+            let Ok(hit) = tracer.trace(&ray, &mut segs) else { continue };
+            for seg in &segs {
+                // Columns whose centres lie in this segment.
+                let (a, b) = if forward {
+                    (origin[ha] + seg.t0 - lo[ha], origin[ha] + seg.t1 - lo[ha])
+                } else {
+                    (origin[ha] - seg.t1 - lo[ha], origin[ha] - seg.t0 - lo[ha])
+                };
+                let first = ((a / dh - 0.5).ceil().max(0.0)) as usize;
+                let last = ((b / dh - 0.5).floor().min(nx as f64 - 1.0)) as isize;
+                for col in first..=last.max(-1) as usize {
+                    if last < 0 || col >= nx || !row[col].is_nan() {
+                        continue;
+                    }
+                    let t = if forward { (col as f64 + 0.5) * dh - (origin[ha] - lo[ha]) } else { (origin[ha] - lo[ha]) - (col as f64 + 0.5) * dh };
+                    if t > hit.t {
+                        continue;
+                    }
+                    row[col] = match location {
+                        Location::Cell => values[seg.cell as usize],
+                        Location::Node => node_value(domain, values, seg.cell, ray.at(t)),
+                    };
+                }
+            }
         }
     }
     Ok((nx, ny, out, (lo[ha], hi[ha]), (lo[va], hi[va])))

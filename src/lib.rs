@@ -17,5 +17,5 @@ pub mod run;
 pub mod scene;
 
 pub use error::{RunError, SceneError};
-pub use run::{render, RunSummary};
+pub use run::{render, render_case, RunSummary};
 pub use scene::Plan;

@@ -27,6 +27,9 @@ enum Command {
         /// No progress bar, no summary line.
         #[arg(long, short)]
         quiet: bool,
+        /// Print the wall time of each stage.
+        #[arg(long)]
+        timings: bool,
     },
     /// Describe a case: meshes, obstructions, vents, slices, SMOKE3D and Plot3D entries, times.
     Inspect {
@@ -56,7 +59,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Render { scene, threads, quiet } => {
+        Command::Render { scene, threads, quiet, timings } => {
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
             }
@@ -77,6 +80,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         ""
                     }
                 );
+            }
+            if timings {
+                let mut last = 0.0;
+                for (stage, t) in &summary.stages {
+                    eprintln!("{stage:>10}: {:8.3} s", t - last);
+                    last = *t;
+                }
+                eprintln!("{:>10}: {last:8.3} s", "total");
             }
             Ok(())
         }

@@ -37,6 +37,8 @@ pub struct RunSummary {
     pub table_reused: bool,
     /// Entries in the ray table.
     pub table_entries: usize,
+    /// Wall-clock seconds since the start at the end of each stage.
+    pub stages: Vec<(&'static str, f64)>,
 }
 
 /// Opens the case a plan names, whatever its format.
@@ -213,7 +215,14 @@ fn table_for(plan: &Plan, tracer: &Tracer, location: Location) -> Result<(RayTab
 
 /// Runs a plan. `quiet` hides the progress bar even on a terminal.
 pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
-    let mut case = open_case(plan)?;
+    let case = open_case(plan)?;
+    render_case(plan, case, quiet)
+}
+
+/// Runs a plan on a case already opened (or built in memory).
+pub fn render_case(plan: &Plan, mut case: Case, quiet: bool) -> Result<RunSummary, RunError> {
+    let clock = std::time::Instant::now();
+    let mut stages = Vec::new();
     let mut warnings = std::mem::take(&mut case.warnings);
     let reader = select_source(plan, &case)?;
     let info = reader.info().clone();
@@ -231,7 +240,9 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
         .map_err(|e| camera_error(plan, e))?;
     check_out_dir(plan)?;
 
+    stages.push(("open", clock.elapsed().as_secs_f64()));
     let (table, hits, table_reused) = table_for(plan, &tracer, info.location)?;
+    stages.push(("ray table", clock.elapsed().as_secs_f64()));
     let mut palette = plan.palette.clone();
     palette.per_surface = figures::surface_colours(plan, domain)?;
     let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), &palette, &plan.signs);
@@ -262,6 +273,7 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
         }
     }
     bar.finish_and_clear();
+    stages.push(("frames", clock.elapsed().as_secs_f64()));
     if !quantisation_notes.is_empty() {
         warnings.push(format!(
             "{} frame(s): {}",
@@ -281,7 +293,9 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
     let summary = figures::summary_json(plan, &case, &info, &rows, marks, table_reused, &table, &hits, &clear);
     report::write_json(plan.out_dir.join("summary.json"), &summary)?;
     figures::publish_gallery(plan)?;
+    stages.push(("figures", clock.elapsed().as_secs_f64()));
     Ok(RunSummary {
+        stages,
         out_dir: plan.out_dir.clone(),
         frames: rows.len(),
         source: info.label.clone(),
