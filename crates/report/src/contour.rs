@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::{ReportError, Result};
-use crate::font::{ensure_font, FONT_FAMILY};
+use crate::font::{ensure_font, tick_label, FONT_FAMILY};
 use crate::image::{write_png_raw, PixelFormat};
 
 /// Colour maps for scalar fields. Anchor colours are 8-bit sRGB, interpolated linearly between
@@ -164,6 +164,8 @@ fn draw<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc(p.x_label)
         .y_desc(p.y_label)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .label_style((FONT_FAMILY, 13))
         .axis_desc_style((FONT_FAMILY, 15))
         .draw()?;
@@ -190,6 +192,7 @@ fn draw<DB: DrawingBackend>(
         .disable_x_axis()
         .y_desc(p.colorbar_label)
         .y_labels(8)
+        .y_label_formatter(&tick_label)
         .label_style((FONT_FAMILY, 12))
         .axis_desc_style((FONT_FAMILY, 14))
         .draw()?;

@@ -26,3 +26,27 @@ pub(crate) fn ensure_font() -> bool {
         ok
     })
 }
+
+/// Tick label for an axis value: the value rounded to 6 significant digits, printed in Rust's
+/// shortest form ("50", "0.15", "0.00008"), so float noise never shows.
+pub(crate) fn tick_label(v: &f64) -> String {
+    let r: f64 = format!("{v:.5e}").parse().unwrap_or(*v);
+    if r == 0.0 {
+        "0".to_string()
+    } else {
+        format!("{r}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tick_labels_hide_float_noise() {
+        use super::tick_label;
+        assert_eq!(tick_label(&50.0), "50");
+        assert_eq!(tick_label(&(0.1 + 0.2)), "0.3");
+        assert_eq!(tick_label(&8e-5), "0.00008");
+        assert_eq!(tick_label(&-0.0), "0");
+        assert_eq!(tick_label(&123456789.0), "123457000");
+    }
+}

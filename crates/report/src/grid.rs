@@ -2,7 +2,7 @@
 //!
 //! Invariant: tiles are 8-bit sRGB RGB bytes, row 0 at the top (as written by
 //! [`crate::write_png_raw`]); they are placed row by row, `columns` per row, each centred in a cell
-//! as large as the largest tile, with a label strip below it; background white, label text black
+//! as large as the largest tile (or widest label), with a label strip below it; background white, label text black
 //! in the embedded font. Output is an 8-bit RGB PNG, deterministic.
 
 use std::path::Path;
@@ -28,6 +28,8 @@ pub struct Tile<'a> {
 
 /// Gap around tiles, pixels.
 const PAD: u32 = 10;
+/// Label font size, pixels.
+const LABEL_PX: f64 = 17.0;
 /// Height of the label strip under each tile, pixels.
 const LABEL_H: u32 = 26;
 
@@ -47,9 +49,22 @@ pub fn write_image_grid_png(path: impl AsRef<Path>, tiles: &[Tile], columns: usi
         check_size(path, t.width, t.height, 3, t.rgb.len())
             .map_err(|e| ReportError::input(path, format!("tile {k} ({:?}): {e}", t.label)))?;
     }
+    if !ensure_font() {
+        return Err(ReportError::Plot {
+            path: path.to_path_buf(),
+            message: "the embedded font was refused".into(),
+        });
+    }
     let cols = columns.min(tiles.len());
     let rows = tiles.len().div_ceil(cols);
-    let cell_w = tiles.iter().map(|t| t.width).max().unwrap_or(1);
+    let font = plotters::style::FontDesc::new(FontFamily::Name(FONT_FAMILY), LABEL_PX, FontStyle::Normal);
+    // Cells are as wide as the widest tile or label (so labels never overlap).
+    let label_w = tiles
+        .iter()
+        .map(|t| font.box_size(t.label).map_or(0, |b| b.0.saturating_add(8)))
+        .max()
+        .unwrap_or(0);
+    let cell_w = tiles.iter().map(|t| t.width).max().unwrap_or(1).max(label_w);
     let cell_h = tiles.iter().map(|t| t.height).max().unwrap_or(1);
     let size = |n: usize, cell: u32, extra: u32| -> Option<u32> {
         u32::try_from(n)
@@ -65,12 +80,6 @@ pub fn write_image_grid_png(path: impl AsRef<Path>, tiles: &[Tile], columns: usi
             path,
             format!("image grid {w}×{h} is larger than 2^28 pixels"),
         ));
-    }
-    if !ensure_font() {
-        return Err(ReportError::Plot {
-            path: path.to_path_buf(),
-            message: "the embedded font was refused".into(),
-        });
     }
     let (wu, hu) = (w as usize, h as usize);
     let mut buf = vec![255u8; wu * hu * 3];
@@ -96,7 +105,7 @@ pub fn write_image_grid_png(path: impl AsRef<Path>, tiles: &[Tile], columns: usi
     // Labels.
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let style = TextStyle::from((FONT_FAMILY, 17))
+        let style = TextStyle::from(font.clone())
             .color(&BLACK)
             .pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Center,

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 
 use crate::atomic::atomic_write_as;
 use crate::error::{ReportError, Result};
-use crate::font::{ensure_font, FONT_FAMILY};
+use crate::font::{ensure_font, tick_label, FONT_FAMILY};
 use crate::image::{write_png_raw, PixelFormat};
 
 /// One curve of a [`LinePlot`].
@@ -160,6 +160,8 @@ fn draw<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(plot.x_label)
         .y_desc(plot.y_label)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .label_style((FONT_FAMILY, 14))
         .axis_desc_style((FONT_FAMILY, 16))
         .light_line_style(RGBColor(238, 238, 238))
