@@ -202,7 +202,7 @@ fn contour_map_with_colour_bar() {
     let (w, h, color, px) = decode_png(&path);
     assert_eq!(color, png::ColorType::Rgb);
     assert_eq!(w, 900);
-    assert!(h >= 260 && h <= 600, "height from the 3:1 aspect: {h}");
+    assert!((260..=600).contains(&h), "height from the 3:1 aspect: {h}");
     // Rainbow ends: bottom of the map (low values) is blue, top (high values) red. Look along
     // the vertical centre line of the map area for pure-ish blue and red pixels.
     let at = |x: usize, y: usize| &px[(y * w as usize + x) * 3..(y * w as usize + x) * 3 + 3];
