@@ -15,6 +15,7 @@ use plotters::prelude::*;
 use crate::error::{ReportError, Result};
 use crate::font::{ensure_font, tick_label, FONT_FAMILY};
 use crate::image::{write_png_raw, PixelFormat};
+use crate::plot::{axis_range, guarded, MAX_AXIS_MAGNITUDE};
 
 /// Colour maps for scalar fields. Anchor colours are 8-bit sRGB, interpolated linearly between
 /// equally spaced anchors.
@@ -239,8 +240,12 @@ pub fn write_contour_png(path: impl AsRef<Path>, plot: &ContourPlot) -> Result<(
         }
     }
     let (lo, hi) = match plot.value_range {
-        Some((lo, hi)) if lo.is_finite() && hi.is_finite() && hi > lo => (lo, hi),
-        Some(r) => return bad(format!("value range {r:?} must be finite with max > min")),
+        Some((lo, hi)) if hi > lo && axis_range((lo as f64, hi as f64)) == Some((lo as f64, hi as f64)) => (lo, hi),
+        Some(r) => {
+            return bad(format!(
+                "value range {r:?} must be finite with max > min, magnitude ≤ {MAX_AXIS_MAGNITUDE:e} and a span above 1e-9 of it"
+            ))
+        }
         None => {
             let r = plot
                 .values
@@ -250,10 +255,14 @@ pub fn write_contour_png(path: impl AsRef<Path>, plot: &ContourPlot) -> Result<(
                     None => Some((v, v)),
                     Some((a, b)) => Some((a.min(v), b.max(v))),
                 });
-            match r {
-                Some((a, b)) if b > a => (a, b),
-                Some((a, _)) => (a - 0.5, a + 0.5),
-                None => (0.0, 1.0),
+            let (a, b) = r.unwrap_or((0.0, 1.0));
+            match axis_range((a as f64, b as f64)) {
+                Some((a, b)) => (a as f32, b as f32),
+                None => {
+                    return bad(format!(
+                        "values span {a:e}..{b:e}: beyond the drawable magnitude {MAX_AXIS_MAGNITUDE:e}; give value_range"
+                    ))
+                }
             }
         }
     };
@@ -266,8 +275,8 @@ pub fn write_contour_png(path: impl AsRef<Path>, plot: &ContourPlot) -> Result<(
             (900, h.round() as u32)
         }
     };
-    if !(200..=16384).contains(&w) || !(120..=16384).contains(&h) {
-        return bad(format!("image size {w}×{h} outside 200..=16384 × 120..=16384 pixels"));
+    if !(200..=8192).contains(&w) || !(120..=8192).contains(&h) {
+        return bad(format!("image size {w}×{h} outside 200..=8192 × 120..=8192 pixels"));
     }
     if !ensure_font() {
         return Err(ReportError::Plot {
@@ -276,12 +285,9 @@ pub fn write_contour_png(path: impl AsRef<Path>, plot: &ContourPlot) -> Result<(
         });
     }
     let mut buf = vec![255u8; w as usize * h as usize * 3];
-    {
+    guarded(path, || {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        draw(&root, plot, (lo, hi)).map_err(|e| ReportError::Plot {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    }
+        draw(&root, plot, (lo, hi))
+    })?;
     write_png_raw(path, w, h, PixelFormat::Rgb8, &buf)
 }

@@ -12,6 +12,7 @@ use plotters::prelude::*;
 use crate::error::{ReportError, Result};
 use crate::font::{ensure_font, FONT_FAMILY};
 use crate::image::{check_size, write_png_raw, PixelFormat};
+use crate::plot::guarded;
 
 /// One picture of an image grid.
 #[derive(Debug, Clone, Copy)]
@@ -75,10 +76,10 @@ pub fn write_image_grid_png(path: impl AsRef<Path>, tiles: &[Tile], columns: usi
     let (Some(w), Some(h)) = (size(cols, cell_w, 0), size(rows, cell_h, LABEL_H)) else {
         return Err(ReportError::input(path, "image grid size overflows"));
     };
-    if w as u64 * h as u64 > 1 << 28 {
+    if w as u64 * h as u64 > 1 << 26 {
         return Err(ReportError::input(
             path,
-            format!("image grid {w}×{h} is larger than 2^28 pixels"),
+            format!("image grid {w}×{h} is larger than 2^26 pixels"),
         ));
     }
     let (wu, hu) = (w as usize, h as usize);
@@ -103,7 +104,7 @@ pub fn write_image_grid_png(path: impl AsRef<Path>, tiles: &[Tile], columns: usi
         }
     }
     // Labels.
-    {
+    guarded(path, || {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         let style = TextStyle::from(font.clone())
             .color(&BLACK)
@@ -115,16 +116,9 @@ pub fn write_image_grid_png(path: impl AsRef<Path>, tiles: &[Tile], columns: usi
             let (ox, oy) = origin(k);
             let cx = (ox + cell_w as usize / 2) as i32;
             let cy = (oy + cell_h as usize + LABEL_H as usize / 2) as i32;
-            root.draw_text(t.label, &style, (cx, cy))
-                .map_err(|e| ReportError::Plot {
-                    path: path.to_path_buf(),
-                    message: e.to_string(),
-                })?;
+            root.draw_text(t.label, &style, (cx, cy))?;
         }
-        root.present().map_err(|e| ReportError::Plot {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    }
+        root.present()
+    })?;
     write_png_raw(path, w, h, PixelFormat::Rgb8, &buf)
 }

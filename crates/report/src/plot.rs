@@ -106,18 +106,40 @@ fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     })
 }
 
-fn widen((lo, hi): (f64, f64)) -> (f64, f64) {
-    if hi > lo {
-        (lo, hi)
-    } else {
-        (lo - 0.5, hi + 0.5)
+/// Largest axis magnitude handed to plotters: its pixel mapping and tick search overflow beyond
+/// this (seen with ±1e300), so larger data is refused with an input error.
+pub(crate) const MAX_AXIS_MAGNITUDE: f64 = 1e15;
+
+/// An axis range plotters can draw: `None` if not finite or beyond [`MAX_AXIS_MAGNITUDE`];
+/// a span that is empty or below 1e-9 of the magnitude (or 1e-12) is widened symmetrically
+/// to ±max(0.5, 1e-3 · magnitude) around its middle.
+pub(crate) fn axis_range((lo, hi): (f64, f64)) -> Option<(f64, f64)> {
+    let (lo, hi) = (lo.min(hi), lo.max(hi));
+    let scale = lo.abs().max(hi.abs());
+    if !(lo.is_finite() && hi.is_finite()) || scale > MAX_AXIS_MAGNITUDE {
+        return None;
     }
+    if hi - lo >= (scale * 1e-9).max(1e-12) {
+        return Some((lo, hi));
+    }
+    let mid = 0.5 * (lo + hi);
+    let h = (1e-3 * scale).max(0.5);
+    Some((mid - h, mid + h))
 }
 
-fn plot_err<E: std::error::Error + Send + Sync>(path: &Path, e: DrawingAreaErrorKind<E>) -> ReportError {
-    ReportError::Plot {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+/// Runs plotters drawing code, turning both its errors and any panic inside it into
+/// [`ReportError::Plot`] (plotters can panic on extreme ranges; this crate must not).
+pub(crate) fn guarded<E: std::fmt::Display>(path: &Path, f: impl FnOnce() -> std::result::Result<(), E>) -> Result<()> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(ReportError::Plot {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }),
+        Err(_) => Err(ReportError::Plot {
+            path: path.to_path_buf(),
+            message: "the plotting library panicked (extreme axis range?)".into(),
+        }),
     }
 }
 
@@ -125,31 +147,9 @@ fn plot_err<E: std::error::Error + Send + Sync>(path: &Path, e: DrawingAreaError
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     plot: &LinePlot,
+    (xr, yr): ((f64, f64), (f64, f64)),
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let xr = widen(
-        finite_range(
-            plot.series
-                .iter()
-                .flat_map(|s| s.x.iter().copied())
-                .chain(plot.marks.iter().map(|m| m.x)),
-        )
-        .unwrap_or((0.0, 1.0)),
-    );
-    let yr = match plot.y_range {
-        Some(r) => widen(r),
-        None => {
-            let (lo, hi) = finite_range(
-                plot.series
-                    .iter()
-                    .flat_map(|s| s.y.iter().copied())
-                    .chain(plot.marks.iter().map(|m| m.y)),
-            )
-            .unwrap_or((0.0, 1.0));
-            let lo = lo.min(0.0);
-            widen((lo, hi + 0.08 * (hi - lo)))
-        }
-    };
     let mut builder = ChartBuilder::on(root);
     builder.margin(16).x_label_area_size(48).y_label_area_size(72);
     if !plot.title.is_empty() {
@@ -222,11 +222,15 @@ fn draw<DB: DrawingBackend>(
     root.present()
 }
 
-fn check_plot(path: &Path, plot: &LinePlot) -> Result<()> {
-    if plot.size.0 < 64 || plot.size.1 < 64 || plot.size.0 > 16384 || plot.size.1 > 16384 {
+type Ranges = ((f64, f64), (f64, f64));
+
+/// Checks the plot and computes its axis ranges: x over the finite data and marks, y as given
+/// or from min(0, y_min) to y_max plus 8 %.
+fn check_plot(path: &Path, plot: &LinePlot) -> Result<Ranges> {
+    if plot.size.0 < 64 || plot.size.1 < 64 || plot.size.0 > 8192 || plot.size.1 > 8192 {
         return Err(ReportError::input(
             path,
-            format!("plot size {:?} outside 64..=16384 pixels", plot.size),
+            format!("plot size {:?} outside 64..=8192 pixels", plot.size),
         ));
     }
     for s in &plot.series {
@@ -242,37 +246,64 @@ fn check_plot(path: &Path, plot: &LinePlot) -> Result<()> {
             ));
         }
     }
+    let xs = plot
+        .series
+        .iter()
+        .flat_map(|s| s.x.iter().copied())
+        .chain(plot.marks.iter().map(|m| m.x));
+    let x = finite_range(xs).unwrap_or((0.0, 1.0));
+    let y = match plot.y_range {
+        Some(r) => r,
+        None => {
+            let ys = plot
+                .series
+                .iter()
+                .flat_map(|s| s.y.iter().copied())
+                .chain(plot.marks.iter().map(|m| m.y));
+            let (lo, hi) = finite_range(ys).unwrap_or((0.0, 1.0));
+            let lo = lo.min(0.0);
+            (lo, hi + 0.08 * (hi - lo))
+        }
+    };
+    let too_big = |axis: &str, r: (f64, f64)| {
+        ReportError::input(
+            path,
+            format!("{axis} axis range {r:?} cannot be drawn: values must be finite with magnitude ≤ {MAX_AXIS_MAGNITUDE:e}"),
+        )
+    };
+    let xr = axis_range(x).ok_or_else(|| too_big("x", x))?;
+    let yr = axis_range(y).ok_or_else(|| too_big("y", y))?;
     if !ensure_font() {
         return Err(ReportError::Plot {
             path: path.to_path_buf(),
             message: "the embedded font was refused".into(),
         });
     }
-    Ok(())
+    Ok((xr, yr))
 }
 
 /// Draws `plot` as a PNG (8-bit RGB).
 pub fn write_line_plot_png(path: impl AsRef<Path>, plot: &LinePlot) -> Result<()> {
     let path = path.as_ref();
-    check_plot(path, plot)?;
+    let ranges = check_plot(path, plot)?;
     let (w, h) = plot.size;
     let mut buf = vec![255u8; w as usize * h as usize * 3];
-    {
+    guarded(path, || {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        draw(&root, plot).map_err(|e| plot_err(path, e))?;
-    }
+        draw(&root, plot, ranges)
+    })?;
     write_png_raw(path, w, h, PixelFormat::Rgb8, &buf)
 }
 
 /// Draws `plot` as an SVG document (text uses `font-family="sans-serif"`).
 pub fn write_line_plot_svg(path: impl AsRef<Path>, plot: &LinePlot) -> Result<()> {
     let path = path.as_ref();
-    check_plot(path, plot)?;
+    let ranges = check_plot(path, plot)?;
     let mut svg = String::new();
-    {
+    guarded(path, || {
         let root = SVGBackend::with_string(&mut svg, plot.size).into_drawing_area();
-        draw(&root, plot).map_err(|e| plot_err(path, e))?;
-    }
+        draw(&root, plot, ranges)
+    })?;
     svg.push('\n');
     atomic_write_as(path, "writing SVG", |w| w.write_all(svg.as_bytes()))
 }
