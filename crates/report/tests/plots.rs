@@ -81,6 +81,12 @@ fn lambda_plot_png_and_svg() {
     assert!(svg.starts_with("<svg"), "{}", &svg[..60.min(svg.len())]);
     assert!(svg.contains(r#"width="800""#) && svg.contains(r#"height="500""#));
     assert!(svg.trim_end().ends_with("</svg>"));
+    assert_eq!(
+        svg.matches("<text").count(),
+        svg.matches("</text>").count(),
+        "text elements closed"
+    );
+    assert_eq!(svg.matches("<svg").count(), 1);
     assert!(
         svg.contains("A (t = 135 s)") && svg.contains("B (t = 200 s)"),
         "mark labels in SVG"
