@@ -172,7 +172,13 @@ fn display_field(frame: &SmokeFrame) -> (&'static str, &[f32]) {
 /// solids, outside the domain, or between two solids of one row are NaN (no data). Returns
 /// (nx, ny, values with row 0 at the bottom, horizontal extent, vertical extent).
 #[allow(clippy::type_complexity)]
-fn sample_plane(domain: &Domain, location: Location, values: &[f32], axis: usize, coord: f64) -> Result<(usize, usize, Vec<f32>, (f64, f64), (f64, f64)), RunError> {
+fn sample_plane(
+    domain: &Domain,
+    location: Location,
+    values: &[f32],
+    axis: usize,
+    coord: f64,
+) -> Result<(usize, usize, Vec<f32>, (f64, f64), (f64, f64)), RunError> {
     let (lo, hi) = domain.bounds();
     let (ha, va) = match axis {
         0 => (1, 2),
@@ -182,7 +188,10 @@ fn sample_plane(domain: &Domain, location: Location, values: &[f32], axis: usize
     let (hext, vext) = (hi[ha] - lo[ha], hi[va] - lo[va]);
     let nx = 480usize;
     let ny = ((nx as f64 * vext / hext).round() as usize).clamp(8, 960);
-    let tracer = Tracer::new(domain, Method::Exact).map_err(|e| RunError::Output { path: "contour".into(), message: e.to_string() })?;
+    let tracer = Tracer::new(domain, Method::Exact).map_err(|e| RunError::Output {
+        path: "contour".into(),
+        message: e.to_string(),
+    })?;
     let mut out = vec![f32::NAN; nx * ny];
     let mut segs = Vec::new();
     let dh = hext / nx as f64;
@@ -201,7 +210,9 @@ fn sample_plane(domain: &Domain, location: Location, values: &[f32], axis: usize
             let mut dir = [0.0; 3];
             dir[ha] = if forward { 1.0 } else { -1.0 };
             let Some(ray) = Ray::new(origin, dir) else { continue };
-            let Ok(hit) = tracer.trace(&ray, &mut segs) else { continue };
+            let Ok(hit) = tracer.trace(&ray, &mut segs) else {
+                continue;
+            };
             for seg in &segs {
                 // Columns whose centres lie in this segment.
                 let (a, b) = if forward {
@@ -215,7 +226,11 @@ fn sample_plane(domain: &Domain, location: Location, values: &[f32], axis: usize
                     if last < 0 || col >= nx || !row[col].is_nan() {
                         continue;
                     }
-                    let t = if forward { (col as f64 + 0.5) * dh - (origin[ha] - lo[ha]) } else { (origin[ha] - lo[ha]) - (col as f64 + 0.5) * dh };
+                    let t = if forward {
+                        (col as f64 + 0.5) * dh - (origin[ha] - lo[ha])
+                    } else {
+                        (origin[ha] - lo[ha]) - (col as f64 + 0.5) * dh
+                    };
                     if t > hit.t {
                         continue;
                     }

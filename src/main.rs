@@ -59,7 +59,12 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Render { scene, threads, quiet, timings } => {
+        Command::Render {
+            scene,
+            threads,
+            quiet,
+            timings,
+        } => {
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
             }

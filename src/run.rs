@@ -120,18 +120,51 @@ pub fn select_source<'c>(plan: &Plan, case: &'c Case) -> Result<&'c dyn FrameRea
     }
 }
 
-/// The output folder must not be inside the input's folder tree unless it is the folder the
-/// scene file sits in (outputs never go into input folders).
+/// An absolute path with `.` and `..` resolved, following symbolic links of the part that
+/// exists (so two spellings of one folder compare equal even before it is created).
+fn normalize(p: &Path) -> PathBuf {
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => out.push(other),
+        }
+    }
+    // Resolve links on the longest existing ancestor.
+    let mut head = out.clone();
+    let mut tail = Vec::new();
+    while !head.exists() {
+        match head.file_name() {
+            Some(n) => tail.push(n.to_os_string()),
+            None => break,
+        }
+        head.pop();
+    }
+    let mut res = std::fs::canonicalize(&head).unwrap_or(head);
+    for n in tail.into_iter().rev() {
+        res.push(n);
+    }
+    res
+}
+
+/// Outputs never go into input folders: the output folder must not be the input folder (the
+/// OpenFOAM case, or the folder of the `.smv` or VTK file) or lie inside it. Creates it.
 fn check_out_dir(plan: &Plan) -> Result<(), RunError> {
     let input_root = if plan.data_path.is_dir() {
         plan.data_path.clone()
     } else {
         plan.data_path.parent().map(Path::to_path_buf).unwrap_or_default()
     };
-    let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-    let (out, input) = (canon(&plan.out_dir), canon(&input_root));
-    let scene_dir = canon(plan.scene_path.parent().unwrap_or(Path::new(".")));
-    if out.starts_with(&input) && input != scene_dir {
+    let (out, input) = (normalize(&plan.out_dir), normalize(&input_root));
+    if out.starts_with(&input) {
         return Err(RunError::Output {
             path: plan.out_dir.clone(),
             message: format!(
@@ -191,9 +224,14 @@ fn progress(len: usize, what: &str) -> ProgressBar {
 }
 
 /// The ray table and hits, from `ray_table.bin` when its key matches, else traced and saved.
-fn table_for(plan: &Plan, tracer: &Tracer, location: Location) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
+fn table_for(
+    plan: &Plan,
+    previous: &Path,
+    tracer: &Tracer,
+    location: Location,
+) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
     let key = key::table_key(&plan.camera, plan.method, location, tracer.domain());
-    let path = plan.out_dir.join("ray_table.bin");
+    let path = previous.join("ray_table.bin");
     if plan.reuse_table {
         if let Ok(bytes) = std::fs::read(&path) {
             if let Ok(Some((table, hits))) = key::decode_table(&bytes, &key) {
@@ -208,7 +246,7 @@ fn table_for(plan: &Plan, tracer: &Tracer, location: Location) -> Result<(RayTab
     let (table, hits) = RayTable::build(tracer, &plan.camera, location)?;
     if plan.reuse_table {
         let bytes = key::encode_table(&table, &hits, &key);
-        report::atomic_write(&path, |w| w.write_all(&bytes))?;
+        report::atomic_write(plan.out_dir.join("ray_table.bin"), |w| w.write_all(&bytes))?;
     }
     Ok((table, hits, false))
 }
@@ -220,7 +258,41 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
 }
 
 /// Runs a plan on a case already opened (or built in memory).
-pub fn render_case(plan: &Plan, mut case: Case, quiet: bool) -> Result<RunSummary, RunError> {
+///
+/// Everything is written into a staging folder inside the output folder and moved into place
+/// only when the whole run has succeeded; on an error the staging folder is removed, so a failed
+/// run leaves no partial output (earlier outputs stay as they were).
+pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, RunError> {
+    let staging = plan.out_dir.join(format!(".sightline-staging-{}", std::process::id()));
+    let mut staged = plan.clone();
+    staged.out_dir = staging.clone();
+    staged.gallery_dir = None;
+    let result = render_staged(&staged, &plan.out_dir, case, quiet);
+    let moved = result.and_then(|mut summary| {
+        let entries = std::fs::read_dir(&staging).map_err(|e| RunError::Output {
+            path: staging.clone(),
+            message: e.to_string(),
+        })?;
+        for entry in entries {
+            let entry = entry.map_err(|e| RunError::Output {
+                path: staging.clone(),
+                message: e.to_string(),
+            })?;
+            let target = plan.out_dir.join(entry.file_name());
+            std::fs::rename(entry.path(), &target).map_err(|e| RunError::Output {
+                path: target.clone(),
+                message: e.to_string(),
+            })?;
+        }
+        summary.out_dir = plan.out_dir.clone();
+        figures::publish_gallery(plan)?;
+        Ok(summary)
+    });
+    let _ = std::fs::remove_dir_all(&staging);
+    moved
+}
+
+fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> Result<RunSummary, RunError> {
     let clock = std::time::Instant::now();
     let mut stages = Vec::new();
     let mut warnings = std::mem::take(&mut case.warnings);
@@ -241,7 +313,7 @@ pub fn render_case(plan: &Plan, mut case: Case, quiet: bool) -> Result<RunSummar
     check_out_dir(plan)?;
 
     stages.push(("open", clock.elapsed().as_secs_f64()));
-    let (table, hits, table_reused) = table_for(plan, &tracer, info.location)?;
+    let (table, hits, table_reused) = table_for(plan, previous, &tracer, info.location)?;
     stages.push(("ray table", clock.elapsed().as_secs_f64()));
     let mut palette = plan.palette.clone();
     palette.per_surface = figures::surface_colours(plan, domain)?;
@@ -292,7 +364,6 @@ pub fn render_case(plan: &Plan, mut case: Case, quiet: bool) -> Result<RunSummar
     figures::write_contours(plan, domain, reader, &picks, &info)?;
     let summary = figures::summary_json(plan, &case, &info, &rows, marks, table_reused, &table, &hits, &clear);
     report::write_json(plan.out_dir.join("summary.json"), &summary)?;
-    figures::publish_gallery(plan)?;
     stages.push(("figures", clock.elapsed().as_secs_f64()));
     Ok(RunSummary {
         stages,

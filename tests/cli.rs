@@ -1,0 +1,242 @@
+//! The command line end to end on the shipped room fire: outputs, determinism across thread
+//! counts, table reuse, and bad scenes (exit code 2, a message naming the key, no output).
+mod common;
+use common::*;
+
+#[test]
+fn render_writes_every_output_and_frames_csv_matches_the_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = room_fire_scene(dir.path(), "out", "times_s = [120.0, 240.0]", "animation = \"none\"");
+    let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("out");
+    for f in [
+        "optical_depth_0000.npy",
+        "opacity_0001.npy",
+        "opacity_0000.png",
+        "smoke_0001.png",
+        "view_0001.png",
+        "frames.csv",
+        "summary.json",
+        "lambda.png",
+        "lambda.svg",
+        "clear.png",
+        "ray_table.bin",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    // No staging folder or temporary file is left behind.
+    assert!(std::fs::read_dir(&out)
+        .unwrap()
+        .all(|e| !e.unwrap().file_name().to_string_lossy().starts_with('.')));
+    let csv = std::fs::read_to_string(out.join("frames.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frame,time_s,mean_opacity,std_opacity,obscured_fraction")
+    );
+    // Recompute the row of frame 1 from opacity_0001.npy (float32, 40×60, row 0 at the top).
+    let npy = std::fs::read(out.join("opacity_0001.npy")).unwrap();
+    let header_len = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    let header = String::from_utf8_lossy(&npy[10..10 + header_len]);
+    assert!(
+        header.contains("'descr': '<f4'") && header.contains("(40, 60)"),
+        "{header}"
+    );
+    let vals: Vec<f64> = npy[10 + header_len..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()) as f64)
+        .collect();
+    assert_eq!(vals.len(), 2400);
+    let mean = vals.iter().sum::<f64>() / 2400.0;
+    let std = (vals.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / 2399.0).sqrt();
+    let row: Vec<f64> = lines.nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(row[1], 240.0);
+    assert!(
+        (row[2] - mean).abs() < 2e-6 && (row[3] - std).abs() < 2e-6,
+        "{row:?} vs {mean} {std}"
+    );
+    assert!(mean > 0.05, "the room at 240 s is smoky");
+}
+
+#[test]
+fn outputs_are_identical_with_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = room_fire_scene(
+        dir.path(),
+        "out1",
+        "times_s = [60.0, 180.0, 300.0]",
+        "animation = \"apng\"",
+    );
+    let o = sightline(&["render", "-q", "--threads", "1", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene2 = std::fs::read_to_string(&scene).unwrap().replace("out1", "out2");
+    std::fs::write(&scene, scene2).unwrap();
+    let o = sightline(&["render", "-q", "--threads", "2", scene.to_str().unwrap()]);
+    assert!(o.status.success());
+    let (a, b) = (files(&dir.path().join("out1")), files(&dir.path().join("out2")));
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        if name.ends_with(".mp4") {
+            continue; // ffmpeg's own output, when it is installed
+        }
+        assert!(x == y, "{name} differs between 1 and 2 threads");
+    }
+}
+
+#[test]
+fn the_ray_table_is_reused_only_when_nothing_changed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = room_fire_scene(dir.path(), "out", "times_s = [200.0]", "animation = \"none\"");
+    let run = || {
+        let o = sightline(&["render", scene.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).contains("ray table reused")
+    };
+    assert!(!run());
+    let first = std::fs::read(dir.path().join("out/optical_depth_0000.npy")).unwrap();
+    assert!(run());
+    assert_eq!(
+        first,
+        std::fs::read(dir.path().join("out/optical_depth_0000.npy")).unwrap()
+    );
+    let moved = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("eye = [0.5, 15.0, 2.0]", "eye = [0.5, 14.0, 2.0]");
+    std::fs::write(&scene, moved).unwrap();
+    assert!(!run(), "a moved camera must rebuild the table");
+}
+
+fn expect_error(scene_text_edit: impl Fn(String) -> String, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = room_fire_scene(dir.path(), "out", "times_s = [60.0]", "");
+    let text = scene_text_edit(std::fs::read_to_string(&scene).unwrap());
+    std::fs::write(&scene, text).unwrap();
+    let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(needle), "expected '{needle}' in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let out = dir.path().join("out");
+    assert!(
+        !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+        "partial output left in {}",
+        out.display()
+    );
+}
+
+#[test]
+fn unknown_key_is_named() {
+    expect_error(
+        |s| {
+            s.replace("[trace]", "")
+                .replace("[output]", "[output]\ncolour_depth = 16")
+        },
+        "colour_depth",
+    );
+}
+
+#[test]
+fn wrong_type_is_named() {
+    expect_error(
+        |s| s.replace("resolution = [60, 40]", "resolution = \"big\""),
+        "resolution",
+    );
+}
+
+#[test]
+fn zero_viewport_is_named() {
+    expect_error(
+        |s| s.replace("viewport_width_m = 2.4", "viewport_width_m = 0.0"),
+        "viewport width must be positive",
+    );
+}
+
+#[test]
+fn resolution_over_the_limit() {
+    expect_error(
+        |s| s.replace("resolution = [60, 40]", "resolution = [100000, 100000]"),
+        "resolution",
+    );
+}
+
+#[test]
+fn eye_outside_the_domain() {
+    expect_error(
+        |s| s.replace("eye = [0.5, 15.0, 2.0]", "eye = [-3.0, 15.0, 2.0]"),
+        "camera.eye",
+    );
+}
+
+#[test]
+fn eye_inside_the_drop_ceiling() {
+    // The drop ceiling (x 2–3 m, z 7–10 m on the 1 m mesh) is cut out of the mesh: a solid.
+    expect_error(
+        |s| s.replace("eye = [0.5, 15.0, 2.0]", "eye = [2.5, 15.0, 8.5]"),
+        "camera.eye",
+    );
+}
+
+#[test]
+fn unknown_quantity_lists_what_exists() {
+    expect_error(|s| s.replace("[optics]", "[optics]\nsoot_density = \"soot\""), "soot");
+}
+
+#[test]
+fn unknown_preset_and_bad_method() {
+    expect_error(
+        |s| s.replace("preset = \"polystyrene\"", "preset = \"wood\""),
+        "optics.preset",
+    );
+    expect_error(
+        |s| s.replace("[frames]", "[trace]\nmethod = \"monte-carlo\"\n[frames]"),
+        "trace.method",
+    );
+    expect_error(
+        |s| s.replace("[frames]", "[trace]\nmethod = \"fixed-step\"\nstep_m = -1.0\n[frames]"),
+        "trace.step_m",
+    );
+}
+
+#[test]
+fn missing_data_is_named() {
+    expect_error(
+        |s| s.replace("examples/room_fire/data", "examples/room_fire/no_such_case"),
+        "no_such_case",
+    );
+}
+
+#[test]
+fn output_inside_the_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = room_fire_data();
+    let scene = room_fire_scene(
+        dir.path(),
+        &data.join("out").display().to_string(),
+        "times_s = [60.0]",
+        "",
+    );
+    let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("inside the input folder"));
+    assert!(!data.join("out").exists());
+}
+
+#[test]
+fn inspect_describes_the_room_fire() {
+    let data = room_fire_data();
+    let o = sightline(&["inspect", data.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("8910 cells"), "{text}");
+    assert!(
+        text.contains("doors") && text.contains("windows") && text.contains("61 frames"),
+        "{text}"
+    );
+    let o = sightline(&["inspect", "--json", data.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["mesh"]["cells"], 8910);
+}
