@@ -1,1 +1,370 @@
-//! FDS readers: `.smv`, 3-D slices, SMOKE3D, Plot3D.
+//! FDS readers: `.smv` index, 3-D slices (`.sf`), SMOKE3D (`.s3d`, `.s3dd`), Plot3D (`.q`).
+//!
+//! Role: [`open`] turns what an FDS 6.7–6.9 run left behind into a [`Case`]: the domain
+//! ([`Domain::Rectilinear`], one grid per GRID block, global ids in GRID order) and every smoke
+//! source found, best first: 3-D slice of EXTINCTION COEFFICIENT, 3-D slice of SOOT DENSITY,
+//! 3-D slices of DENSITY + SOOT MASS FRACTION, SMOKE3D density bytes (`.s3dd`), SMOKE3D opacity
+//! bytes (`.s3d`), then smoke-related Plot3D quantities. [`inspect`] reports what a case holds
+//! without building sources.
+//!
+//! Invariants: file names come from the `.smv` only (never derived); every error names the file
+//! and the line or byte offset; nothing is allocated before a header's claim is checked against
+//! the file size and [`Limits`]; frames are read one at a time by seeking. Units are SI (m, s,
+//! 1/m, kg/m³). The format facts used are those of `shared/formats/fds.md` (cited as §n).
+//!
+//! Missing data files: a file the `.smv` names but that does not exist is
+//! [`InputError::Missing`]; with [`FdsOptions::missing_mesh_as_clear`] that mesh is read as
+//! smoke-free (zeros) and a warning goes to [`Case::warnings`].
+//!
+//! ```no_run
+//! use sightline_input::fds::{open, FdsOptions};
+//! let case = open(std::path::Path::new("run/model.smv"), &FdsOptions::default()).unwrap();
+//! println!("{} sources, best: {}", case.sources.len(), case.sources[0].info().label);
+//! ```
+mod binary;
+mod geometry;
+mod inspect;
+mod plot3d;
+mod slice;
+mod smoke3d;
+mod smv;
+pub mod writer;
+
+pub use binary::{Endian, NamedBy};
+pub use geometry::{build_domain, DomainStats};
+pub use inspect::{inspect, InspectOptions, InspectedFile, InspectedMesh, Inspection};
+pub use plot3d::{Plot3dFile, Plot3dReader};
+pub use slice::{si_factor, slice_role, Slice3dReader, SliceFile, SlicePiece, SliceRole};
+pub use smoke3d::{decode_rle, Quantisation, Smoke3dFile, Smoke3dMode, Smoke3dReader, SzFile, SzLine};
+pub use smv::{
+    parse_smv, parse_smv_file, parse_version, ObjectEvent, Plot3dEntry, SliceEntry, SliceKind, Smoke3dEntry,
+    Smoke3dKeyword, Smv, SmvMesh, SmvObst, SmvSurface, SmvVent, MAX_SMV_BYTES,
+};
+
+use crate::{Case, FrameReader, InputError, Limits, Place, SourceKind};
+use sightline_field::{Domain, Location, MultiMesh, SmokeQuantity};
+use std::path::Path;
+
+/// Default mass extinction coefficient of soot (m²/kg) when the SMOKF3D line gives none (§4.3,
+/// Smokeview's default, FDS 6 User Guide).
+pub const DEFAULT_MASS_EXTINCTION: f64 = 8700.0;
+
+/// How to open an FDS case.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FdsOptions {
+    /// Read a mesh whose data file is missing as smoke-free (zeros) instead of failing; a warning
+    /// is pushed to [`Case::warnings`].
+    pub missing_mesh_as_clear: bool,
+    /// Limits on what headers may claim.
+    pub limits: Limits,
+    /// Force one source kind (only sources of that kind are returned; an error when there is none).
+    pub prefer: Option<SourceKind>,
+}
+
+/// Opens an FDS case from its `.smv` file.
+pub fn open(smv_path: &Path, options: &FdsOptions) -> Result<Case, InputError> {
+    let smv = parse_smv_file(smv_path, &options.limits)?;
+    let mut warnings = Vec::new();
+    let (domain, _stats) = build_domain(&smv, &mut warnings)?;
+    let sources = open_sources(&smv, &domain, options, &mut warnings)?;
+    if sources.is_empty() {
+        warnings.push(format!(
+            "{}: no smoke source found (no 3-D slice of extinction coefficient or soot density, no SMOKE3D soot file, no smoke-related Plot3D quantity)",
+            smv_path.display()
+        ));
+    }
+    Ok(Case {
+        domain: Domain::Rectilinear(domain),
+        sources,
+        warnings,
+        format: smv.format_name(),
+    })
+}
+
+fn named_by(smv: &Smv, line: usize) -> NamedBy {
+    NamedBy {
+        file: smv.path.clone(),
+        line,
+    }
+}
+
+/// Rank of a candidate source (lower is better).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Rank {
+    SliceExtinction,
+    SliceSootDensity,
+    SliceDensityMassFraction,
+    Smoke3dDensity,
+    Smoke3dOpacity,
+    Plot3d,
+}
+
+impl Rank {
+    fn kind(self) -> SourceKind {
+        match self {
+            Rank::SliceExtinction | Rank::SliceSootDensity | Rank::SliceDensityMassFraction => SourceKind::FdsSlice3d,
+            Rank::Smoke3dDensity => SourceKind::FdsSmoke3dDensity,
+            Rank::Smoke3dOpacity => SourceKind::FdsSmoke3d,
+            Rank::Plot3d => SourceKind::FdsPlot3d,
+        }
+    }
+}
+
+/// Key of one logical slice: pieces with equal keys form one source.
+#[derive(Debug, Clone, PartialEq)]
+struct SliceGroup {
+    kind: SliceKind,
+    role: SliceRole,
+    label: String,
+    slcf_index: Option<i64>,
+    id: Option<String>,
+    entries: Vec<usize>,
+}
+
+/// The 3-D slice entries of a `.smv` (bounds spanning all three axes), grouped into logical
+/// slices. Entries without bounds on their line are decided by the file header when it exists.
+fn slice_groups(smv: &Smv, limits: &Limits) -> Vec<SliceGroup> {
+    let mut groups: Vec<SliceGroup> = Vec::new();
+    for (ei, e) in smv.slices.iter().enumerate() {
+        if !matches!(e.kind, SliceKind::Node | SliceKind::Cell) {
+            continue;
+        }
+        let Some(role) = slice_role(&e.label) else { continue };
+        let is3d = match e.is_3d() {
+            Some(b) => b,
+            None => SliceFile::open(&smv.file_path(&e.file), None, limits)
+                .map(|f| f.bounds[0] < f.bounds[1] && f.bounds[2] < f.bounds[3] && f.bounds[4] < f.bounds[5])
+                .unwrap_or(false),
+        };
+        if !is3d {
+            continue;
+        }
+        let label = e.label.trim().to_ascii_uppercase();
+        let found = groups.iter_mut().find(|g| {
+            g.kind == e.kind
+                && g.label == label
+                && g.slcf_index == e.slcf_index
+                && g.id == e.id
+                && !g.entries.iter().any(|&k| smv.slices[k].mesh == e.mesh)
+        });
+        match found {
+            Some(g) => g.entries.push(ei),
+            None => groups.push(SliceGroup {
+                kind: e.kind,
+                role,
+                label,
+                slcf_index: e.slcf_index,
+                id: e.id.clone(),
+                entries: vec![ei],
+            }),
+        }
+    }
+    groups
+}
+
+fn location_of(kind: SliceKind) -> Location {
+    if kind == SliceKind::Cell {
+        Location::Cell
+    } else {
+        Location::Node
+    }
+}
+
+/// Opens the pieces of one slice group. Missing files: error, or skipped with a warning when
+/// `missing_mesh_as_clear`.
+fn open_pieces(
+    smv: &Smv,
+    domain: &MultiMesh,
+    g: &SliceGroup,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<SlicePiece>, String), InputError> {
+    let mut pieces = Vec::new();
+    let mut units = String::new();
+    for &ei in &g.entries {
+        let e = &smv.slices[ei];
+        let path = smv.file_path(&e.file);
+        let nb = named_by(smv, e.line);
+        let file = match SliceFile::open(&path, Some(&nb), &options.limits) {
+            Ok(f) => f,
+            Err(InputError::Missing { path, .. }) if options.missing_mesh_as_clear => {
+                warnings.push(format!(
+                    "{} is missing (named at {} line {}): mesh {} is treated as smoke-free for '{}'",
+                    path.display(),
+                    smv.path.display(),
+                    e.line,
+                    e.mesh,
+                    g.label
+                ));
+                continue;
+            }
+            Err(err) => return Err(err),
+        };
+        if let Some(b) = e.bounds {
+            if b != file.bounds {
+                return Err(InputError::malformed(
+                    &path,
+                    Place::Offset(slice::HEADER_BYTES - 28),
+                    format!(
+                        "the file's index bounds {:?} differ from the .smv's {:?} (line {})",
+                        file.bounds, b, e.line
+                    ),
+                ));
+            }
+        }
+        if file.trailing_bytes > 0 {
+            warnings.push(format!(
+                "{}: {} bytes after the last complete frame (a partly written frame) are ignored",
+                path.display(),
+                file.trailing_bytes
+            ));
+        }
+        if units.is_empty() {
+            units = if e.units.is_empty() {
+                file.units.clone()
+            } else {
+                e.units.clone()
+            };
+        }
+        pieces.push(SlicePiece::new(domain, e.mesh - 1, file, location_of(e.kind))?);
+    }
+    Ok((pieces, units))
+}
+
+fn slice_source(
+    smv: &Smv,
+    domain: &MultiMesh,
+    g: &SliceGroup,
+    partner: Option<&SliceGroup>,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Box<dyn FrameReader>, InputError> {
+    let first_line = g.entries.first().map(|&k| smv.slices[k].line).unwrap_or(0);
+    let (pieces, units) = open_pieces(smv, domain, g, options, warnings)?;
+    let quantity = match g.role {
+        SliceRole::Extinction => SmokeQuantity::Extinction,
+        SliceRole::SootDensity => SmokeQuantity::SootDensity,
+        _ => SmokeQuantity::DensityAndMassFraction,
+    };
+    let unit_err = |u: &str| InputError::Unsupported {
+        path: smv.path.clone(),
+        place: Place::Line(first_line),
+        message: format!("units '{u}' of slice '{}' are not understood", g.label),
+    };
+    let scale = si_factor(quantity, &units, false).ok_or_else(|| unit_err(&units))?;
+    let location = location_of(g.kind);
+    if pieces.is_empty() && !options.missing_mesh_as_clear {
+        return Err(InputError::Request {
+            message: format!("3-D slice '{}' has no readable piece", g.label),
+        });
+    }
+    let (label, second, units_all) = match partner {
+        Some(p) => {
+            let (mf, mf_units) = open_pieces(smv, domain, p, options, warnings)?;
+            let s2 = si_factor(quantity, &mf_units, true).ok_or_else(|| unit_err(&mf_units))?;
+            (
+                format!("{} x {}", g.label, p.label),
+                Some((mf, s2)),
+                format!("{units} x {mf_units}"),
+            )
+        }
+        None => (g.label.clone(), None, units),
+    };
+    if pieces.is_empty() {
+        return Err(InputError::Request {
+            message: format!("3-D slice '{label}': every piece is missing"),
+        });
+    }
+    let r = Slice3dReader::new(
+        domain, label, units_all, quantity, location, pieces, scale, second, warnings,
+    )?;
+    Ok(Box::new(r))
+}
+
+/// Opens every smoke source of a case, best first. The best source's errors are returned;
+/// errors in later sources become warnings (the source is skipped). With `prefer`, only that
+/// kind is considered and its absence is an error.
+pub fn open_sources(
+    smv: &Smv,
+    domain: &MultiMesh,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Box<dyn FrameReader>>, InputError> {
+    type Build<'a> = Box<dyn Fn(&mut Vec<String>) -> Result<Box<dyn FrameReader>, InputError> + 'a>;
+    let groups = slice_groups(smv, &options.limits);
+    let mut candidates: Vec<(Rank, String, Build)> = Vec::new();
+    for g in &groups {
+        let rank = match g.role {
+            SliceRole::Extinction => Rank::SliceExtinction,
+            SliceRole::SootDensity => Rank::SliceSootDensity,
+            _ => continue,
+        };
+        candidates.push((
+            rank,
+            format!("3-D slice {}", g.label),
+            Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, None, options, w)),
+        ));
+    }
+    // DENSITY + SOOT MASS FRACTION pairs: same kind, same meshes.
+    for g in groups.iter().filter(|g| g.role == SliceRole::GasDensity) {
+        let meshes: Vec<usize> = g.entries.iter().map(|&k| smv.slices[k].mesh).collect();
+        let partner = groups.iter().find(|p| {
+            p.role == SliceRole::SootMassFraction
+                && p.kind == g.kind
+                && p.entries.iter().map(|&k| smv.slices[k].mesh).collect::<Vec<_>>() == meshes
+        });
+        if let Some(p) = partner {
+            candidates.push((
+                Rank::SliceDensityMassFraction,
+                format!("3-D slices {} x {}", g.label, p.label),
+                Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, Some(p), options, w)),
+            ));
+        }
+    }
+    for (mode, rank) in [
+        (Smoke3dMode::Density, Rank::Smoke3dDensity),
+        (Smoke3dMode::Opacity, Rank::Smoke3dOpacity),
+    ] {
+        for (label, entries) in smoke3d::soot_groups(smv, mode) {
+            candidates.push((
+                rank,
+                format!("SMOKE3D {label} ({})", mode.name()),
+                Box::new(move |w: &mut Vec<String>| {
+                    smoke3d::open_source(smv, domain, &label, &entries, mode, options, w)
+                        .map(|r| Box::new(r) as Box<dyn FrameReader>)
+                }),
+            ));
+        }
+    }
+    for (label, entries, q) in plot3d::smoke_groups(smv) {
+        candidates.push((
+            Rank::Plot3d,
+            format!("Plot3D {label}"),
+            Box::new(move |w: &mut Vec<String>| {
+                plot3d::open_source(smv, domain, &label, &entries, q, options, w)
+                    .map(|r| Box::new(r) as Box<dyn FrameReader>)
+            }),
+        ));
+    }
+    candidates.sort_by_key(|c| c.0);
+    if let Some(kind) = options.prefer {
+        candidates.retain(|c| c.0.kind() == kind);
+        if candidates.is_empty() {
+            return Err(InputError::Request {
+                message: format!(
+                    "{}: no smoke source of the requested kind {kind:?} in this case",
+                    smv.path.display()
+                ),
+            });
+        }
+    }
+    let mut out: Vec<Box<dyn FrameReader>> = Vec::new();
+    for (i, (_, name, build)) in candidates.iter().enumerate() {
+        match build(warnings) {
+            Ok(r) => out.push(r),
+            Err(e) if i == 0 => return Err(e),
+            Err(e) => warnings.push(format!("source {name} skipped: {e}")),
+        }
+    }
+    Ok(out)
+}

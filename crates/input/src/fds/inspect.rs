@@ -1,0 +1,578 @@
+//! `inspect`: what an FDS case holds, for people (Display) and tools (JSON).
+//!
+//! Role: parse the `.smv`, build the domain, and describe every mesh, obstruction count, vent,
+//! slice / SMOKE3D / Plot3D entry (quantity, units, frames, times, value range) and the
+//! obstruction/vent events. A data file that is missing or unreadable does not stop the
+//! inspection: its entry gets a status line saying so.
+//!
+//! Invariants: value ranges come from reading every frame (exact; SMOKE3D soot bytes converted to
+//! K in 1/m, other SMOKE3D quantities reported as bytes 0..254) unless `scan_values` is false.
+//! Units as the files state them.
+use super::binary::NamedBy;
+use super::geometry::build_domain;
+use super::plot3d::Plot3dFile;
+use super::slice::SliceFile;
+use super::smoke3d::{byte_to_extinction, density_path, is_soot_entry, Smoke3dFile, SzFile};
+use super::smv::{parse_smv_file, SliceKind, Smoke3dKeyword};
+use crate::error::{InputError, Limits};
+use serde::Serialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Options of [`inspect`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct InspectOptions {
+    /// Limits on what headers may claim.
+    pub limits: Limits,
+    /// Read every frame to report value ranges (default true).
+    pub scan_values: bool,
+}
+
+impl Default for InspectOptions {
+    fn default() -> Self {
+        InspectOptions {
+            limits: Limits::default(),
+            scan_values: true,
+        }
+    }
+}
+
+/// One mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedMesh {
+    /// 1-based mesh number.
+    pub number: usize,
+    /// Mesh ID.
+    pub id: String,
+    /// Cells per axis.
+    pub cells: [usize; 3],
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
+    /// True when an axis has unequal cell widths.
+    pub stretched: bool,
+    /// Smallest cell width (m).
+    pub min_cell: f64,
+    /// Obstruction pieces listed for this mesh.
+    pub obstructions: usize,
+    /// Vents listed for this mesh.
+    pub vents: usize,
+}
+
+/// One data file named by the `.smv`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedFile {
+    /// Keyword (`SLCF`, `SLCC`, `SMOKF3D`, `PL3D`, …).
+    pub keyword: String,
+    /// 1-based mesh.
+    pub mesh: usize,
+    /// File name as the `.smv` gives it.
+    pub file: String,
+    /// `.smv` line.
+    pub line: usize,
+    /// Quantity label(s).
+    pub quantity: String,
+    /// Units.
+    pub units: String,
+    /// For slices: index bounds; for the others empty.
+    pub bounds: Vec<i64>,
+    /// For slices: spans all three axes.
+    pub is_3d: bool,
+    /// `ok`, or why the file could not be read (missing, malformed …).
+    pub status: String,
+    /// Frames found.
+    pub frames: usize,
+    /// Frame times (s).
+    pub times: Vec<f64>,
+    /// Value range (min, max) over all frames, in `range_units`.
+    pub range: Option<[f64; 2]>,
+    /// Units of `range`.
+    pub range_units: String,
+    /// Mass extinction coefficient on a SMOKF3D line (m²/kg).
+    pub mass_extinction: Option<f64>,
+    /// A `.s3dd` density file is present.
+    pub has_density_file: bool,
+}
+
+/// A quantity's range over all files that hold it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QuantityRange {
+    /// Keyword family (`slice`, `smoke3d`, `plot3d`).
+    pub family: String,
+    /// Quantity label.
+    pub quantity: String,
+    /// Units.
+    pub units: String,
+    /// Min over all readable files.
+    pub min: f64,
+    /// Max over all readable files.
+    pub max: f64,
+    /// Files counted.
+    pub files: usize,
+}
+
+/// An obstruction or vent event.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedEvent {
+    /// Keyword.
+    pub keyword: String,
+    /// 1-based mesh.
+    pub mesh: usize,
+    /// 1-based number within the mesh.
+    pub number: i64,
+    /// Time (s).
+    pub time: f64,
+}
+
+/// What a case holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Inspection {
+    /// The `.smv`.
+    pub smv: PathBuf,
+    /// `FDS a.b.c`.
+    pub format: String,
+    /// The version line as written.
+    pub version: Option<String>,
+    /// CHID.
+    pub chid: Option<String>,
+    /// TITLE.
+    pub title: Option<String>,
+    /// T_BEGIN, T_END.
+    pub times: Option<[f64; 2]>,
+    /// Meshes.
+    pub meshes: Vec<InspectedMesh>,
+    /// Domain bounds, lower corner (m).
+    pub domain_min: [f64; 3],
+    /// Domain bounds, upper corner (m).
+    pub domain_max: [f64; 3],
+    /// Total cells.
+    pub cells: usize,
+    /// Obstruction pieces (over all meshes).
+    pub obstructions: usize,
+    /// Thin obstructions (thickened to one cell).
+    pub thin_obstructions: usize,
+    /// Solid cells.
+    pub solid_cells: usize,
+    /// Vents (over all meshes).
+    pub vents: usize,
+    /// Openings on the outer boundary.
+    pub openings: usize,
+    /// Surface names in file order.
+    pub surfaces: Vec<String>,
+    /// Every slice, SMOKE3D and Plot3D file.
+    pub files: Vec<InspectedFile>,
+    /// Ranges per quantity.
+    pub quantities: Vec<QuantityRange>,
+    /// HIDE_OBST / SHOW_OBST events.
+    pub obstruction_events: Vec<InspectedEvent>,
+    /// OPEN_VENT / CLOSE_VENT events.
+    pub vent_events: Vec<InspectedEvent>,
+    /// Things to know (missing files, partly written frames, …).
+    pub messages: Vec<String>,
+}
+
+impl Inspection {
+    /// JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+}
+
+fn range_add(r: &mut Option<[f64; 2]>, a: f64, b: f64) {
+    *r = Some(match *r {
+        None => [a, b],
+        Some([x, y]) => [x.min(a), y.max(b)],
+    });
+}
+
+fn status_of(e: &InputError) -> String {
+    match e {
+        InputError::Missing { .. } => "missing (the file does not exist)".to_string(),
+        other => format!("unreadable: {other}"),
+    }
+}
+
+/// Inspects an FDS case. Only `.smv` and domain errors fail; data-file problems are reported
+/// per file.
+pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, InputError> {
+    let smv = parse_smv_file(smv_path, &options.limits)?;
+    let mut messages = Vec::new();
+    let (domain, stats) = build_domain(&smv, &mut messages)?;
+    let meshes = smv
+        .meshes
+        .iter()
+        .zip(domain.meshes())
+        .enumerate()
+        .map(|(i, (m, g))| InspectedMesh {
+            number: i + 1,
+            id: m.id.clone(),
+            cells: g.cells(),
+            min: g.min(),
+            max: g.max(),
+            stretched: g.is_stretched(),
+            min_cell: g.min_cell_size(),
+            obstructions: m.obsts.len(),
+            vents: m.vents.len(),
+        })
+        .collect();
+    let mut files = Vec::new();
+    let nb = |line: usize| NamedBy {
+        file: smv.path.clone(),
+        line,
+    };
+    for e in &smv.slices {
+        let mut f = InspectedFile {
+            keyword: e.kind.keyword().to_string(),
+            mesh: e.mesh,
+            file: e.file.clone(),
+            line: e.line,
+            quantity: e.label.clone(),
+            units: e.units.clone(),
+            bounds: e.bounds.map(|b| b.to_vec()).unwrap_or_default(),
+            is_3d: e.is_3d().unwrap_or(false),
+            status: "ok".into(),
+            frames: 0,
+            times: Vec::new(),
+            range: None,
+            range_units: e.units.clone(),
+            mass_extinction: None,
+            has_density_file: false,
+        };
+        if matches!(e.kind, SliceKind::Node | SliceKind::Cell | SliceKind::Terrain) {
+            match SliceFile::open(&smv.file_path(&e.file), Some(&nb(e.line)), &options.limits) {
+                Ok(sf) => {
+                    f.frames = sf.times.len();
+                    f.times = sf.times.clone();
+                    f.bounds = sf.bounds.to_vec();
+                    let b = sf.bounds;
+                    f.is_3d = b[0] < b[1] && b[2] < b[3] && b[4] < b[5];
+                    if sf.trailing_bytes > 0 {
+                        messages.push(format!(
+                            "{}: {} bytes of a partly written last frame ignored",
+                            e.file, sf.trailing_bytes
+                        ));
+                    }
+                    if options.scan_values {
+                        match sf.value_range() {
+                            Ok(Some((a, b))) => f.range = Some([a as f64, b as f64]),
+                            Ok(None) => {}
+                            Err(err) => f.status = status_of(&err),
+                        }
+                    }
+                }
+                Err(err) => f.status = status_of(&err),
+            }
+        } else {
+            f.status = "not read (geometry slice)".into();
+        }
+        files.push(f);
+    }
+    for e in &smv.smoke3d {
+        let path = smv.file_path(&e.file);
+        let soot = is_soot_entry(&e.label, e.mass_extinction);
+        let keyword = match e.keyword {
+            Smoke3dKeyword::F => "SMOKF3D",
+            Smoke3dKeyword::G => "SMOKG3D",
+            Smoke3dKeyword::Plain => "SMOKE3D",
+        };
+        let mut f = InspectedFile {
+            keyword: keyword.to_string(),
+            mesh: e.mesh,
+            file: e.file.clone(),
+            line: e.line,
+            quantity: e.label.clone(),
+            units: e.units.clone(),
+            bounds: Vec::new(),
+            is_3d: true,
+            status: "ok".into(),
+            frames: 0,
+            times: Vec::new(),
+            range: None,
+            range_units: if soot {
+                "1/m (K from opacity bytes)".into()
+            } else {
+                "byte (0..254)".into()
+            },
+            mass_extinction: e.mass_extinction,
+            has_density_file: density_path(&path).exists(),
+        };
+        if e.keyword == Smoke3dKeyword::Plain {
+            f.status = "not read (smokezip SMOKE3D file without record markers)".into();
+            files.push(f);
+            continue;
+        }
+        match Smoke3dFile::open(&path, Some(&nb(e.line)), &options.limits) {
+            Ok(sf) => {
+                f.frames = sf.frames.len();
+                f.times = sf.frames.iter().map(|x| x.time).collect();
+                let szp = super::smoke3d::sz_path(&path);
+                if szp.exists() {
+                    if let Err(err) = SzFile::open(&szp).and_then(|sz| sz.check(&sf)) {
+                        messages.push(format!("{}: {err}", e.file));
+                    }
+                }
+                if options.scan_values {
+                    let mesh = domain.meshes().get(e.mesh - 1);
+                    let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
+                    let mut r: Option<[f64; 2]> = None;
+                    for fi in 0..sf.frames.len() {
+                        match sf.frame_bytes(fi) {
+                            Ok(bytes) => {
+                                let lo = bytes.iter().copied().min().unwrap_or(0);
+                                let hi = bytes.iter().copied().max().unwrap_or(0);
+                                if soot {
+                                    range_add(&mut r, byte_to_extinction(lo, dx), byte_to_extinction(hi, dx));
+                                } else {
+                                    range_add(&mut r, lo as f64, hi as f64);
+                                }
+                            }
+                            Err(err) => {
+                                f.status = status_of(&err);
+                                break;
+                            }
+                        }
+                    }
+                    f.range = r;
+                }
+            }
+            Err(err) => {
+                if matches!(err, InputError::Missing { .. }) {
+                    messages.push(format!(
+                        "{} (mesh {}, {}) is missing: the .smv names it at line {}",
+                        e.file, e.mesh, e.label, e.line
+                    ));
+                }
+                f.status = status_of(&err);
+            }
+        }
+        files.push(f);
+    }
+    for e in &smv.plot3d {
+        let labels: Vec<String> = e.quantities.iter().map(|q| q.0.clone()).collect();
+        let units: Vec<String> = e.quantities.iter().map(|q| q.2.clone()).collect();
+        let mut f = InspectedFile {
+            keyword: "PL3D".into(),
+            mesh: e.mesh,
+            file: e.file.clone(),
+            line: e.line,
+            quantity: labels.join(", "),
+            units: units.join(", "),
+            bounds: Vec::new(),
+            is_3d: true,
+            status: "ok".into(),
+            frames: 0,
+            times: vec![e.time],
+            range: None,
+            range_units: units.first().cloned().unwrap_or_default(),
+            mass_extinction: None,
+            has_density_file: false,
+        };
+        match Plot3dFile::open(&smv.file_path(&e.file), Some(&nb(e.line)), &options.limits) {
+            Ok(q) => {
+                f.frames = 1;
+                if options.scan_values {
+                    let mut ranges = Vec::new();
+                    for k in 0..5 {
+                        match q.read_quantity(k) {
+                            Ok(v) => {
+                                let lo = v.iter().copied().fold(f32::INFINITY, f32::min) as f64;
+                                let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
+                                if k == 0 {
+                                    f.range = Some([lo, hi]);
+                                }
+                                ranges.push(format!(
+                                    "{}: {lo:.4}..{hi:.4} {}",
+                                    labels.get(k).map(String::as_str).unwrap_or("?"),
+                                    units.get(k).map(String::as_str).unwrap_or("")
+                                ));
+                            }
+                            Err(err) => {
+                                f.status = status_of(&err);
+                                break;
+                            }
+                        }
+                    }
+                    if f.status == "ok" {
+                        f.status = format!("ok ({})", ranges.join("; "));
+                    }
+                }
+            }
+            Err(err) => f.status = status_of(&err),
+        }
+        files.push(f);
+    }
+    // Per-quantity ranges.
+    let mut quantities: Vec<QuantityRange> = Vec::new();
+    for f in &files {
+        let Some([a, b]) = f.range else { continue };
+        let family = match f.keyword.as_str() {
+            "PL3D" => "plot3d",
+            "SMOKF3D" | "SMOKG3D" | "SMOKE3D" => "smoke3d",
+            _ => "slice",
+        };
+        let q = if family == "plot3d" {
+            f.quantity.split(", ").next().unwrap_or("").to_string()
+        } else {
+            f.quantity.clone()
+        };
+        match quantities
+            .iter_mut()
+            .find(|x| x.family == family && x.quantity == q && x.units == f.range_units)
+        {
+            Some(x) => {
+                x.min = x.min.min(a);
+                x.max = x.max.max(b);
+                x.files += 1;
+            }
+            None => quantities.push(QuantityRange {
+                family: family.into(),
+                quantity: q,
+                units: f.range_units.clone(),
+                min: a,
+                max: b,
+                files: 1,
+            }),
+        }
+    }
+    let ev = |v: &[super::smv::ObjectEvent]| {
+        v.iter()
+            .map(|e| InspectedEvent {
+                keyword: e.keyword.clone(),
+                mesh: e.mesh,
+                number: e.number,
+                time: e.time,
+            })
+            .collect()
+    };
+    let (lo, hi) = domain.bounds();
+    Ok(Inspection {
+        smv: smv.path.clone(),
+        format: smv.format_name(),
+        version: smv.version.clone(),
+        chid: smv.chid.clone(),
+        title: smv.title.clone(),
+        times: smv.times.map(|(a, b)| [a, b]),
+        meshes,
+        domain_min: lo,
+        domain_max: hi,
+        cells: domain.cell_count(),
+        obstructions: stats.obstructions,
+        thin_obstructions: stats.thin_obstructions,
+        solid_cells: stats.solid_cells,
+        vents: smv.meshes.iter().map(|m| m.vents.len()).sum(),
+        openings: stats.openings,
+        surfaces: smv.surfaces.iter().map(|s| s.name.clone()).collect(),
+        files,
+        quantities,
+        obstruction_events: ev(&smv.obst_events),
+        vent_events: ev(&smv.vent_events),
+        messages,
+    })
+}
+
+fn times_text(t: &[f64]) -> String {
+    match t {
+        [] => "no frames".into(),
+        [a] => format!("1 frame at t = {a} s"),
+        [a, .., b] => format!("{} frames, t = {a} … {b} s", t.len()),
+    }
+}
+
+impl fmt::Display for Inspection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "{}: {}", self.smv.display(), self.format)?;
+        if let Some(v) = &self.version {
+            writeln!(f, "  version line: {v}")?;
+        }
+        if let Some(c) = &self.chid {
+            writeln!(f, "  CHID: {c}")?;
+        }
+        if let Some([a, b]) = self.times {
+            writeln!(f, "  run time: {a} … {b} s")?;
+        }
+        writeln!(
+            f,
+            "  domain: ({:.3}, {:.3}, {:.3}) … ({:.3}, {:.3}, {:.3}) m, {} meshes, {} cells",
+            self.domain_min[0],
+            self.domain_min[1],
+            self.domain_min[2],
+            self.domain_max[0],
+            self.domain_max[1],
+            self.domain_max[2],
+            self.meshes.len(),
+            self.cells
+        )?;
+        for m in &self.meshes {
+            writeln!(
+                f,
+                "  mesh {:>3} '{}': {} x {} x {} cells, ({:.3}, {:.3}, {:.3}) … ({:.3}, {:.3}, {:.3}) m, {}, min cell {:.4} m, {} obstructions, {} vents",
+                m.number,
+                m.id,
+                m.cells[0],
+                m.cells[1],
+                m.cells[2],
+                m.min[0],
+                m.min[1],
+                m.min[2],
+                m.max[0],
+                m.max[1],
+                m.max[2],
+                if m.stretched { "stretched" } else { "uniform" },
+                m.min_cell,
+                m.obstructions,
+                m.vents
+            )?;
+        }
+        writeln!(
+            f,
+            "  obstructions: {} pieces ({} thin), {} solid cells; vents: {}, openings to ambient: {}",
+            self.obstructions, self.thin_obstructions, self.solid_cells, self.vents, self.openings
+        )?;
+        writeln!(f, "  files:")?;
+        for x in &self.files {
+            let range = match x.range {
+                Some([a, b]) => format!(", range {a:.6} … {b:.6} {}", x.range_units),
+                None => String::new(),
+            };
+            let extra = match (x.keyword.as_str(), x.is_3d) {
+                ("SLCF" | "SLCC", true) => " 3-D",
+                ("SLCF" | "SLCC", false) => " plane",
+                _ => "",
+            };
+            let km = x.mass_extinction.map(|k| format!(", K_m {k}")).unwrap_or_default();
+            writeln!(
+                f,
+                "    {}{extra} mesh {} {} [{} {}]{km}: {}{range} — {}",
+                x.keyword,
+                x.mesh,
+                x.file,
+                x.quantity,
+                x.units,
+                times_text(&x.times),
+                x.status
+            )?;
+        }
+        if !self.quantities.is_empty() {
+            writeln!(f, "  value ranges:")?;
+            for q in &self.quantities {
+                writeln!(
+                    f,
+                    "    {} {}: {:.6} … {:.6} {} ({} files)",
+                    q.family, q.quantity, q.min, q.max, q.units, q.files
+                )?;
+            }
+        }
+        for e in self.obstruction_events.iter().chain(self.vent_events.iter()) {
+            writeln!(
+                f,
+                "  event: {} mesh {} #{} at t = {} s",
+                e.keyword, e.mesh, e.number, e.time
+            )?;
+        }
+        for m in &self.messages {
+            writeln!(f, "  note: {m}")?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,244 @@
+//! Tests on the real FDS output under /work/shared/data/fds_real (skipped when absent).
+use sightline_input::fds::{self, InspectOptions};
+use std::path::{Path, PathBuf};
+
+fn real(case: &str) -> Option<PathBuf> {
+    let d = Path::new("/work/shared/data/fds_real").join(case);
+    if !d.exists() {
+        eprintln!(
+            "skipped: {} is absent (real data exists only on the development machines)",
+            d.display()
+        );
+        return None;
+    }
+    let smv = std::fs::read_dir(&d)
+        .ok()?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|x| x == "smv"))?;
+    Some(smv)
+}
+
+const CASES: [&str; 6] = [
+    "fds_toolbox_demohaus2",
+    "fdsreader_smoke_sensor",
+    "fdsreader_vort3d_plot3d",
+    "fdsvismap_room_fire",
+    "pyfdstools_hfg_slice",
+    "pyfdstools_stretched_mesh",
+];
+
+#[test]
+fn inspect_every_real_case() {
+    for c in CASES {
+        let Some(smv) = real(c) else { return };
+        let ins = fds::inspect(&smv, &InspectOptions::default()).unwrap_or_else(|e| panic!("{c}: {e}"));
+        println!("{ins}");
+        assert!(!ins.meshes.is_empty());
+        let json = ins.to_json();
+        assert!(json.contains("\"meshes\""));
+    }
+}
+
+use sightline_field::{Domain, Location, SmokeFrame};
+use sightline_input::fds::{writer, FdsOptions, SliceFile};
+use sightline_input::{InputError, Limits, SourceKind};
+
+/// The mesh-6 SMOKE3D file of the room fire is absent: open fails naming it, unless the mesh
+/// may be read as clear, which then warns.
+#[test]
+fn room_fire_missing_s3d_is_named_and_optional() {
+    let Some(smv) = real("fdsvismap_room_fire") else { return };
+    match fds::open(&smv, &FdsOptions::default()) {
+        Err(InputError::Missing { path, place, .. }) => {
+            assert!(path.ends_with("model_6_1.s3d"), "{}", path.display());
+            assert_eq!(place, sightline_input::Place::Line(1805));
+        }
+        other => panic!("expected Missing, got {other:?}"),
+    }
+    let opts = FdsOptions {
+        missing_mesh_as_clear: true,
+        ..FdsOptions::default()
+    };
+    let case = fds::open(&smv, &opts).unwrap();
+    assert!(
+        case.warnings.iter().any(|w| w.contains("model_6_1.s3d")),
+        "{:?}",
+        case.warnings
+    );
+    assert_eq!(case.format, "FDS 6.7.9");
+    let src = &case.sources[0];
+    assert_eq!(src.info().kind, SourceKind::FdsSmoke3d);
+    assert_eq!(src.info().location, Location::Node);
+    assert_eq!(src.info().times.len(), 151);
+    let Domain::Rectilinear(mm) = &case.domain else {
+        panic!()
+    };
+    assert_eq!(mm.meshes().len(), 8);
+    let frame = src.read(150).unwrap();
+    assert_eq!(frame.len(), mm.node_count());
+    // Mesh 6 (index 5) reads as zeros.
+    let (a, b) = (mm.node_offset(5) as usize, mm.node_offset(6) as usize);
+    let SmokeFrame::Extinction(v) = frame else { panic!() };
+    assert!(v[a..b].iter().all(|&x| x == 0.0));
+    assert!(v.iter().any(|&x| x > 0.1));
+}
+
+/// s3d-inverted K against the cell-centred SOOT EXTINCTION COEFFICIENT plane at z = 2 m
+/// (cells 2.0–2.1 m): each slice cell is compared with the mean of its 8 corner nodes from the
+/// s3d. fds.md §4.3 reports ~2 % agreement in the mean; asserted within 5 %.
+#[test]
+fn room_fire_s3d_matches_extinction_slice() {
+    let Some(smv) = real("fdsvismap_room_fire") else { return };
+    let opts = FdsOptions {
+        missing_mesh_as_clear: true,
+        prefer: Some(SourceKind::FdsSmoke3d),
+        ..FdsOptions::default()
+    };
+    let case = fds::open(&smv, &opts).unwrap();
+    let Domain::Rectilinear(mm) = &case.domain else {
+        panic!()
+    };
+    let src = &case.sources[0];
+    let dir = smv.parent().unwrap();
+    let (mut sum_slice, mut sum_s3d, mut n) = (0f64, 0f64, 0usize);
+    let s3d_times = src.info().times.clone();
+    let frames: Vec<SmokeFrame> = (0..s3d_times.len()).step_by(10).map(|f| src.read(f).unwrap()).collect();
+    for m in [0usize, 1, 2, 3, 4, 6, 7] {
+        let sf = SliceFile::open(&dir.join(format!("model_{}_3.sf", m + 1)), None, &Limits::default()).unwrap();
+        assert_eq!(sf.bounds, [0, 50, 0, 50, 21, 21]);
+        let g = &mm.meshes()[m];
+        let off = mm.node_offset(m) as usize;
+        for (fi, f) in (0..s3d_times.len()).step_by(10).enumerate() {
+            // Nearest slice frame in time.
+            let t = s3d_times[f];
+            let (sfi, _) = sf
+                .times
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs()))
+                .unwrap();
+            assert!((sf.times[sfi] - t).abs() < 0.1, "t {t} vs {}", sf.times[sfi]);
+            let vals = sf.read_frame(sfi).unwrap();
+            let SmokeFrame::Extinction(k) = &frames[fi] else {
+                panic!()
+            };
+            for j in 0..50 {
+                for i in 0..50 {
+                    // File index (ii, jj) = (i+1, j+1): cell (i, j, 20).
+                    let ks = vals[(i + 1) + 51 * (j + 1)] as f64;
+                    let mut kn = 0f64;
+                    for (di, dj, dk) in (0..8).map(|c| (c & 1, (c >> 1) & 1, (c >> 2) & 1)) {
+                        kn += k[off + g.node_index(i + di, j + dj, 20 + dk)] as f64;
+                    }
+                    sum_slice += ks;
+                    sum_s3d += kn / 8.0;
+                    n += 1;
+                }
+            }
+        }
+    }
+    let ratio = sum_s3d / sum_slice;
+    println!(
+        "room fire z = 2 m: mean K slice {:.5} 1/m, mean K from s3d {:.5} 1/m, ratio {ratio:.4} over {n} cell-frames",
+        sum_slice / n as f64,
+        sum_s3d / n as f64
+    );
+    assert!(sum_slice > 0.0);
+    assert!((ratio - 1.0).abs() < 0.05, "ratio {ratio}");
+}
+
+/// The fixture writer reproduces the real 3-D slice files byte for byte from the parsed values.
+#[test]
+fn writer_reproduces_real_3d_slices() {
+    let Some(smv) = real("pyfdstools_stretched_mesh") else {
+        return;
+    };
+    let dir = smv.parent().unwrap();
+    for m in 1..=14 {
+        let p = dir.join(format!("stretched_mesh_example_{m}_1.sf"));
+        let sf = SliceFile::open(&p, None, &Limits::default()).unwrap();
+        assert_eq!(sf.times.len(), 3);
+        let frames: Vec<(f32, Vec<f32>)> = (0..3)
+            .map(|f| (sf.times[f] as f32, sf.read_frame(f).unwrap()))
+            .collect();
+        let b = sf.bounds.map(|x| x as i32);
+        let bytes = writer::slice_file(&sf.label, &sf.short_label, &sf.units, b, &frames);
+        let real = std::fs::read(&p).unwrap();
+        assert_eq!(bytes.len(), real.len(), "{}", p.display());
+        assert!(bytes == real, "{} differs from the writer's bytes", p.display());
+    }
+}
+
+/// The 3-D node slice of the stretched case assembled over 14 meshes of 3 resolutions: nodes
+/// that two meshes share (same coordinates) carry nearly the same temperature in both pieces (FDS
+/// computes interface nodes from the same cells via ghost cells; coarse/fine interfaces differ a
+/// little): mean spread < 0.1 °C, worst < 1.5 °C.
+#[test]
+fn stretched_3d_slice_assembles_consistently() {
+    let Some(smv_path) = real("pyfdstools_stretched_mesh") else {
+        return;
+    };
+    let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
+    assert!(smv.meshes.iter().all(|m| m.nodes[2]
+        .windows(3)
+        .any(|w| ((w[2] - w[1]) - (w[1] - w[0])).abs() > 1.0)));
+    let mut warnings = Vec::new();
+    let (mm, _) = fds::build_domain(&smv, &mut warnings).unwrap();
+    let mut pieces = Vec::new();
+    for e in &smv.slices {
+        assert_eq!(e.is_3d(), Some(true));
+        let f = SliceFile::open(&smv.file_path(&e.file), None, &Limits::default()).unwrap();
+        pieces.push(fds::SlicePiece::new(&mm, e.mesh - 1, f, Location::Node).unwrap());
+    }
+    let r = fds::Slice3dReader::new(
+        &mm,
+        "TEMPERATURE".into(),
+        "C".into(),
+        sightline_field::SmokeQuantity::SootDensity,
+        Location::Node,
+        pieces,
+        1.0,
+        None,
+        &mut warnings,
+    )
+    .unwrap();
+    use sightline_input::FrameReader;
+    let SmokeFrame::SootDensity(v) = r.read(2).unwrap() else {
+        panic!()
+    };
+    assert!(v.iter().all(|&t| t > 0.0), "every node of every mesh is covered");
+    // Shared nodes.
+    let mut pos: std::collections::HashMap<(i64, i64, i64), Vec<f32>> = Default::default();
+    for (m, g) in mm.meshes().iter().enumerate() {
+        let off = mm.node_offset(m) as usize;
+        let [nx, ny, nz] = g.cells();
+        for k in 0..=nz {
+            for j in 0..=ny {
+                for i in 0..=nx {
+                    let key = (
+                        (g.nodes(0)[i] * 10.0).round() as i64,
+                        (g.nodes(1)[j] * 10.0).round() as i64,
+                        (g.nodes(2)[k] * 10.0).round() as i64,
+                    );
+                    pos.entry(key).or_default().push(v[off + g.node_index(i, j, k)]);
+                }
+            }
+        }
+    }
+    let shared: Vec<&Vec<f32>> = pos.values().filter(|x| x.len() > 1).collect();
+    assert!(shared.len() > 100, "{} shared nodes", shared.len());
+    let spread: Vec<f32> = shared
+        .iter()
+        .map(|x| x.iter().copied().fold(f32::MIN, f32::max) - x.iter().copied().fold(f32::MAX, f32::min))
+        .collect();
+    let worst = spread.iter().copied().fold(0f32, f32::max);
+    let mean = spread.iter().sum::<f32>() / spread.len() as f32;
+    // A wrong index mapping mixes heights (the temperature spans 3.8–27.6 C with height), which
+    // gives disagreements of several degrees.
+    println!(
+        "{} shared nodes, mean disagreement {mean} C, worst {worst} C",
+        shared.len()
+    );
+    assert!(mean < 0.1 && worst < 1.5, "mean {mean}, worst {worst}");
+}
