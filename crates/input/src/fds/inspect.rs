@@ -179,6 +179,17 @@ impl Inspection {
     }
 }
 
+/// True when an axis has unequal cell widths beyond the rounding of the `.smv`'s 5-decimal node
+/// coordinates (each width is then off by at most 1e-5 m).
+fn is_stretched(g: &sightline_field::RectGrid) -> bool {
+    (0..3).any(|a| {
+        let n = g.nodes(a);
+        let first = n[1] - n[0];
+        n.windows(2)
+            .any(|w| ((w[1] - w[0]) - first).abs() > 2e-5 + 1e-6 * first.abs())
+    })
+}
+
 fn range_add(r: &mut Option<[f64; 2]>, a: f64, b: f64) {
     *r = Some(match *r {
         None => [a, b],
@@ -210,7 +221,7 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
             cells: g.cells(),
             min: g.min(),
             max: g.max(),
-            stretched: g.is_stretched(),
+            stretched: is_stretched(g),
             min_cell: g.min_cell_size(),
             obstructions: m.obsts.len(),
             vents: m.vents.len(),

@@ -281,6 +281,23 @@ fn slice_source(
     Ok(Box::new(r))
 }
 
+/// Opens the best SMOKE3D soot source (`.s3d` opacity bytes) as its concrete type, for callers
+/// that want [`Smoke3dReader::quantisation`]. `None` when the case has no soot SMOKE3D entry.
+pub fn open_smoke3d(
+    smv: &Smv,
+    domain: &MultiMesh,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Smoke3dReader>, InputError> {
+    let mode = Smoke3dMode::Opacity;
+    match smoke3d::soot_groups(smv, mode).into_iter().next() {
+        Some((label, entries)) => {
+            smoke3d::open_source(smv, domain, &label, &entries, mode, options, warnings).map(Some)
+        }
+        None => Ok(None),
+    }
+}
+
 /// Opens every smoke source of a case, best first. The best source's errors are returned;
 /// errors in later sources become warnings (the source is skipped). With `prefer`, only that
 /// kind is considered and its absence is an error.
