@@ -555,7 +555,7 @@ pub fn parse_smv(path: &Path, text: &str, limits: &Limits) -> Result<Smv, InputE
                     Some(mesh) => mesh.cells[axis],
                     None => return Err(lines.err(n, format!("{kw} before any GRID; expected GRID first"))),
                 };
-                count(&lines, n, ncell as i64 + 1, 1, "node")?;
+                count(&lines, n, ncell as i64 + 1, 1, &format!("{kw} node"))?;
                 let mut nodes = Vec::with_capacity(ncell + 1);
                 for i in 0..=ncell {
                     let (m, v) = lines.data("a node coordinate line", kw, n)?;
