@@ -242,3 +242,28 @@ fn stretched_3d_slice_assembles_consistently() {
     );
     assert!(mean < 0.1 && worst < 1.5, "mean {mean}, worst {worst}");
 }
+
+/// Every real SMOKE3D file decodes, and re-encoding its frames with the writer reproduces the
+/// file byte for byte (FDS 6.7.5, 6.7.9, 6.9.1 writers).
+#[test]
+fn real_s3d_files_reencode_byte_for_byte() {
+    let mut checked = 0;
+    for c in ["fdsvismap_room_fire", "pyfdstools_hfg_slice", "fdsreader_smoke_sensor"] {
+        let Some(smv) = real(c) else { return };
+        for e in std::fs::read_dir(smv.parent().unwrap()).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_none_or(|x| x != "s3d") {
+                continue;
+            }
+            let s = fds::Smoke3dFile::open(&p, None, &Limits::default()).unwrap();
+            let frames: Vec<(f32, Vec<u8>, bool)> = (0..s.frames.len())
+                .map(|i| (s.frames[i].time as f32, s.frame_bytes(i).unwrap(), false))
+                .collect();
+            let (bytes, _) = writer::smoke3d_file(s.cells, &frames, writer::EmptyFrame::EmptyRecord);
+            assert!(bytes == std::fs::read(&p).unwrap(), "{}", p.display());
+            checked += 1;
+        }
+    }
+    println!("{checked} real .s3d files re-encoded byte for byte");
+    assert!(checked >= 27);
+}
