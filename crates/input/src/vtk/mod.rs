@@ -1,1 +1,579 @@
-//! VTK readers (legacy and XML).
+//! VTK readers: legacy `.vtk` (ASCII and big-endian binary) and XML `.vti`/`.vtr`/`.vts`/`.vtu`
+//! (ASCII, base64, appended raw or base64, zlib-compressed), single files or time series
+//! (`.pvd`, `.vtk.series`), into a [`Case`].
+//!
+//! Invariants: unstructured and curvilinear grids become a [`PolyMesh`] whose cell `i` is the
+//! file's cell `i` (faces derived by [`cells`]); image data and rectilinear grids become one
+//! [`RectGrid`] whose cell and node order is VTK's (x fastest). The mesh is read from the
+//! first file of a series; each frame re-reads its own file and must have the same number of
+//! cells. Boundary faces are one `boundary` wall patch unless per-patch POLYDATA files lie
+//! beside a legacy file (`<stem>_boundary_<patch>_t<N>.vtk` next to `<stem>_t<N>.vtk`, as
+//! foamToVTK writes them), which name the patches (class wall unless the options say). Point
+//! data on a polyhedral mesh is averaged to cells (with a warning). Units: as in the file
+//! (m, kg/m³, kg/kg, 1/m), times in s.
+use crate::{Case, FrameReader, InputError, Limits, Place, SourceInfo, SourceKind};
+use sightline_field::{Domain, Location, MultiMesh, PolyMesh, RectGrid, SmokeFrame, SmokeQuantity, SurfaceClass};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+pub mod cells;
+pub mod data;
+mod legacy;
+mod xml;
+
+pub use data::{Array, DataSet, Geometry};
+
+/// What to read from VTK files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VtkOptions {
+    /// Gas density array (kg/m³), default `rho`.
+    pub density: String,
+    /// Soot mass fraction array (kg/kg), default `Ysoot`.
+    pub soot_mass_fraction: String,
+    /// An array holding the extinction coefficient (1/m), if the user has one.
+    pub extinction: Option<String>,
+    /// An array holding the soot mass concentration (kg/m³), if the user has one.
+    pub soot_density: Option<String>,
+    /// Scene overrides of the patch classes, by patch name.
+    pub patch_classes: Vec<(String, SurfaceClass)>,
+    /// Limits on what headers may claim.
+    pub limits: Limits,
+}
+
+impl Default for VtkOptions {
+    fn default() -> Self {
+        VtkOptions {
+            density: "rho".into(),
+            soot_mass_fraction: "Ysoot".into(),
+            extinction: None,
+            soot_density: None,
+            patch_classes: Vec::new(),
+            limits: Limits::default(),
+        }
+    }
+}
+
+fn read_bytes(path: &Path, limits: &Limits) -> Result<Vec<u8>, InputError> {
+    let meta = std::fs::metadata(path).map_err(|e| InputError::io(path, e))?;
+    let cap = limits
+        .max_values
+        .max(limits.max_mesh_items)
+        .saturating_mul(64)
+        .saturating_add(1 << 20);
+    if meta.len() > cap {
+        return Err(InputError::Limit {
+            path: path.into(),
+            place: Place::File,
+            message: format!("the file has {} bytes", meta.len()),
+            limit: cap,
+        });
+    }
+    std::fs::read(path).map_err(|e| InputError::io(path, e))
+}
+
+/// Parses one VTK file (legacy or XML, by its first bytes) from bytes; entry point for tests
+/// and fuzzing.
+pub fn parse_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<DataSet, InputError> {
+    let start = bytes.iter().position(|c| !c.is_ascii_whitespace()).unwrap_or(0);
+    if bytes[start..].starts_with(b"<") {
+        xml::parse(path, bytes, limits)
+    } else {
+        legacy::parse(path, bytes, limits)
+    }
+}
+
+/// Parses one VTK file.
+pub fn parse_file(path: &Path, limits: &Limits) -> Result<DataSet, InputError> {
+    let bytes = read_bytes(path, limits)?;
+    parse_bytes(path, &bytes, limits)
+}
+
+/// The files and times of a series (`.pvd`, `.series`) or of one file.
+pub fn series(path: &Path, limits: &Limits) -> Result<Vec<(Option<f64>, PathBuf)>, InputError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let entries: Vec<(Option<f64>, String, Place)> = if name.ends_with(".series") {
+        let bytes = read_bytes(path, limits)?;
+        let v: serde_json::Value = serde_json::from_slice(&bytes)
+            .map_err(|e| InputError::malformed(path, Place::Line(e.line()), format!("not valid JSON: {e}")))?;
+        let files = v.get("files").and_then(|f| f.as_array()).ok_or_else(|| {
+            InputError::malformed(
+                path,
+                Place::File,
+                "expected a \"files\" array of {\"name\", \"time\"} objects",
+            )
+        })?;
+        let mut out = Vec::new();
+        for (i, f) in files.iter().enumerate() {
+            let n = f.get("name").and_then(|n| n.as_str()).ok_or_else(|| {
+                InputError::malformed(path, Place::File, format!("files[{i}] has no \"name\" string"))
+            })?;
+            out.push((f.get("time").and_then(|t| t.as_f64()), n.to_string(), Place::File));
+        }
+        out
+    } else if name.ends_with(".pvd") {
+        let bytes = read_bytes(path, limits)?;
+        xml::pvd(path, &bytes)?
+    } else {
+        return Ok(vec![(None, path.to_path_buf())]);
+    };
+    if entries.is_empty() {
+        return Err(InputError::malformed(path, Place::File, "the series lists no files"));
+    }
+    let mut out = Vec::new();
+    for (t, n, place) in entries {
+        let p = dir.join(&n);
+        if !p.is_file() {
+            return Err(InputError::Missing {
+                path: p,
+                named_by: path.to_path_buf(),
+                place,
+                hint: "the series names a file that is not there; fix the series or restore the file".into(),
+            });
+        }
+        out.push((t, p));
+    }
+    Ok(out)
+}
+
+/// Per-patch boundary files beside a legacy file `<stem>_t<N>.vtk`.
+fn patch_files(first: &Path) -> Vec<(String, PathBuf)> {
+    let Some(stem) = first
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_suffix(".vtk"))
+    else {
+        return Vec::new();
+    };
+    let base = match stem.rfind("_t") {
+        Some(i) if stem[i + 2..].chars().all(|c| c.is_ascii_digit()) && i + 2 < stem.len() => &stem[..i],
+        _ => stem,
+    };
+    let prefix = format!("{base}_boundary_");
+    let dir = first.parent().unwrap_or(Path::new("."));
+    let mut best: std::collections::BTreeMap<String, (String, PathBuf)> = Default::default();
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    for e in rd.flatten() {
+        let fname = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = fname.strip_prefix(&prefix).and_then(|r| r.strip_suffix(".vtk")) else {
+            continue;
+        };
+        let (name, tag) = match rest.rfind("_t") {
+            Some(i) if rest[i + 2..].chars().all(|c| c.is_ascii_digit()) && i + 2 < rest.len() => {
+                (&rest[..i], rest[i + 2..].to_string())
+            }
+            _ => (rest, String::new()),
+        };
+        if name.is_empty() {
+            continue;
+        }
+        // Earliest time tag wins (boundaries do not move).
+        let keep = best.get(name).is_none_or(|(t, _)| tag < *t);
+        if keep {
+            best.insert(name.to_string(), (tag, e.path()));
+        }
+    }
+    best.into_iter().map(|(n, (_, p))| (n, p)).collect()
+}
+
+/// The cells' point lists of an unstructured or curvilinear data set (for point → cell
+/// averages).
+struct CellPoints {
+    offsets: Vec<usize>,
+    conn: Vec<u64>,
+}
+
+/// Points, cell offsets, connectivity, cell types and polyhedron face streams.
+type Cells<'a> = (Vec<[f64; 3]>, Vec<usize>, Vec<u64>, Vec<u8>, &'a [Vec<u64>]);
+
+/// Builds the domain of a data set; returns it with the cell point lists (polyhedral only).
+fn build_domain(
+    ds: &DataSet,
+    path: &Path,
+    options: &VtkOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(Domain, Option<CellPoints>), InputError> {
+    let mesh_err = |m: String| InputError::malformed(path, Place::File, m);
+    let (points, offsets, conn, types, streams): Cells<'_> = match &ds.geometry {
+        Geometry::Image { dims, origin, spacing } => {
+            let ax = |a: usize| {
+                (0..dims[a])
+                    .map(|i| origin[a] + spacing[a] * i as f64)
+                    .collect::<Vec<_>>()
+            };
+            return rect_domain(path, [ax(0), ax(1), ax(2)]).map(|d| (d, None));
+        }
+        Geometry::Rectilinear { coords } => return rect_domain(path, coords.clone()).map(|d| (d, None)),
+        Geometry::Structured { dims, points } => {
+            let hexes = cells::structured_hexes(*dims);
+            let offsets = (0..=hexes.len()).map(|i| 8 * i).collect();
+            let n = hexes.len();
+            (
+                points.clone(),
+                offsets,
+                hexes.concat(),
+                vec![cells::HEXAHEDRON; n],
+                &[][..],
+            )
+        }
+        Geometry::Unstructured {
+            points,
+            types,
+            offsets,
+            conn,
+            faces,
+        } => (points.clone(), offsets.clone(), conn.clone(), types.clone(), &faces[..]),
+        Geometry::Poly { .. } => {
+            return Err(InputError::Unsupported {
+                path: path.into(),
+                place: Place::File,
+                message: "a POLYDATA file holds surfaces, not a volume mesh; open the internal-mesh file".into(),
+            })
+        }
+    };
+    let mut faces_of_cells = Vec::with_capacity(types.len());
+    for (c, &t) in types.iter().enumerate() {
+        let pts = conn.get(offsets[c]..offsets[c + 1]).unwrap_or(&[]);
+        if let Some(&p) = pts.iter().find(|&&p| p as usize >= points.len()) {
+            return Err(mesh_err(format!(
+                "cell {c} refers to point {p} but the file has {} points",
+                points.len()
+            )));
+        }
+        let stream = streams.get(c).map(|s| &s[..]).unwrap_or(&[]);
+        let mut f = Vec::new();
+        cells::cell_faces(c, t, pts, stream, &mut f).map_err(|e| {
+            let m = format!("cell {}: {}", e.cell, e.message);
+            if m.contains("is not a volume cell") {
+                InputError::Unsupported {
+                    path: path.into(),
+                    place: Place::File,
+                    message: m,
+                }
+            } else {
+                mesh_err(m)
+            }
+        })?;
+        faces_of_cells.push(f);
+    }
+    // Named patches from boundary files.
+    let mut named = Vec::new();
+    let pf = patch_files(path);
+    if !pf.is_empty() {
+        let mut by_coord = std::collections::HashMap::with_capacity(points.len());
+        for (i, p) in points.iter().enumerate() {
+            by_coord.insert([p[0].to_bits(), p[1].to_bits(), p[2].to_bits()], i as u32);
+        }
+        for (name, file) in &pf {
+            let bds = parse_file(file, &options.limits)?;
+            let Geometry::Poly { points: bp, polys } = &bds.geometry else {
+                warnings.push(format!("{}: not POLYDATA; ignored as a patch file", file.display()));
+                continue;
+            };
+            let mut faces = Vec::with_capacity(polys.len());
+            let mut lost = 0;
+            for poly in polys {
+                let f: Option<Vec<u32>> = poly
+                    .iter()
+                    .map(|&i| {
+                        bp.get(i as usize)
+                            .and_then(|p| by_coord.get(&[p[0].to_bits(), p[1].to_bits(), p[2].to_bits()]).copied())
+                    })
+                    .collect();
+                match f {
+                    Some(f) => faces.push(f),
+                    None => lost += 1,
+                }
+            }
+            if lost > 0 {
+                warnings.push(format!(
+                    "{}: {lost} polygons do not lie on mesh points; ignored",
+                    file.display()
+                ));
+            }
+            named.push(cells::NamedPatch {
+                name: name.clone(),
+                class: SurfaceClass::Wall,
+                faces,
+            });
+        }
+    }
+    let (mut mesh, unclaimed) = cells::build(points, faces_of_cells, &named).map_err(mesh_err)?;
+    if !named.is_empty() {
+        warnings.push(format!(
+            "VTK patches ({}) carry no boundary type: all are walls unless the scene sets their class",
+            named.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+        if unclaimed > 0 {
+            warnings.push(format!(
+                "{unclaimed} boundary faces are in no patch file; they form the wall patch 'boundary'"
+            ));
+        }
+    }
+    apply_classes(&mut mesh, &options.patch_classes)?;
+    Ok((Domain::Polyhedral(mesh), Some(CellPoints { offsets, conn })))
+}
+
+fn apply_classes(mesh: &mut PolyMesh, overrides: &[(String, SurfaceClass)]) -> Result<(), InputError> {
+    for (name, class) in overrides {
+        if mesh.set_patch_class(name, *class).is_err() {
+            let names: Vec<&str> = mesh.patches().iter().map(|p| p.name.as_str()).collect();
+            return Err(InputError::Request {
+                message: format!(
+                    "the scene sets the class of patch '{name}', but the VTK mesh has only: {}",
+                    names.join(", ")
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn rect_domain(path: &Path, coords: [Vec<f64>; 3]) -> Result<Domain, InputError> {
+    let [x, y, z] = coords;
+    let g = RectGrid::new("vtk", x, y, z).map_err(|source| InputError::Mesh {
+        path: path.into(),
+        source,
+    })?;
+    let m = MultiMesh::new(vec![g], Vec::new(), Vec::new()).map_err(|source| InputError::Mesh {
+        path: path.into(),
+        source,
+    })?;
+    Ok(Domain::Rectilinear(m))
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    Extinction,
+    SootDensity,
+    DensityAndMassFraction,
+}
+
+struct VtkSource {
+    info: SourceInfo,
+    kind: Kind,
+    arrays: Vec<String>,
+    files: Vec<PathBuf>,
+    location_in_file: Location,
+    n_samples: usize,
+    cell_points: Option<Arc<CellPoints>>,
+    limits: Limits,
+}
+
+impl VtkSource {
+    fn array(&self, ds: &DataSet, path: &Path, name: &str) -> Result<Vec<f32>, InputError> {
+        let list = if self.location_in_file == Location::Cell {
+            &ds.cell_data
+        } else {
+            &ds.point_data
+        };
+        let a = list.iter().find(|a| a.name == name).ok_or_else(|| {
+            InputError::malformed(
+                path,
+                Place::File,
+                format!(
+                    "no {} array '{name}' (the first file of the series has one); arrays here: {}",
+                    self.location_in_file.name(),
+                    list.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?;
+        if a.comps != 1 {
+            return Err(InputError::malformed(
+                path,
+                Place::File,
+                format!("array '{name}' has {} components; a scalar is needed", a.comps),
+            ));
+        }
+        let vals: Vec<f32> = match (&self.cell_points, self.location_in_file) {
+            (Some(cp), Location::Node) => {
+                let n_pts = a.values.len();
+                let mut out = Vec::with_capacity(cp.offsets.len().saturating_sub(1));
+                for w in cp.offsets.windows(2) {
+                    let ids = &cp.conn[w[0]..w[1]];
+                    let mut s = 0.0;
+                    for &p in ids {
+                        s += *a.values.get(p as usize).ok_or_else(|| {
+                            InputError::malformed(
+                                path,
+                                Place::File,
+                                format!("array '{name}' has {n_pts} point values; too few for the mesh"),
+                            )
+                        })?;
+                    }
+                    out.push((s / ids.len().max(1) as f64) as f32);
+                }
+                out
+            }
+            _ => a.values.iter().map(|&v| v as f32).collect(),
+        };
+        if vals.len() != self.n_samples {
+            return Err(InputError::malformed(
+                path,
+                Place::File,
+                format!(
+                    "array '{name}' has {} values but the mesh (from the first file) has {} samples",
+                    vals.len(),
+                    self.n_samples
+                ),
+            ));
+        }
+        if let Some(i) = vals.iter().position(|v| !v.is_finite()) {
+            return Err(InputError::malformed(
+                path,
+                Place::File,
+                format!("array '{name}': value {i} is not a finite number"),
+            ));
+        }
+        Ok(vals)
+    }
+}
+
+impl FrameReader for VtkSource {
+    fn info(&self) -> &SourceInfo {
+        &self.info
+    }
+    fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
+        let path = self.files.get(index).ok_or_else(|| InputError::Request {
+            message: format!(
+                "frame {index} asked for, but the source has {} frames",
+                self.files.len()
+            ),
+        })?;
+        let ds = parse_file(path, &self.limits)?;
+        let first = self.array(&ds, path, &self.arrays[0])?;
+        Ok(match self.kind {
+            Kind::Extinction => SmokeFrame::Extinction(first),
+            Kind::SootDensity => SmokeFrame::SootDensity(first),
+            Kind::DensityAndMassFraction => SmokeFrame::DensityAndMassFraction {
+                density: first,
+                mass_fraction: self.array(&ds, path, &self.arrays[1])?,
+            },
+        })
+    }
+}
+
+/// Opens a VTK file, an XML VTK file, a `.pvd` or a `.vtk.series`.
+pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
+    let list = series(path, &options.limits)?;
+    let first = &list[0].1;
+    let ds = parse_file(first, &options.limits)?;
+    let mut warnings = Vec::new();
+    let (domain, cell_points) = build_domain(&ds, first, options, &mut warnings)?;
+    let cell_points = cell_points.map(Arc::new);
+    let polyhedral = matches!(domain, Domain::Polyhedral(_));
+    let times: Vec<f64> = if list.len() == 1 {
+        vec![list[0].0.or(ds.time).unwrap_or(0.0)]
+    } else {
+        list.iter()
+            .enumerate()
+            .map(|(i, (t, _))| t.unwrap_or(i as f64))
+            .collect()
+    };
+    if times
+        .windows(2)
+        .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
+        return Err(InputError::malformed(
+            path,
+            Place::File,
+            "the series' times must increase",
+        ));
+    }
+    let files: Vec<PathBuf> = list.iter().map(|(_, p)| p.clone()).collect();
+    let defaults = VtkOptions::default();
+    let mut wanted: Vec<(Kind, Vec<String>, bool)> = Vec::new();
+    if let Some(e) = &options.extinction {
+        wanted.push((Kind::Extinction, vec![e.clone()], true));
+    }
+    if let Some(s) = &options.soot_density {
+        wanted.push((Kind::SootDensity, vec![s.clone()], true));
+    }
+    let named = options.density != defaults.density || options.soot_mass_fraction != defaults.soot_mass_fraction;
+    wanted.push((
+        Kind::DensityAndMassFraction,
+        vec![options.density.clone(), options.soot_mass_fraction.clone()],
+        named || wanted.is_empty(),
+    ));
+    let has = |list: &[Array], n: &str| list.iter().any(|a| a.name == n);
+    let mut sources: Vec<Box<dyn FrameReader>> = Vec::new();
+    for (kind, arrays, required) in wanted {
+        let loc = if arrays.iter().all(|a| has(&ds.cell_data, a)) {
+            Location::Cell
+        } else if arrays.iter().all(|a| has(&ds.point_data, a)) {
+            Location::Node
+        } else {
+            if required {
+                let names = |l: &[Array]| l.iter().map(|a| a.name.clone()).collect::<Vec<_>>().join(", ");
+                return Err(InputError::Request {
+                    message: format!(
+                        "{} has no array {} (cell arrays: {}; point arrays: {})",
+                        first.display(),
+                        arrays.join(" and "),
+                        names(&ds.cell_data),
+                        names(&ds.point_data)
+                    ),
+                });
+            }
+            warnings.push(format!(
+                "{} has no {}; that source is left out",
+                first.display(),
+                arrays.join(" and ")
+            ));
+            continue;
+        };
+        let (frame_loc, n_samples) = if loc == Location::Node && polyhedral {
+            warnings.push(format!(
+                "{}: {} given at points; averaged over each cell's points to cell values",
+                first.display(),
+                arrays.join(" and ")
+            ));
+            (Location::Cell, domain.cell_count())
+        } else {
+            let n = domain.sample_count(loc).unwrap_or(0);
+            (loc, n)
+        };
+        let (quantity, label, units) = match kind {
+            Kind::Extinction => (SmokeQuantity::Extinction, arrays[0].clone(), "1/m"),
+            Kind::SootDensity => (SmokeQuantity::SootDensity, arrays[0].clone(), "kg/m3"),
+            Kind::DensityAndMassFraction => (
+                SmokeQuantity::DensityAndMassFraction,
+                format!("{}*{}", arrays[0], arrays[1]),
+                "kg/m3, kg/kg",
+            ),
+        };
+        sources.push(Box::new(VtkSource {
+            info: SourceInfo {
+                label,
+                units: units.into(),
+                quantity,
+                location: frame_loc,
+                kind: SourceKind::Vtk,
+                times: times.clone(),
+                files: files.clone(),
+            },
+            kind,
+            arrays,
+            files: files.clone(),
+            location_in_file: loc,
+            n_samples,
+            cell_points: if loc == Location::Node && polyhedral {
+                cell_points.clone()
+            } else {
+                None
+            },
+            limits: options.limits,
+        }));
+    }
+    Ok(Case {
+        domain,
+        sources,
+        warnings,
+        format: "VTK".into(),
+    })
+}
