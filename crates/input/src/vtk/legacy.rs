@@ -139,11 +139,14 @@ impl<'a> Cur<'a> {
             )
         })?;
         if self.binary {
-            // Binary data start after the end of the header line.
-            while self.pos < self.d.len() && self.d[self.pos] != b'\n' {
+            // Binary data start after the end of the header line (unless the header line has
+            // been consumed already).
+            if self.pos == 0 || self.d.get(self.pos - 1) != Some(&b'\n') {
+                while self.pos < self.d.len() && self.d[self.pos] != b'\n' {
+                    self.pos += 1;
+                }
                 self.pos += 1;
             }
-            self.pos += 1;
             let n = self.check(n, w as u64, self.limits.max_values, what)?;
             let len = n * w;
             let end = self
@@ -387,23 +390,22 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                     let t = c.need("the data type")?;
                     let comps = match kw {
                         "SCALARS" => {
-                            // Optional component count, then LOOKUP_TABLE name.
+                            // An optional component count on the same line, then an optional
+                            // LOOKUP_TABLE line.
+                            let rest = c.line();
+                            let comps = match rest.split_ascii_whitespace().next() {
+                                Some(k) => {
+                                    k.parse::<usize>().ok().filter(|k| (1..=4).contains(k)).ok_or_else(|| {
+                                        c.err_at(at, format!("SCALARS {name}: '{k}' is not a component count 1..4"))
+                                    })?
+                                }
+                                None => 1,
+                            };
                             let save = c.pos;
-                            let mut comps = 1;
-                            match c.token() {
-                                Some("LOOKUP_TABLE") => {
-                                    c.need("the lookup table name")?;
-                                }
-                                Some(k) if k.parse::<u64>().is_ok() => {
-                                    comps = k.parse::<usize>().unwrap_or(1).clamp(1, 4);
-                                    let s2 = c.pos;
-                                    if c.token() == Some("LOOKUP_TABLE") {
-                                        c.need("the lookup table name")?;
-                                    } else {
-                                        c.pos = s2;
-                                    }
-                                }
-                                _ => c.pos = save,
+                            if c.token() == Some("LOOKUP_TABLE") {
+                                c.need("the lookup table name")?;
+                            } else {
+                                c.pos = save;
                             }
                             comps
                         }
