@@ -147,7 +147,7 @@ impl<'a> Cur<'a> {
                 }
                 self.pos += 1;
             }
-            let n = self.check(n, w as u64, self.limits.max_values, what)?;
+            let n = self.check(n, w as u64, self.limits.max_values, &format!("values of {what}"))?;
             let len = n * w;
             let end = self
                 .pos
@@ -162,7 +162,7 @@ impl<'a> Cur<'a> {
             self.pos = end;
             Ok(out)
         } else {
-            let n = self.check(n, 2, self.limits.max_values, what)?;
+            let n = self.check(n, 2, self.limits.max_values, &format!("values of {what}"))?;
             let mut out = Vec::with_capacity(n);
             for i in 0..n {
                 out.push(self.number(&format!("value {i} of {n} of {what}"))?);
@@ -245,6 +245,7 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
     // Which attribute section we are in: (is_cell, count)
     let mut section: Option<(bool, u64)> = None;
     let mut v5_offsets: Option<Vec<u64>> = None;
+    let mut types_at = 0usize;
     loop {
         let at = c.pos;
         let Some(kw) = c.token() else { break };
@@ -337,6 +338,7 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                 cells = Some((offsets, conn));
             }
             "CELL_TYPES" => {
+                types_at = at;
                 let n = c.count("the number of cell types")?;
                 let v = c.ids(n, "int", "cell types")?;
                 types = Some(v.into_iter().map(|x| x.min(255) as u8).collect());
