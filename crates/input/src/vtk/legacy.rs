@@ -508,7 +508,7 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
             }
             if offsets.len() != types.len() + 1 {
                 return Err(c.err_at(
-                    0,
+                    types_at,
                     format!(
                         "{} cells in CELLS but {} in CELL_TYPES",
                         offsets.len().saturating_sub(1),
