@@ -103,10 +103,10 @@ fn good_legacy_binary() -> Vec<u8> {
         }
     }
     b.extend_from_slice(b"\nCELLS 2 18\n");
-    for c in [[0, 1, 4, 3, 6, 7, 10, 9], [1, 2, 5, 4, 7, 8, 11, 10]] {
+    for c in [[0i32, 1, 4, 3, 6, 7, 10, 9], [1, 2, 5, 4, 7, 8, 11, 10]] {
         b.extend_from_slice(&8i32.to_be_bytes());
         for x in c {
-            b.extend_from_slice(&(x as i32).to_be_bytes());
+            b.extend_from_slice(&x.to_be_bytes());
         }
     }
     b.extend_from_slice(b"\nCELL_TYPES 2\n");
