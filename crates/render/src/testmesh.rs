@@ -7,6 +7,8 @@
 //! first, then six patches in the order `xmin, xmax, ymin, ymax, zmin, zmax`, patch `p` using
 //! surface `p`. Face points are ordered so their right-hand normal points out of the owner, and
 //! the owner is the lower cell id. Lengths in m, world frame.
+// Axis-index loops read closer to the formulas than iterator chains here.
+#![allow(clippy::needless_range_loop)]
 use sightline_field::{FieldError, Patch, PolyMesh, Surface, SurfaceClass};
 use std::collections::HashMap;
 
@@ -178,7 +180,10 @@ fn split(shape: CellShape, parity: bool) -> Vec<Vec<Vec<usize>>> {
 fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
     let (xs, ys, zs) = (&spec.xs, &spec.ys, &spec.zs);
     for (name, v) in [("x", xs), ("y", ys), ("z", zs)] {
-        if v.len() < 2 || v.windows(2).any(|w| !(w[1] > w[0])) {
+        if v.len() < 2
+            || v.windows(2)
+                .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(FieldError::Invalid(format!(
                 "{name} node coordinates must be at least two, strictly increasing"
             )));
@@ -320,4 +325,34 @@ fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
     }
     let surfaces = (0..6).map(|s| Surface::new(SIDE_NAMES[s], spec.classes[s])).collect();
     PolyMesh::new(points, face_offsets, face_points, owners, neighbours, patches, surfaces)
+}
+
+/// Analytic exit of the ray `o + t·d` (o inside or on the box) from the box `lo..hi`: the
+/// distance and every side (in [`SIDE_NAMES`] order) whose plane it leaves through, ties within
+/// `1e-12` relative included. `None` if `d` is zero.
+pub fn box_exit(lo: [f64; 3], hi: [f64; 3], o: [f64; 3], d: [f64; 3]) -> Option<(f64, Vec<usize>)> {
+    let mut cands = Vec::new();
+    for a in 0..3 {
+        if d[a] > 0.0 {
+            cands.push((((hi[a] - o[a]) / d[a]).max(0.0), 2 * a + 1));
+        } else if d[a] < 0.0 {
+            cands.push((((lo[a] - o[a]) / d[a]).max(0.0), 2 * a));
+        }
+    }
+    let t = cands.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+    if !t.is_finite() {
+        return None;
+    }
+    let tol = 1e-12 * t.max(1.0);
+    Some((t, cands.iter().filter(|c| c.0 <= t + tol).map(|c| c.1).collect()))
+}
+
+/// Length of the part of `o + t·d`, `0 ≤ t ≤ t_max`, with `z0 ≤ z ≤ z1` (m).
+pub fn slab_length(o: [f64; 3], d: [f64; 3], t_max: f64, z0: f64, z1: f64) -> f64 {
+    if d[2] == 0.0 {
+        return if o[2] >= z0 && o[2] <= z1 { t_max } else { 0.0 };
+    }
+    let (ta, tb) = ((z0 - o[2]) / d[2], (z1 - o[2]) / d[2]);
+    let (ta, tb) = if ta < tb { (ta, tb) } else { (tb, ta) };
+    (tb.min(t_max) - ta.max(0.0)).max(0.0)
 }

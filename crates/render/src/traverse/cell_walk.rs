@@ -31,6 +31,8 @@
 //!   (half-spaces with tolerance 1e-10 × the mesh diagonal; generalised winding number for
 //!   non-convex or warped cells) over the 1, then 16 nearest, then all cells. No cell →
 //!   [`TraceError::OutsideDomain`].
+// Axis-index loops read closer to the formulas than iterator chains here.
+#![allow(clippy::needless_range_loop)]
 use crate::ray::{Hit, Ray, Segment};
 use crate::traverse::TraceError;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
@@ -57,6 +59,8 @@ struct Side {
     d: f64,
     next: u32,
     face: u32,
+    /// The cell is the face's neighbour (the face's stored orientation points into it).
+    flip: bool,
 }
 
 /// One triangle of a face's fan, in the owner's orientation (`n` unit, out of the owner).
@@ -78,6 +82,7 @@ pub struct CellWalker {
     tris: Vec<Tri>,
     tree: Option<ImmutableKdTree<f64, 3>>,
     centres: Vec<[f64; 3]>,
+    cell_box: Vec<([f64; 3], [f64; 3])>,
     lo: [f64; 3],
     hi: [f64; 3],
     tol: f64,
@@ -164,7 +169,13 @@ impl CellWalker {
                     owner[fu]
                 };
                 let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
-                sides.push(Side { n, d, next, face: f });
+                sides.push(Side {
+                    n,
+                    d,
+                    next,
+                    face: f,
+                    flip: !is_owner,
+                });
                 ok &= planar[fu];
             }
             // Convex: every point of the cell lies on the inner side of every face plane.
@@ -219,6 +230,20 @@ impl CellWalker {
             tri_off.push(tris.len() as u32);
         }
         let centres = mesh.cell_centres().to_vec();
+        let cell_box = (0..n_cells)
+            .map(|c| {
+                let mut b = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for &f in mesh.cell_faces(c) {
+                    for &p in mesh.face(f as usize) {
+                        for a in 0..3 {
+                            b.0[a] = b.0[a].min(pts[p as usize][a]);
+                            b.1[a] = b.1[a].max(pts[p as usize][a]);
+                        }
+                    }
+                }
+                b
+            })
+            .collect();
         let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&centres).ok();
         let max_steps = n_cells.saturating_mul(4).saturating_add(64);
         CellWalker {
@@ -229,6 +254,7 @@ impl CellWalker {
             tris,
             tree,
             centres,
+            cell_box,
             lo,
             hi,
             tol: 1e-10 * diag,
@@ -251,7 +277,7 @@ impl CellWalker {
     }
 
     /// The cell holding `p`, if any (see the module doc for the rule).
-    pub fn locate(&self, mesh: &PolyMesh, p: [f64; 3]) -> Option<u32> {
+    pub fn locate(&self, p: [f64; 3]) -> Option<u32> {
         if !p.iter().all(|c| c.is_finite()) {
             return None;
         }
@@ -260,20 +286,36 @@ impl CellWalker {
                 return None;
             }
         }
-        if let Some(tree) = &self.tree {
-            let c = tree.query(&p).nearest_one::<SquaredEuclidean<f64>>().execute().item;
-            if self.contains(mesh, c as usize, p) {
-                return Some(c);
+        let c = self.nearest_centre(p)?;
+        if self.contains(c as usize, p) {
+            return Some(c);
+        }
+        // Walk from the nearest centre to p with the walker's own face geometry.
+        let ctr = self.centres[c as usize];
+        let v = sub(p, ctr);
+        let dist = norm(v);
+        if self.fast[c as usize] || self.contains(c as usize, ctr) {
+            if let Some(r) = Ray::new(ctr, v) {
+                match self.walk_from(c, &r, dist, &mut |_, _, _| {}) {
+                    Ok(End::Reached(cell)) => return Some(cell),
+                    Ok(End::Boundary { t, cell, .. }) if t >= dist - self.tol => return Some(cell),
+                    _ => {}
+                }
             }
-            let k = NonZeroUsize::new(LOCATE_CANDIDATES.min(self.centres.len()))?;
+        }
+        // Fallback: nearest candidates, then every cell whose box holds p.
+        if let (Some(tree), Some(k)) = (&self.tree, NonZeroUsize::new(LOCATE_CANDIDATES.min(self.centres.len()))) {
             for r in tree.query(&p).nearest_n::<SquaredEuclidean<f64>>(k).execute() {
-                if self.contains(mesh, r.item as usize, p) {
+                if self.contains(r.item as usize, p) {
                     return Some(r.item);
                 }
             }
         }
         (0..self.centres.len())
-            .find(|&c| self.contains(mesh, c, p))
+            .find(|&c| {
+                let (lo, hi) = self.cell_box[c];
+                (0..3).all(|a| p[a] >= lo[a] - self.tol && p[a] <= hi[a] + self.tol) && self.contains(c, p)
+            })
             .map(|c| c as u32)
     }
 
@@ -298,7 +340,7 @@ impl CellWalker {
         self.side_off[c] as usize..self.side_off[c + 1] as usize
     }
 
-    fn contains(&self, mesh: &PolyMesh, c: usize, p: [f64; 3]) -> bool {
+    fn contains(&self, c: usize, p: [f64; 3]) -> bool {
         let r = self.cell_sides(c);
         if self.sides[r.clone()].iter().all(|s| dot(s.n, p) - s.d <= self.tol) {
             return true;
@@ -310,7 +352,7 @@ impl CellWalker {
         let mut omega = 0.0;
         for s in &self.sides[r] {
             let f = s.face as usize;
-            let flip = mesh.owner()[f] as usize != c;
+            let flip = s.flip;
             for t in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
                 let a = sub(t.p0, p);
                 let (b1, b2) = (add(a, t.e1), add(a, t.e2));
@@ -351,15 +393,7 @@ impl CellWalker {
     }
 
     /// Exit from any cell: smallest `t ≥ t0 − tol` where the ray leaves through a face triangle.
-    fn exit_triangles(
-        &self,
-        mesh: &PolyMesh,
-        cell: usize,
-        ray: &Ray,
-        t0: f64,
-        entry: u32,
-        run: &[u32],
-    ) -> Option<Exit> {
+    fn exit_triangles(&self, cell: usize, ray: &Ray, t0: f64, entry: u32, run: &[u32]) -> Option<Exit> {
         let (o, d) = (ray.origin, ray.dir);
         let mut best: Option<Exit> = None;
         let skip_run = run.len() > 1;
@@ -369,7 +403,7 @@ impl CellWalker {
                 continue;
             }
             let f = s.face as usize;
-            let sign = if mesh.owner()[f] as usize == cell { 1.0 } else { -1.0 };
+            let sign = if s.flip { -1.0 } else { 1.0 };
             for tri in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
                 let n = scale(tri.n, sign);
                 let nd = dot(n, d);
@@ -385,7 +419,7 @@ impl CellWalker {
                 let (d00, d01, d11) = (dot(tri.e1, tri.e1), dot(tri.e1, tri.e2), dot(tri.e2, tri.e2));
                 let (d20, d21) = (dot(w, tri.e1), dot(w, tri.e2));
                 let den = d00 * d11 - d01 * d01;
-                if !(den > 0.0) {
+                if den.is_nan() || den <= 0.0 {
                     continue;
                 }
                 let v = (d11 * d20 - d01 * d21) / den;
@@ -398,22 +432,53 @@ impl CellWalker {
         best.or_else(|| self.exit_planes(cell, ray, entry, run))
     }
 
-    /// The walk; `emit(cell, t0, t1)` gets each positive-length segment in order.
+    /// The walk from the eye's cell to the first boundary; `emit(cell, t0, t1)` gets each
+    /// positive-length segment in order.
     pub(crate) fn walk<F: FnMut(u32, f64, f64)>(
         &self,
         mesh: &PolyMesh,
         ray: &Ray,
         emit: &mut F,
     ) -> Result<Hit, TraceError> {
-        let mut cell = self
-            .locate(mesh, ray.origin)
-            .ok_or(TraceError::OutsideDomain(ray.origin))?;
-        let stalled = |cell: u32, t: f64, why: &str| TraceError::Stalled {
+        let cell = self.locate(ray.origin).ok_or(TraceError::OutsideDomain(ray.origin))?;
+        let stalled = |(cell, t, why): (u32, f64, &str)| TraceError::Stalled {
             origin: ray.origin,
             cell,
             t,
             why: why.to_string(),
         };
+        match self.walk_from(cell, ray, f64::INFINITY, emit).map_err(stalled)? {
+            End::Reached(cell) => Err(stalled((cell, f64::INFINITY, "the walk never reached the boundary"))),
+            End::Boundary { t, k, n, cell } => {
+                let face = self.sides[k].face as usize;
+                let patch = mesh
+                    .face_patch(face)
+                    .and_then(|p| mesh.patches().get(p))
+                    .ok_or_else(|| stalled((cell, t, "a boundary face belongs to no patch")))?;
+                let surface = mesh
+                    .surfaces()
+                    .get(patch.surface as usize)
+                    .ok_or_else(|| stalled((cell, t, "a patch names a missing surface")))?;
+                Ok(Hit {
+                    t,
+                    surface: patch.surface,
+                    class: surface.class,
+                    normal: scale(n, -1.0),
+                })
+            }
+        }
+    }
+
+    /// Walks `ray` from `start` (the cell holding its origin) until the boundary or until the
+    /// cell holding distance `t_max`.
+    fn walk_from<F: FnMut(u32, f64, f64)>(
+        &self,
+        start: u32,
+        ray: &Ray,
+        t_max: f64,
+        emit: &mut F,
+    ) -> Result<End, (u32, f64, &'static str)> {
+        let mut cell = start;
         let mut t0 = 0.0f64;
         let mut entry = NO_FACE;
         let mut run = [0u32; MAX_RUN];
@@ -421,45 +486,35 @@ impl CellWalker {
         let mut run_len = 1usize;
         for _ in 0..self.max_steps {
             let c = cell as usize;
-            let exit = if self.fast[c] {
-                self.exit_planes(c, ray, entry, &run[..run_len])
-            } else {
-                self.exit_triangles(mesh, c, ray, t0, entry, &run[..run_len])
+            let exit = match self.fast.get(c) {
+                Some(true) => self.exit_planes(c, ray, entry, &run[..run_len]),
+                Some(false) => self.exit_triangles(c, ray, t0, entry, &run[..run_len]),
+                None => return Err((cell, t0, "the walk reached a cell id outside the mesh")),
             };
             let Some(ex) = exit else {
-                return Err(stalled(
-                    cell,
-                    t0,
-                    "no face of the cell lets the ray out (degenerate cell?)",
-                ));
+                return Err((cell, t0, "no face of the cell lets the ray out (degenerate cell?)"));
             };
+            if ex.t >= t_max {
+                return Ok(End::Reached(cell));
+            }
             let t1 = if ex.t > t0 { ex.t } else { t0 };
             if t1 > t0 {
                 emit(cell, t0, t1);
             }
-            let positive = t1 - t0 > self.tol_t;
             let s = self.sides[ex.k];
             if s.next == NO_CELL {
-                let patch = mesh
-                    .face_patch(s.face as usize)
-                    .and_then(|p| mesh.patches().get(p))
-                    .ok_or_else(|| stalled(cell, t1, "a boundary face belongs to no patch"))?;
-                let surface = mesh
-                    .surfaces()
-                    .get(patch.surface as usize)
-                    .ok_or_else(|| stalled(cell, t1, "a patch names a missing surface"))?;
-                return Ok(Hit {
+                return Ok(End::Boundary {
                     t: t1,
-                    surface: patch.surface,
-                    class: surface.class,
-                    normal: scale(ex.n, -1.0),
+                    k: ex.k,
+                    n: ex.n,
+                    cell,
                 });
             }
-            if positive {
+            if t1 - t0 > self.tol_t {
                 run_len = 0;
             }
             if run_len == MAX_RUN {
-                return Err(stalled(cell, t1, "too many cells meet at one point of the ray"));
+                return Err((cell, t1, "too many cells meet at one point of the ray"));
             }
             run[run_len] = s.next;
             run_len += 1;
@@ -467,6 +522,14 @@ impl CellWalker {
             cell = s.next;
             t0 = t1;
         }
-        Err(stalled(cell, t0, "step limit reached (the walk loops)"))
+        Err((cell, t0, "step limit reached (the walk loops)"))
     }
+}
+
+/// How a walk ended.
+enum End {
+    /// At a boundary face: distance, side index, outward normal, last cell.
+    Boundary { t: f64, k: usize, n: [f64; 3], cell: u32 },
+    /// The cell holding the requested distance.
+    Reached(u32),
 }

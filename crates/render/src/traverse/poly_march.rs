@@ -79,7 +79,7 @@ impl PolyMarcher {
         }
         let hit = self.walker.walk(mesh, ray, &mut |_, _, _| {})?;
         let steps = (hit.t / h).ceil();
-        if !(steps <= MAX_STEPS) {
+        if steps.is_nan() || steps > MAX_STEPS {
             return Err(TraceError::Stalled {
                 origin: ray.origin,
                 cell: 0,
@@ -94,7 +94,7 @@ impl PolyMarcher {
         for i in 0..steps as u64 {
             let t0 = i as f64 * h;
             let t1 = ((i + 1) as f64 * h).min(hit.t);
-            if !(t1 > t0) {
+            if t1 <= t0 {
                 break;
             }
             let Some(cell) = self.walker.nearest_centre(ray.at(0.5 * (t0 + t1))) else {
