@@ -117,7 +117,7 @@ proptest! {
     ) {
         let [x, y, z] = axes();
         // A zero direction component keeps the ray in a lattice plane through the node.
-        let in_plane = d.iter().any(|&c| c == 0);
+        let in_plane = d.contains(&0);
         let r = compare_with([x[i.0], y[i.1], z[i.2]], [d[0] as f64, d[1] as f64, d[2] as f64], false, in_plane);
         prop_assert!(r.is_ok(), "{}", r.unwrap_err());
     }
