@@ -1,13 +1,17 @@
 //! Throughput of the exact polyhedral walker (and, for scale, the fixed-step reference) on a mesh
 //! shaped like the room-fire case: a 30 × 30 × 10 m box of 0.5 m cells (60 × 60 × 20 hexes, and
 //! the same box split into 6 tetrahedra per hex), a camera at (0.5, 15, 2) m looking +x with
-//! 240 × 160 rays over a 60° horizontal field of view. One thread; prints segments per second.
+//! 240 × 160 rays over a 60° horizontal field of view; and the real 0.5 m room-fire OpenFOAM mesh
+//! (71,640 hexes) where /work/shared/data is present. One thread; prints segments per second.
 //!
 //! Run: `cargo bench -p sightline-render --bench cell_walk`.
+use sightline_field::PolyMesh;
+use sightline_input::{openfoam, Limits};
 use sightline_render::testmesh::{BoxSpec, CellShape};
 use sightline_render::traverse::cell_walk::CellWalker;
 use sightline_render::traverse::poly_march::PolyMarcher;
 use sightline_render::Ray;
+use std::path::Path;
 use std::time::Instant;
 
 fn camera_rays(eye: [f64; 3], w: usize, h: usize, hfov_deg: f64) -> Vec<Ray> {
@@ -25,14 +29,17 @@ fn camera_rays(eye: [f64; 3], w: usize, h: usize, hfov_deg: f64) -> Vec<Ray> {
     rays
 }
 
-fn bench(name: &str, shape: CellShape, marcher: bool) {
+fn bench_generated(name: &str, shape: CellShape, marcher: bool) {
     let t = Instant::now();
     let mesh = BoxSpec::uniform([0.0; 3], [30.0, 30.0, 10.0], [60, 60, 20], shape)
         .build()
         .expect("mesh builds");
-    let build_mesh = t.elapsed().as_secs_f64();
+    bench(name, &mesh, t.elapsed().as_secs_f64(), marcher);
+}
+
+fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
     let t = Instant::now();
-    let walker = CellWalker::new(&mesh);
+    let walker = CellWalker::new(mesh);
     let build_walker = t.elapsed().as_secs_f64();
     let rays = camera_rays([0.5, 15.0, 2.0], 240, 160, 60.0);
     let mut out = Vec::new();
@@ -40,7 +47,7 @@ fn bench(name: &str, shape: CellShape, marcher: bool) {
     let mut segs = 0usize;
     for r in &rays {
         out.clear();
-        walker.trace(&mesh, r, &mut out).expect("ray traces");
+        walker.trace(mesh, r, &mut out).expect("ray traces");
         segs += out.len();
     }
     let mut passes = 0usize;
@@ -48,7 +55,7 @@ fn bench(name: &str, shape: CellShape, marcher: bool) {
     while passes < 3 || t.elapsed().as_secs_f64() < 2.0 {
         for r in &rays {
             out.clear();
-            std::hint::black_box(walker.trace(&mesh, r, &mut out).expect("ray traces"));
+            std::hint::black_box(walker.trace(mesh, r, &mut out).expect("ray traces"));
         }
         passes += 1;
     }
@@ -69,12 +76,12 @@ fn bench(name: &str, shape: CellShape, marcher: bool) {
         secs / (passes * rays.len()) as f64 * 1e6
     );
     if marcher {
-        let m = PolyMarcher::new(&mesh);
+        let m = PolyMarcher::new(mesh);
         let t = Instant::now();
         let mut msegs = 0usize;
         for r in &rays {
             out.clear();
-            m.trace(&mesh, r, &mut out).expect("ray traces");
+            m.trace(mesh, r, &mut out).expect("ray traces");
             msegs += out.len();
         }
         let secs = t.elapsed().as_secs_f64();
@@ -88,6 +95,17 @@ fn bench(name: &str, shape: CellShape, marcher: bool) {
 }
 
 fn main() {
-    bench("hex 60x60x20", CellShape::Hex, true);
-    bench("tet6 60x60x20", CellShape::Tet6, false);
+    bench_generated("generated hex 60x60x20", CellShape::Hex, true);
+    bench_generated("generated tet6 60x60x20", CellShape::Tet6, false);
+    // The real 0.5 m room-fire mesh (OpenFOAM), where the shared data are present.
+    let real = Path::new("/work/shared/data/room_fire/openfoam_0.5m");
+    if real.join("constant/polyMesh").is_dir() {
+        let t = Instant::now();
+        match openfoam::read_mesh(real, &[], &Limits::default()) {
+            Ok((mesh, _)) => bench("room_fire openfoam_0.5m", &mesh, t.elapsed().as_secs_f64(), true),
+            Err(e) => println!("room_fire openfoam_0.5m: not read: {e}"),
+        }
+    } else {
+        println!("room_fire openfoam_0.5m: skipped ({} is absent)", real.display());
+    }
 }
