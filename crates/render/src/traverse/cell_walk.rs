@@ -59,8 +59,6 @@ struct Side {
     d: f64,
     next: u32,
     face: u32,
-    /// The cell is the face's neighbour (the face's stored orientation points into it).
-    flip: bool,
 }
 
 /// One triangle of a face's fan, in the owner's orientation (`n` unit, out of the owner).
@@ -77,6 +75,8 @@ struct Tri {
 pub struct CellWalker {
     side_off: Vec<u32>,
     sides: Vec<Side>,
+    /// Per side: the cell is the face's neighbour (the stored face orientation points into it).
+    side_flip: Vec<bool>,
     fast: Vec<bool>,
     tri_off: Vec<u32>,
     tris: Vec<Tri>,
@@ -152,6 +152,7 @@ impl CellWalker {
         // Oriented sides per cell, convexity.
         let mut side_off = Vec::with_capacity(n_cells + 1);
         let mut sides = Vec::new();
+        let mut side_flip = Vec::new();
         let mut fast = Vec::with_capacity(n_cells);
         let (owner, neighbour) = (mesh.owner(), mesh.neighbour());
         side_off.push(0u32);
@@ -169,13 +170,8 @@ impl CellWalker {
                     owner[fu]
                 };
                 let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
-                sides.push(Side {
-                    n,
-                    d,
-                    next,
-                    face: f,
-                    flip: !is_owner,
-                });
+                sides.push(Side { n, d, next, face: f });
+                side_flip.push(!is_owner);
                 ok &= planar[fu];
             }
             // Convex: every point of the cell lies on the inner side of every face plane.
@@ -249,6 +245,7 @@ impl CellWalker {
         CellWalker {
             side_off,
             sides,
+            side_flip,
             fast,
             tri_off,
             tris,
@@ -350,9 +347,9 @@ impl CellWalker {
         }
         // Generalised winding number over the outward-oriented face triangles.
         let mut omega = 0.0;
-        for s in &self.sides[r] {
-            let f = s.face as usize;
-            let flip = s.flip;
+        for k in r {
+            let f = self.sides[k].face as usize;
+            let flip = self.side_flip[k];
             for t in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
                 let a = sub(t.p0, p);
                 let (b1, b2) = (add(a, t.e1), add(a, t.e2));
@@ -403,7 +400,7 @@ impl CellWalker {
                 continue;
             }
             let f = s.face as usize;
-            let sign = if s.flip { -1.0 } else { 1.0 };
+            let sign = if self.side_flip[k] { -1.0 } else { 1.0 };
             for tri in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
                 let n = scale(tri.n, sign);
                 let nd = dot(n, d);
