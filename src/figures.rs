@@ -136,7 +136,7 @@ pub fn write_grid(plan: &Plan, picks: &[FramePick]) -> Result<(), RunError> {
         let p = &picks[nearest(&times, t)];
         let (w, h, rgb) = read_rgb8(&plan.out_dir.join(format!("view_{}.png", frame_stem(p.ordinal))))?;
         let letter = (b'a' + (k % 26) as u8) as char;
-        images.push((format!("({letter}) t = {} s", p.time_s), w, h, rgb));
+        images.push((format!("({letter}) t = {} s", round_time(p.time_s)), w, h, rgb));
     }
     let tiles: Vec<report::Tile> = images
         .iter()
@@ -307,7 +307,11 @@ pub fn write_contours(
         _ => (0, 1),
     };
     for (time_s, label, nx, ny, img, xe, ye) in &fields {
-        let title = format!("{label} on {} = {coord:.2} m, t = {time_s} s", axis_names[axis]);
+        let title = format!(
+            "{label} on {} = {coord:.2} m, t = {} s",
+            axis_names[axis],
+            round_time(*time_s)
+        );
         let x_label = format!("{} (m)", axis_names[ha]);
         let y_label = format!("{} (m)", axis_names[va]);
         let plot = report::ContourPlot {
@@ -434,4 +438,14 @@ pub fn publish_gallery(plan: &Plan) -> Result<(), RunError> {
         }
     }
     Ok(())
+}
+
+/// A time for labels: FDS writes times such as 30.0042 s; one decimal at most, no trailing zero.
+fn round_time(t: f64) -> String {
+    let r = (t * 10.0).round() / 10.0;
+    if r.fract() == 0.0 {
+        format!("{r:.0}")
+    } else {
+        format!("{r:.1}")
+    }
 }

@@ -7,7 +7,11 @@ use std::path::Path;
 
 /// Describes the case at `path`; JSON when `as_json`.
 pub fn inspect(path: &Path, as_json: bool) -> Result<String, RunError> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     if ext == "smv" {
         let report = sightline_input::fds::inspect(path, &sightline_input::fds::InspectOptions::default())?;
         return Ok(if as_json { report.to_json() } else { report.to_string() });
@@ -44,18 +48,39 @@ pub fn inspect(path: &Path, as_json: bool) -> Result<String, RunError> {
         return Ok(serde_json::to_string_pretty(&value).unwrap_or_default());
     }
     let mut t = format!("{} case: {}\n", case.format, path.display());
-    t += &format!("bounds: ({:.3}, {:.3}, {:.3}) .. ({:.3}, {:.3}, {:.3}) m\n", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+    t += &format!(
+        "bounds: ({:.3}, {:.3}, {:.3}) .. ({:.3}, {:.3}, {:.3}) m\n",
+        lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+    );
     match &case.domain {
         Domain::Rectilinear(mm) => {
             for g in mm.meshes() {
                 let c = g.cells();
-                t += &format!("mesh '{}': {}x{}x{} cells{}\n", g.name, c[0], c[1], c[2], if g.is_stretched() { ", stretched" } else { "" });
+                t += &format!(
+                    "mesh '{}': {}x{}x{} cells{}\n",
+                    g.name,
+                    c[0],
+                    c[1],
+                    c[2],
+                    if g.is_stretched() { ", stretched" } else { "" }
+                );
             }
         }
         Domain::Polyhedral(p) => {
-            t += &format!("polyhedral mesh: {} cells, {} faces, {} points\n", p.cell_count(), p.face_count(), p.points().len());
+            t += &format!(
+                "polyhedral mesh: {} cells, {} faces, {} points\n",
+                p.cell_count(),
+                p.face_count(),
+                p.points().len()
+            );
             for pa in p.patches() {
-                t += &format!("  patch '{}' ({}): {} faces, rays: {}\n", pa.name, pa.kind, pa.count, p.surfaces()[pa.surface as usize].class.name());
+                t += &format!(
+                    "  patch '{}' ({}): {} faces, rays: {}\n",
+                    pa.name,
+                    pa.kind,
+                    pa.count,
+                    p.surfaces()[pa.surface as usize].class.name()
+                );
             }
         }
     }
@@ -65,7 +90,13 @@ pub fn inspect(path: &Path, as_json: bool) -> Result<String, RunError> {
             (Some(a), Some(b)) => format!("{} frames, {a} .. {b} s", i.times.len()),
             _ => "no frames".into(),
         };
-        t += &format!("source '{}' [{}] ({}, {} data): {span}\n", i.label, i.units, i.quantity.name(), i.location.name());
+        t += &format!(
+            "source '{}' [{}] ({}, {} data): {span}\n",
+            i.label,
+            i.units,
+            i.quantity.name(),
+            i.location.name()
+        );
     }
     for w in &case.warnings {
         t += &format!("warning: {w}\n");

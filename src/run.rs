@@ -45,7 +45,11 @@ pub struct RunSummary {
 pub fn open_case(plan: &Plan) -> Result<Case, RunError> {
     let path = &plan.data_path;
     let limits = sightline_input::Limits::default();
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
     if ext == "smv" {
         let prefer = plan.source.map(|s| match s {
@@ -54,7 +58,11 @@ pub fn open_case(plan: &Plan) -> Result<Case, RunError> {
             SourceChoice::Smoke3d => SourceKind::FdsSmoke3d,
             SourceChoice::Plot3d => SourceKind::FdsPlot3d,
         });
-        let options = sightline_input::fds::FdsOptions { missing_mesh_as_clear: plan.missing_mesh_as_clear, limits, prefer };
+        let options = sightline_input::fds::FdsOptions {
+            missing_mesh_as_clear: plan.missing_mesh_as_clear,
+            limits,
+            prefer,
+        };
         return Ok(sightline_input::fds::open(path, &options)?);
     }
     if plan.source.is_some() {
@@ -91,10 +99,19 @@ pub fn open_case(plan: &Plan) -> Result<Case, RunError> {
 /// Picks the smoke source: the one the scene names (label or its suffix, case-insensitive),
 /// else the first (best) one.
 pub fn select_source<'c>(plan: &Plan, case: &'c Case) -> Result<&'c dyn FrameReader, RunError> {
-    let available = || case.sources.iter().map(|s| format!("'{}'", s.info().label)).collect::<Vec<_>>().join(", ");
+    let available = || {
+        case.sources
+            .iter()
+            .map(|s| format!("'{}'", s.info().label))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     if case.sources.is_empty() {
         return Err(sightline_input::InputError::Request {
-            message: format!("{}: no smoke data found (no soot density, extinction or density × mass fraction)", plan.data_path.display()),
+            message: format!(
+                "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
+                plan.data_path.display()
+            ),
         }
         .into());
     }
@@ -124,7 +141,11 @@ pub fn select_source<'c>(plan: &Plan, case: &'c Case) -> Result<&'c dyn FrameRea
 /// An absolute path with `.` and `..` resolved, following symbolic links of the part that
 /// exists (so two spellings of one folder compare equal even before it is created).
 fn normalize(p: &Path) -> PathBuf {
-    let abs = if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(p) };
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
     let mut out = PathBuf::new();
     for c in abs.components() {
         match c {
@@ -155,26 +176,45 @@ fn normalize(p: &Path) -> PathBuf {
 /// Outputs never go into input folders: the output folder must not be the input folder (the
 /// OpenFOAM case, or the folder of the `.smv` or VTK file) or lie inside it. Creates it.
 fn check_out_dir(plan: &Plan) -> Result<(), RunError> {
-    let input_root = if plan.data_path.is_dir() { plan.data_path.clone() } else { plan.data_path.parent().map(Path::to_path_buf).unwrap_or_default() };
+    let input_root = if plan.data_path.is_dir() {
+        plan.data_path.clone()
+    } else {
+        plan.data_path.parent().map(Path::to_path_buf).unwrap_or_default()
+    };
     let (out, input) = (normalize(&plan.out_dir), normalize(&input_root));
     if out.starts_with(&input) {
         return Err(RunError::Output {
             path: plan.out_dir.clone(),
-            message: format!("is inside the input folder {}; choose an output.dir outside it", input.display()),
+            message: format!(
+                "is inside the input folder {}; choose an output.dir outside it",
+                input.display()
+            ),
         });
     }
-    std::fs::create_dir_all(&plan.out_dir).map_err(|e| RunError::Output { path: plan.out_dir.clone(), message: e.to_string() })
+    std::fs::create_dir_all(&plan.out_dir).map_err(|e| RunError::Output {
+        path: plan.out_dir.clone(),
+        message: e.to_string(),
+    })
 }
 
 fn camera_error(plan: &Plan, e: TraceError) -> RunError {
-    SceneError::Value { path: plan.scene_path.clone(), key: "camera.eye".into(), message: e.to_string() }.into()
+    SceneError::Value {
+        path: plan.scene_path.clone(),
+        key: "camera.eye".into(),
+        message: e.to_string(),
+    }
+    .into()
 }
 
 /// Reads, interpolates and converts one picked frame to α (1/m).
 fn alpha_of(plan: &Plan, reader: &dyn FrameReader, pick: &FramePick) -> Result<(Vec<f32>, SmokeFrame), RunError> {
     let info = reader.info();
     let files = info.files.first().map(|p| p.display().to_string()).unwrap_or_default();
-    let optics_err = |source| RunError::Optics { file: files.clone(), time_s: pick.time_s, source };
+    let optics_err = |source| RunError::Optics {
+        file: files.clone(),
+        time_s: pick.time_s,
+        source,
+    };
     let frame = reader.read(pick.index)?;
     let mut alpha = plan.optics.alpha(&frame).map_err(optics_err)?;
     if let Some((other, w)) = pick.blend {
@@ -190,7 +230,10 @@ fn alpha_of(plan: &Plan, reader: &dyn FrameReader, pick: &FramePick) -> Result<(
 fn progress(len: usize, what: &str) -> ProgressBar {
     if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(len as u64);
-        bar.set_style(ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
         bar.set_message(what.to_string());
         bar
     } else {
@@ -199,13 +242,20 @@ fn progress(len: usize, what: &str) -> ProgressBar {
 }
 
 /// The ray table and hits, from `ray_table.bin` when its key matches, else traced and saved.
-fn table_for(plan: &Plan, previous: &Path, tracer: &Tracer, location: Location) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
+fn table_for(
+    plan: &Plan,
+    previous: &Path,
+    tracer: &Tracer,
+    location: Location,
+) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
     let key = key::table_key(&plan.camera, plan.method, location, tracer.domain());
     let path = previous.join("ray_table.bin");
     if plan.reuse_table {
         if let Ok(bytes) = std::fs::read(&path) {
             if let Ok(Some((table, hits))) = key::decode_table(&bytes, &key) {
-                if hits.len() == plan.camera.pixel_count() && table.sample_count() == tracer.domain().sample_count(location).unwrap_or(0) {
+                if hits.len() == plan.camera.pixel_count()
+                    && table.sample_count() == tracer.domain().sample_count(location).unwrap_or(0)
+                {
                     return Ok((table, hits, true));
                 }
             }
@@ -237,11 +287,20 @@ pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, R
     staged.gallery_dir = None;
     let result = render_staged(&staged, &plan.out_dir, case, quiet);
     let moved = result.and_then(|mut summary| {
-        let entries = std::fs::read_dir(&staging).map_err(|e| RunError::Output { path: staging.clone(), message: e.to_string() })?;
+        let entries = std::fs::read_dir(&staging).map_err(|e| RunError::Output {
+            path: staging.clone(),
+            message: e.to_string(),
+        })?;
         for entry in entries {
-            let entry = entry.map_err(|e| RunError::Output { path: staging.clone(), message: e.to_string() })?;
+            let entry = entry.map_err(|e| RunError::Output {
+                path: staging.clone(),
+                message: e.to_string(),
+            })?;
             let target = plan.out_dir.join(entry.file_name());
-            std::fs::rename(entry.path(), &target).map_err(|e| RunError::Output { path: target.clone(), message: e.to_string() })?;
+            std::fs::rename(entry.path(), &target).map_err(|e| RunError::Output {
+                path: target.clone(),
+                message: e.to_string(),
+            })?;
         }
         summary.out_dir = plan.out_dir.clone();
         figures::publish_gallery(plan)?;
@@ -266,7 +325,9 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     // Validate the eye once: the centre ray must start in gas inside the domain.
     let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
     let centre = plan.camera.ray(plan.camera.width() / 2, plan.camera.height() / 2);
-    tracer.trace(&centre, &mut Vec::new()).map_err(|e| camera_error(plan, e))?;
+    tracer
+        .trace(&centre, &mut Vec::new())
+        .map_err(|e| camera_error(plan, e))?;
     check_out_dir(plan)?;
 
     stages.push(("open", clock.elapsed().as_secs_f64()));
@@ -280,12 +341,18 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
 
     // Frames stream in batches of about two per thread: memory stays bounded.
     let batch = 2 * rayon::current_num_threads().max(1);
-    let bar = if quiet { ProgressBar::hidden() } else { progress(picks.len(), "frames") };
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        progress(picks.len(), "frames")
+    };
     let mut rows = Vec::with_capacity(picks.len());
     let mut quantisation_notes = Vec::new();
     for chunk in picks.chunks(batch) {
-        let results: Vec<Result<FrameResult, RunError>> =
-            chunk.par_iter().map(|pick| render_frame(plan, reader, &table, &clear, &hits, pick)).collect();
+        let results: Vec<Result<FrameResult, RunError>> = chunk
+            .par_iter()
+            .map(|pick| render_frame(plan, reader, &table, &clear, &hits, pick))
+            .collect();
         for r in results {
             let r = r?;
             if let Some(n) = r.note {
@@ -298,7 +365,11 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     bar.finish_and_clear();
     stages.push(("frames", clock.elapsed().as_secs_f64()));
     if !quantisation_notes.is_empty() {
-        warnings.push(format!("{} frame(s): {}", quantisation_notes.len(), quantisation_notes[0]));
+        warnings.push(format!(
+            "{} frame(s): {}",
+            quantisation_notes.len(),
+            quantisation_notes[0]
+        ));
     }
 
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
@@ -333,7 +404,14 @@ pub fn frame_stem(n: usize) -> String {
     format!("{n:04}")
 }
 
-fn render_frame(plan: &Plan, reader: &dyn FrameReader, table: &RayTable, clear: &ClearScene, hits: &[Hit], pick: &FramePick) -> Result<FrameResult, RunError> {
+fn render_frame(
+    plan: &Plan,
+    reader: &dyn FrameReader,
+    table: &RayTable,
+    clear: &ClearScene,
+    hits: &[Hit],
+    pick: &FramePick,
+) -> Result<FrameResult, RunError> {
     let (alpha, _frame) = alpha_of(plan, reader, pick)?;
     let tau = table.optical_depth(&alpha)?;
     let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
@@ -350,8 +428,18 @@ fn render_frame(plan: &Plan, reader: &dyn FrameReader, table: &RayTable, clear: 
     let op32: Vec<f32> = op.iter().map(|&o| o as f32).collect();
     if plan.images || plan.animation != Animation::None || !plan.grid_times_s.is_empty() {
         report::write_opacity_png(out.join(format!("opacity_{stem}.png")), w as u32, h as u32, &op32)?;
-        report::write_png_rgba8(out.join(format!("smoke_{stem}.png")), w as u32, h as u32, &smoke_mask(&op, plan.palette.smoke))?;
-        report::write_png_rgb8(out.join(format!("view_{stem}.png")), w as u32, h as u32, &composite(&clear.colour, &op, plan.palette.smoke))?;
+        report::write_png_rgba8(
+            out.join(format!("smoke_{stem}.png")),
+            w as u32,
+            h as u32,
+            &smoke_mask(&op, plan.palette.smoke),
+        )?;
+        report::write_png_rgb8(
+            out.join(format!("view_{stem}.png")),
+            w as u32,
+            h as u32,
+            &composite(&clear.colour, &op, plan.palette.smoke),
+        )?;
     }
     let _ = hits;
     Ok(FrameResult {
