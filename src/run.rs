@@ -175,16 +175,16 @@ fn normalize(p: &Path) -> PathBuf {
 
 /// Outputs never go into input folders: the output folder must not be the input folder (the
 /// OpenFOAM case, or the folder of the `.smv` or VTK file) or lie inside it. Creates it.
-fn check_out_dir(plan: &Plan) -> Result<(), RunError> {
+fn check_out_dir(plan: &Plan, final_dir: &Path) -> Result<(), RunError> {
     let input_root = if plan.data_path.is_dir() {
         plan.data_path.clone()
     } else {
         plan.data_path.parent().map(Path::to_path_buf).unwrap_or_default()
     };
-    let (out, input) = (normalize(&plan.out_dir), normalize(&input_root));
+    let (out, input) = (normalize(final_dir), normalize(&input_root));
     if out.starts_with(&input) {
         return Err(RunError::Output {
-            path: plan.out_dir.clone(),
+            path: final_dir.to_path_buf(),
             message: format!(
                 "is inside the input folder {}; choose an output.dir outside it",
                 input.display()
@@ -328,7 +328,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     tracer
         .trace(&centre, &mut Vec::new())
         .map_err(|e| camera_error(plan, e))?;
-    check_out_dir(plan)?;
+    check_out_dir(plan, previous)?;
 
     stages.push(("open", clock.elapsed().as_secs_f64()));
     let (table, hits, table_reused) = table_for(plan, previous, &tracer, info.location)?;
