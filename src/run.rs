@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use sightline_analysis::{peak_and_dip, ImageStats};
 use sightline_field::{Domain, Location, SmokeFrame, SurfaceClass};
 use sightline_input::{Case, FrameReader, SourceKind};
-use sightline_render::compose::{clear_scene, composite, smoke_mask, ClearScene};
+use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene};
 use sightline_render::optics::opacity;
 use sightline_render::table::RayTable;
 use sightline_render::traverse::{TraceError, Tracer};
@@ -336,6 +336,19 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     let mut palette = plan.palette.clone();
     palette.per_surface = figures::surface_colours(plan, domain)?;
     let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), &palette, &plan.signs);
+    let target_pixels: Vec<Vec<usize>> = plan
+        .targets
+        .iter()
+        .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
+        .collect();
+    for ((rect, _), px) in plan.targets.iter().zip(&target_pixels) {
+        if px.is_empty() {
+            warnings.push(format!(
+                "target '{}' is not seen by any pixel (hidden or outside the view)",
+                rect.name
+            ));
+        }
+    }
     let (w, h) = (plan.camera.width(), plan.camera.height());
     report::write_png_rgb8(plan.out_dir.join("clear.png"), w as u32, h as u32, &clear.colour)?;
 
@@ -347,17 +360,19 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         progress(picks.len(), "frames")
     };
     let mut rows = Vec::with_capacity(picks.len());
+    let mut target_rows = Vec::with_capacity(picks.len());
     let mut quantisation_notes = Vec::new();
     for chunk in picks.chunks(batch) {
         let results: Vec<Result<FrameResult, RunError>> = chunk
             .par_iter()
-            .map(|pick| render_frame(plan, reader, &table, &clear, &hits, pick))
+            .map(|pick| render_frame(plan, reader, &table, &clear, &target_pixels, pick))
             .collect();
         for r in results {
             let r = r?;
             if let Some(n) = r.note {
                 quantisation_notes.push(n);
             }
+            target_rows.push(r.targets);
             rows.push(r.row);
             bar.inc(1);
         }
@@ -373,6 +388,9 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     }
 
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
+    if !plan.targets.is_empty() {
+        write_targets_csv(plan, &rows, &target_rows, &target_pixels)?;
+    }
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
     let marks = peak_and_dip(&times, &lambda);
@@ -396,7 +414,46 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
 
 struct FrameResult {
     row: report::FrameRow,
+    /// Mean optical depth over each target's pixels (NaN for a target no pixel sees).
+    targets: Vec<f64>,
     note: Option<String>,
+}
+
+/// `targets.csv`: per frame and target, the mean optical depth τ over the target's pixels, the
+/// transmission exp(−τ) and whether it is visible, τ ≤ C (the visibility constant of
+/// S = C/K: 8 for light-emitting signs, 3 for light-reflecting surfaces).
+fn write_targets_csv(
+    plan: &Plan,
+    rows: &[report::FrameRow],
+    taus: &[Vec<f64>],
+    pixels: &[Vec<usize>],
+) -> Result<(), RunError> {
+    let mut text =
+        String::from("frame,time_s,target,pixels,mean_optical_depth,transmission,visibility_factor,visible\n");
+    for (row, tau) in rows.iter().zip(taus) {
+        for (((rect, c), t), px) in plan.targets.iter().zip(tau).zip(pixels) {
+            let visible = if px.is_empty() {
+                ""
+            } else if *t <= *c {
+                "1"
+            } else {
+                "0"
+            };
+            text += &format!(
+                "{},{:.6},{},{},{:.6},{:.6},{},{}\n",
+                row.frame,
+                row.time_s,
+                rect.name,
+                px.len(),
+                t,
+                (-t).exp(),
+                c,
+                visible
+            );
+        }
+    }
+    report::atomic_write(plan.out_dir.join("targets.csv"), |w| w.write_all(text.as_bytes()))?;
+    Ok(())
 }
 
 /// File stem of frame `n` of the run: `NNNN`.
@@ -409,7 +466,7 @@ fn render_frame(
     reader: &dyn FrameReader,
     table: &RayTable,
     clear: &ClearScene,
-    hits: &[Hit],
+    target_pixels: &[Vec<usize>],
     pick: &FramePick,
 ) -> Result<FrameResult, RunError> {
     let (alpha, _frame) = alpha_of(plan, reader, pick)?;
@@ -441,8 +498,18 @@ fn render_frame(
             &composite(&clear.colour, &op, plan.palette.smoke),
         )?;
     }
-    let _ = hits;
+    let targets = target_pixels
+        .iter()
+        .map(|px| {
+            if px.is_empty() {
+                f64::NAN
+            } else {
+                px.iter().map(|&p| tau[p]).sum::<f64>() / px.len() as f64
+            }
+        })
+        .collect();
     Ok(FrameResult {
+        targets,
         row: report::FrameRow {
             frame: pick.ordinal,
             time_s: pick.time_s,

@@ -36,9 +36,12 @@ pub struct SceneFile {
     /// The clear scene's look.
     #[serde(default)]
     pub scene: LookSection,
-    /// Exit signs and other targets.
+    /// Exit signs: emissive rectangles, drawn in the clear scene and tracked as targets.
     #[serde(default)]
     pub sign: Vec<SignSection>,
+    /// Other targets whose visibility is tracked (doors, windows): not drawn.
+    #[serde(default)]
+    pub target: Vec<SignSection>,
     /// Figures for reports.
     #[serde(default)]
     pub figures: FiguresSection,
@@ -229,8 +232,11 @@ pub struct SignSection {
     pub height_m: f64,
     /// Horizontal direction of the sign's width.
     pub width_direction: [f64; 3],
-    /// Colour (default exit-sign green).
+    /// Colour (default exit-sign green); signs only.
     pub colour: Option<Rgb>,
+    /// Visibility constant C of S = C/K: a target counts as visible while its mean optical
+    /// depth τ ≤ C. Default 8 for signs (light-emitting), 3 for targets (light-reflecting).
+    pub visibility_factor: Option<f64>,
 }
 
 /// `[figures]`
@@ -336,8 +342,10 @@ pub struct Plan {
     pub palette: Palette,
     /// Per-surface colour names, resolved against the domain later.
     pub surface_colours: Vec<(String, Rgb)>,
-    /// Signs.
+    /// Signs (drawn).
     pub signs: Vec<Sign>,
+    /// Every tracked target: the signs first, then the `[[target]]` entries, with their C.
+    pub targets: Vec<(Sign, f64)>,
     /// Grid figure times.
     pub grid_times_s: Vec<f64>,
     /// Contour figure times.
@@ -622,36 +630,47 @@ impl Plan {
             surface_colours.push((name.clone(), colour(path, &format!("scene.colours.{name}"), *c)?));
         }
 
-        // [[sign]]
+        // [[sign]] and [[target]]
         let mut signs = Vec::new();
-        for (i, sg) in file.sign.iter().enumerate() {
-            let key = format!("sign[{i}] ({})", sg.name);
-            let d = sg.width_direction;
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            if !(n.is_finite() && n > 0.0) || d[2].abs() > 1e-9 * n {
-                return Err(bad(path, &key, "width_direction must be a non-zero horizontal vector"));
+        let mut targets = Vec::new();
+        for (table, entries, default_c) in [("sign", &file.sign, 8.0), ("target", &file.target, 3.0)] {
+            for (i, sg) in entries.iter().enumerate() {
+                let key = format!("{table}[{i}] ({})", sg.name);
+                let d = sg.width_direction;
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                if !(n.is_finite() && n > 0.0) || d[2].abs() > 1e-9 * n {
+                    return Err(bad(path, &key, "width_direction must be a non-zero horizontal vector"));
+                }
+                if !(sg.width_m > 0.0 && sg.height_m > 0.0 && sg.width_m.is_finite() && sg.height_m.is_finite()) {
+                    return Err(bad(path, &key, "width_m and height_m must be positive"));
+                }
+                if sg.centre.iter().any(|v| !v.is_finite()) {
+                    return Err(bad(path, &key, "centre must be finite"));
+                }
+                let c = sg.visibility_factor.unwrap_or(default_c);
+                if !(c.is_finite() && c > 0.0) {
+                    return Err(bad(path, &key, "visibility_factor must be positive"));
+                }
+                let u = [d[0] / n * sg.width_m, d[1] / n * sg.width_m, 0.0];
+                let v = [0.0, 0.0, sg.height_m];
+                let corner = [
+                    sg.centre[0] - 0.5 * u[0],
+                    sg.centre[1] - 0.5 * u[1],
+                    sg.centre[2] - 0.5 * v[2],
+                ];
+                let col = colour(path, &key, sg.colour.unwrap_or([0.0, 0.8, 0.2]))?;
+                let rect = Sign {
+                    name: sg.name.clone(),
+                    corner,
+                    edge_u: u,
+                    edge_v: v,
+                    colour: col,
+                };
+                if table == "sign" {
+                    signs.push(rect.clone());
+                }
+                targets.push((rect, c));
             }
-            if !(sg.width_m > 0.0 && sg.height_m > 0.0 && sg.width_m.is_finite() && sg.height_m.is_finite()) {
-                return Err(bad(path, &key, "width_m and height_m must be positive"));
-            }
-            if sg.centre.iter().any(|v| !v.is_finite()) {
-                return Err(bad(path, &key, "centre must be finite"));
-            }
-            let u = [d[0] / n * sg.width_m, d[1] / n * sg.width_m, 0.0];
-            let v = [0.0, 0.0, sg.height_m];
-            let corner = [
-                sg.centre[0] - 0.5 * u[0],
-                sg.centre[1] - 0.5 * u[1],
-                sg.centre[2] - 0.5 * v[2],
-            ];
-            let col = colour(path, &key, sg.colour.unwrap_or([0.0, 0.8, 0.2]))?;
-            signs.push(Sign {
-                name: sg.name.clone(),
-                corner,
-                edge_u: u,
-                edge_v: v,
-                colour: col,
-            });
         }
 
         // [figures]
@@ -699,6 +718,7 @@ impl Plan {
             palette,
             surface_colours,
             signs,
+            targets,
             grid_times_s: fig.grid_times_s.clone().unwrap_or_default(),
             contour_times_s: fig.contour_times_s.clone().unwrap_or_default(),
             contour_plane,

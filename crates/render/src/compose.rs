@@ -132,6 +132,18 @@ pub fn category(hit: &Hit) -> Category {
     }
 }
 
+/// The pixels whose line of sight reaches `rect` (it lies in front of, or within a few cm of,
+/// the surface the ray stops at): the pixels over which a target's visibility is measured.
+pub fn pixels_seeing(camera: &Camera, hits: &[Hit], rect: &Sign) -> Vec<usize> {
+    (0..camera.pixel_count().min(hits.len()))
+        .filter(|&p| {
+            let ray = camera.ray_of_pixel(p);
+            rect.intersect(ray.origin, ray.dir)
+                .is_some_and(|t| t <= hits[p].t + SIGN_MOUNT_TOL)
+        })
+        .collect()
+}
+
 /// What each pixel shows without smoke.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClearScene {
