@@ -1,0 +1,86 @@
+//! Targets against an analytic answer: in a box of uniform extinction α, a sign on the far
+//! wall at distance L along the view axis has τ = α·L/cos θ per pixel; it is visible while the
+//! mean τ ≤ C (S = C/K with C = 8 for a light-emitting sign).
+use sightline::{render_case, Plan};
+use sightline_field::{Domain, Location, MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
+use sightline_input::{Case, FrameReader, InputError, SourceInfo, SourceKind};
+
+struct Uniform {
+    info: SourceInfo,
+    cells: usize,
+}
+impl FrameReader for Uniform {
+    fn info(&self) -> &SourceInfo {
+        &self.info
+    }
+    fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
+        // α = 0.2 · frame (1/m).
+        Ok(SmokeFrame::Extinction(vec![0.2 * index as f32; self.cells]))
+    }
+}
+
+#[test]
+fn a_sign_at_ten_metres_disappears_when_alpha_l_exceeds_eight() {
+    let grid = RectGrid::uniform("room", [0.0; 3], [10.0, 4.0, 3.0], [20, 8, 6]).unwrap();
+    let cells = grid.cell_count();
+    let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
+    let info = SourceInfo {
+        label: "EXTINCTION COEFFICIENT".into(),
+        units: "1/m".into(),
+        quantity: SmokeQuantity::Extinction,
+        location: Location::Cell,
+        kind: SourceKind::FdsSlice3d,
+        times: (0..8).map(|i| i as f64).collect(),
+        files: vec![],
+    };
+    let case = Case {
+        domain,
+        sources: vec![Box::new(Uniform { info, cells })],
+        warnings: vec![],
+        format: "synthetic".into(),
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        r#"[data]
+path = "{d}/input/none.smv"
+[camera]
+eye = [0.0001, 2.0, 1.5]
+direction = [1.0, 0.0, 0.0]
+vertical_fov_deg = 20.0
+resolution = [41, 41]
+[output]
+dir = "{d}/out"
+animation = "none"
+[[sign]]
+name = "exit"
+centre = [10.0, 2.0, 1.5]
+width_m = 0.4
+height_m = 0.2
+width_direction = [0.0, 1.0, 0.0]
+"#,
+        d = dir.path().display()
+    );
+    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    render_case(&plan, case, true).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("out/targets.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("frame,time_s,target,pixels,mean_optical_depth,transmission,visibility_factor,visible")
+    );
+    for (frame, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let pixels: usize = f[3].parse().unwrap();
+        let tau: f64 = f[4].parse().unwrap();
+        assert!(pixels > 4, "the sign covers several pixels");
+        let alpha = f64::from(0.2f32 * frame as f32);
+        // Pixels near the axis: path lengths within 0.1 % of 10 m (half-angles below 2.6°).
+        let l = 10.0 - 0.0001;
+        assert!(
+            tau >= alpha * l * (1.0 - 1e-9) && tau <= alpha * l * 1.001,
+            "frame {frame}: τ {tau} vs {}",
+            alpha * l
+        );
+        assert_eq!(f[7], if tau <= 8.0 { "1" } else { "0" });
+    }
+}
