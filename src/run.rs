@@ -241,27 +241,45 @@ fn progress(len: usize, what: &str) -> ProgressBar {
     }
 }
 
-/// The ray table and hits, from `ray_table.bin` when its key matches, else traced and saved.
+/// The ray table and hits, from `ray_table.bin` of the previous run when its key matches, else
+/// traced (after checking the eye) and saved. Creates the output folder once the camera is
+/// known to be valid.
 fn table_for(
     plan: &Plan,
     previous: &Path,
-    tracer: &Tracer,
+    domain: &Domain,
     location: Location,
 ) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
-    let key = key::table_key(&plan.camera, plan.method, location, tracer.domain());
+    let key = key::table_key(&plan.camera, plan.method, location, domain);
     let path = previous.join("ray_table.bin");
     if plan.reuse_table {
         if let Ok(bytes) = std::fs::read(&path) {
             if let Ok(Some((table, hits))) = key::decode_table(&bytes, &key) {
                 if hits.len() == plan.camera.pixel_count()
-                    && table.sample_count() == tracer.domain().sample_count(location).unwrap_or(0)
+                    && table.sample_count() == domain.sample_count(location).unwrap_or(0)
                 {
+                    // Same camera, geometry and method: the eye was valid when it was built.
+                    check_out_dir(plan, previous)?;
                     return Ok((table, hits, true));
                 }
             }
         }
     }
-    let (table, hits) = RayTable::build(tracer, &plan.camera, location)?;
+    // Validate the eye once: the centre ray must start in gas inside the domain.
+    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
+    let centre = plan.camera.ray(plan.camera.width() / 2, plan.camera.height() / 2);
+    tracer
+        .trace(&centre, &mut Vec::new())
+        .map_err(|e| camera_error(plan, e))?;
+    let (table, hits) = RayTable::build(&tracer, &plan.camera, location).map_err(|e| match e {
+        sightline_render::table::TableError::Trace { source, .. }
+            if matches!(source, TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) =>
+        {
+            camera_error(plan, source)
+        }
+        other => other.into(),
+    })?;
+    check_out_dir(plan, previous)?;
     if plan.reuse_table {
         let bytes = key::encode_table(&table, &hits, &key);
         report::atomic_write(plan.out_dir.join("ray_table.bin"), |w| w.write_all(&bytes))?;
@@ -271,8 +289,15 @@ fn table_for(
 
 /// Runs a plan. `quiet` hides the progress bar even on a terminal.
 pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
+    let clock = std::time::Instant::now();
     let case = open_case(plan)?;
-    render_case(plan, case, quiet)
+    let opened = clock.elapsed().as_secs_f64();
+    let mut summary = render_case(plan, case, quiet)?;
+    for stage in &mut summary.stages {
+        stage.1 += opened;
+    }
+    summary.stages.insert(0, ("read mesh", opened));
+    Ok(summary)
 }
 
 /// Runs a plan on a case already opened (or built in memory).
@@ -322,16 +347,10 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         return Err(sightline_render::table::TableError::NodesOnPolyhedral.into());
     }
 
-    // Validate the eye once: the centre ray must start in gas inside the domain.
-    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
-    let centre = plan.camera.ray(plan.camera.width() / 2, plan.camera.height() / 2);
-    tracer
-        .trace(&centre, &mut Vec::new())
-        .map_err(|e| camera_error(plan, e))?;
-    check_out_dir(plan, previous)?;
-
-    stages.push(("open", clock.elapsed().as_secs_f64()));
-    let (table, hits, table_reused) = table_for(plan, previous, &tracer, info.location)?;
+    stages.push(("select", clock.elapsed().as_secs_f64()));
+    // The table is built before the output folder is touched, so an impossible camera leaves
+    // nothing behind; only then is the output folder checked and created.
+    let (table, hits, table_reused) = table_for(plan, previous, domain, info.location)?;
     stages.push(("ray table", clock.elapsed().as_secs_f64()));
     let mut palette = plan.palette.clone();
     palette.per_surface = figures::surface_colours(plan, domain)?;
