@@ -356,3 +356,57 @@ pub fn slab_length(o: [f64; 3], d: [f64; 3], t_max: f64, z0: f64, z1: f64) -> f6
     let (ta, tb) = if ta < tb { (ta, tb) } else { (tb, ta) };
     (tb.min(t_max) - ta.max(0.0)).max(0.0)
 }
+
+/// Merges cells into larger polyhedra: old cell `c` becomes new cell `group[c]` (new ids must
+/// be `0..G`, each used). Faces between two cells of one group are dropped; the rest keep their
+/// points, patches and order (internal first), re-oriented so the owner is the lower new id.
+/// Merging an L of three hexes gives a non-convex cell with coplanar faces.
+pub fn merge_cells(mesh: &PolyMesh, group: &[u32]) -> Result<PolyMesh, FieldError> {
+    if group.len() != mesh.cell_count() {
+        return Err(FieldError::Invalid(format!(
+            "{} group ids for {} cells",
+            group.len(),
+            mesh.cell_count()
+        )));
+    }
+    let (owner, neigh) = (mesh.owner(), mesh.neighbour());
+    let mut face_offsets = vec![0u32];
+    let mut face_points = Vec::new();
+    let (mut owners, mut neighbours) = (Vec::new(), Vec::new());
+    let mut push = |pts: &[u32], reverse: bool| {
+        if reverse {
+            face_points.extend(pts.iter().rev());
+        } else {
+            face_points.extend_from_slice(pts);
+        }
+        face_offsets.push(face_points.len() as u32);
+    };
+    for f in 0..mesh.internal_face_count() {
+        let (a, b) = (group[owner[f] as usize], group[neigh[f] as usize]);
+        if a != b {
+            push(mesh.face(f), a > b);
+            owners.push(a.min(b));
+            neighbours.push(a.max(b));
+        }
+    }
+    let n_internal = neighbours.len() as u32;
+    let mut patches = mesh.patches().to_vec();
+    let mut start = n_internal;
+    for p in &mut patches {
+        for f in p.start..p.start + p.count {
+            push(mesh.face(f as usize), false);
+            owners.push(group[owner[f as usize] as usize]);
+        }
+        p.start = start;
+        start += p.count;
+    }
+    PolyMesh::new(
+        mesh.points().to_vec(),
+        face_offsets,
+        face_points,
+        owners,
+        neighbours,
+        patches,
+        mesh.surfaces().to_vec(),
+    )
+}

@@ -369,7 +369,7 @@ fn direction() -> impl Strategy<Value = [f64; 3]> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(384))]
+    #![proptest_config(ProptestConfig::with_cases(512))]
     #[test]
     fn lengths_sum_to_the_chord_for_any_ray_from_inside(
         o in (coord(LO[0], HI[0], 0.5), coord(LO[1], HI[1], 0.5), coord(LO[2], HI[2], 0.5)),

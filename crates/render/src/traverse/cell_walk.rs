@@ -15,22 +15,26 @@
 //!   from the area vector, through the face centre); a non-planar face is the fan of triangles
 //!   about its face centre (OpenFOAM's decomposition). Both cells use the same numbers, with the
 //!   sign flipped, so a ray can only leave a cell into the cell across the face it crossed.
-//! - Convex cells with planar faces (checked once per cell) use convex clipping: the exit is the
-//!   smallest plane distance among the faces the ray points out of (`n·d > 1e-12`); faces the ray
-//!   runs parallel to or along are skipped. Other cells intersect the face triangles
+//! - Convex cells with planar faces, no two in one plane (checked once per cell), use convex
+//!   clipping: the exit is the smallest plane distance among the faces the ray points out of
+//!   (`n·d > 1e-12`); faces the ray runs parallel to or along are skipped. Other cells
+//!   (non-convex, warped or split faces) intersect the face triangles
 //!   (barycentric tolerance 1e-9) and take the smallest exit `t ≥ t_entry − tol`, falling back to
 //!   plane clipping when no triangle is hit.
 //! - Exit distances below the entry distance (rounding at edges and vertices) are clamped to it:
 //!   such a cell gets no segment. Ties keep the first face in the cell's face order
 //!   (deterministic). The face the ray entered by is never its exit, and while the ray stays at
 //!   one point (zero-length visits, a ray through an edge or a vertex shared by many cells) the
-//!   cells already visited there are excluded, so the walk moves on to the cell the ray really
-//!   enters. A step counter (4 × cells + 64) ends any other loop with
-//!   [`TraceError::Stalled`].
-//! - The eye's cell: nearest cell centres from a k-d tree ([`kiddo`]), then a point-in-cell test
+//!   cells already visited at that point are no exit at that point, so the walk moves on to the
+//!   cell the ray really enters. In a non-convex cell an outgoing crossing at the entry point may
+//!   be a touch of a concave edge: the point halfway to the next crossing decides (winding
+//!   number). A step counter (4 × cells + 64) ends any other loop with [`TraceError::Stalled`].
+//! - The eye's cell: the cell of the nearest centre (k-d tree, [`kiddo`]) if it holds the eye
 //!   (half-spaces with tolerance 1e-10 × the mesh diagonal; generalised winding number for
-//!   non-convex or warped cells) over the 1, then 16 nearest, then all cells. No cell →
-//!   [`TraceError::OutsideDomain`].
+//!   non-convex or warped cells); otherwise the walk itself, from that centre to the eye, with
+//!   these same faces (so an eye on a vertex, an edge or a warped face lands in a cell that is
+//!   consistent with the walk); otherwise the 16 nearest, then every cell whose box holds the
+//!   eye. No cell → [`TraceError::OutsideDomain`].
 // Axis-index loops read closer to the formulas than iterator chains here.
 #![allow(clippy::needless_range_loop)]
 use crate::ray::{Hit, Ray, Segment};
@@ -189,6 +193,18 @@ impl CellWalker {
                     }
                 }
             }
+            // Two faces in one plane (split faces, hanging nodes): a plane cannot tell which
+            // of them the ray crosses, so such cells intersect the face polygons instead.
+            if ok {
+                let size = mesh.cell_volumes()[c].cbrt();
+                let tol = 1e-9 * size.max(1e-12 * diag);
+                let own = &sides[first..];
+                ok = !own.iter().enumerate().any(|(i, a)| {
+                    own[i + 1..]
+                        .iter()
+                        .any(|b| dot(a.n, b.n) > 1.0 - 1e-9 && (a.d - b.d).abs() <= tol)
+                });
+            }
             fast.push(ok);
             side_off.push(sides.len() as u32);
         }
@@ -270,7 +286,15 @@ impl CellWalker {
     /// it returns (class `Wall`/`Obstruction` where the ray stops at a solid, `Opening` where it
     /// leaves into clear ambient; `normal` points back to the ray's side).
     pub fn trace(&self, mesh: &PolyMesh, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, TraceError> {
-        self.walk(mesh, ray, &mut |cell, t0, t1| out.push(Segment { cell, t0, t1 }))
+        let first = out.len();
+        self.walk(mesh, ray, &mut |cell, t0, t1| {
+            // A non-convex cell left and re-entered at one point gives one segment.
+            let mine = out.len() > first;
+            match out.last_mut() {
+                Some(last) if mine && last.cell == cell && last.t1 == t0 => last.t1 = t1,
+                _ => out.push(Segment { cell, t0, t1 }),
+            }
+        })
     }
 
     /// The cell holding `p`, if any (see the module doc for the rule).
@@ -345,9 +369,14 @@ impl CellWalker {
         if self.fast[c] {
             return false;
         }
-        // Generalised winding number over the outward-oriented face triangles.
+        self.winding(c, p) > 0.5 - 1e-6
+    }
+
+    /// Generalised winding number of cell `c` about `p` (1 inside, 0 outside, ½ on a face):
+    /// the solid angles of its outward-oriented face triangles over 4π (Van Oosterom–Strackee).
+    fn winding(&self, c: usize, p: [f64; 3]) -> f64 {
         let mut omega = 0.0;
-        for k in r {
+        for k in self.cell_sides(c) {
             let f = self.sides[k].face as usize;
             let flip = self.side_flip[k];
             for t in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
@@ -360,12 +389,13 @@ impl CellWalker {
                 omega += 2.0 * num.atan2(den);
             }
         }
-        omega / (4.0 * std::f64::consts::PI) > 0.5 - 1e-6
+        omega / (4.0 * std::f64::consts::PI)
     }
 
     /// Exit from a convex cell with planar faces: smallest plane distance among outward faces.
+    /// Cells of the current run (`run`, visited at distance `t0`) are no exit at `t0` itself.
     #[inline]
-    fn exit_planes(&self, cell: usize, ray: &Ray, entry: u32, run: &[u32]) -> Option<Exit> {
+    fn exit_planes(&self, cell: usize, ray: &Ray, t0: f64, entry: u32, run: &[u32]) -> Option<Exit> {
         let (o, d) = (ray.origin, ray.dir);
         let mut best = f64::INFINITY;
         let mut bk = usize::MAX;
@@ -373,11 +403,11 @@ impl CellWalker {
         for k in self.cell_sides(cell) {
             let s = &self.sides[k];
             let nd = dot(s.n, d);
-            if nd <= PARALLEL || s.face == entry || (skip_run && run.contains(&s.next)) {
+            if nd <= PARALLEL || s.face == entry {
                 continue;
             }
             let t = (s.d - dot(s.n, o)) / nd;
-            if t < best {
+            if t < best && !(skip_run && t <= t0 + self.tol_t && run.contains(&s.next)) {
                 best = t;
                 bk = k;
             }
@@ -389,26 +419,34 @@ impl CellWalker {
         })
     }
 
-    /// Exit from any cell: smallest `t ≥ t0 − tol` where the ray leaves through a face triangle.
+    /// Exit from any cell through its face triangles (barycentric tolerance `BARY`).
+    ///
+    /// An outgoing crossing at the entry distance (within `tol_t`) may be a mere touch of a
+    /// concave edge or vertex while the ray goes on inside the cell: then the point halfway to
+    /// the next boundary crossing of any kind decides (generalised winding number), and the
+    /// ray either leaves at once or at its first outgoing crossing further on.
     fn exit_triangles(&self, cell: usize, ray: &Ray, t0: f64, entry: u32, run: &[u32]) -> Option<Exit> {
         let (o, d) = (ray.origin, ray.dir);
-        let mut best: Option<Exit> = None;
+        let mut near: Option<Exit> = None;
+        let mut far: Option<Exit> = None;
+        let mut t_next = f64::INFINITY;
         let skip_run = run.len() > 1;
         for k in self.cell_sides(cell) {
             let s = &self.sides[k];
-            if s.face == entry || (skip_run && run.contains(&s.next)) {
-                continue;
-            }
+            let entering = s.face == entry;
+            let in_run = skip_run && run.contains(&s.next);
             let f = s.face as usize;
             let sign = if self.side_flip[k] { -1.0 } else { 1.0 };
             for tri in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
                 let n = scale(tri.n, sign);
                 let nd = dot(n, d);
-                if nd <= PARALLEL {
+                if nd.abs() <= PARALLEL {
                     continue;
                 }
                 let t = dot(n, sub(tri.p0, o)) / nd;
-                if t < t0 - self.tol_t || best.is_some_and(|b| t >= b.t) {
+                let beyond = t > t0 + self.tol_t;
+                let wanted = nd > 0.0 && !entering && (beyond || !in_run);
+                if t < t0 - self.tol_t || (beyond && t >= t_next && !wanted) {
                     continue;
                 }
                 // Barycentric coordinates of the crossing point.
@@ -421,12 +459,28 @@ impl CellWalker {
                 }
                 let v = (d11 * d20 - d01 * d21) / den;
                 let u = (d00 * d21 - d01 * d20) / den;
-                if v >= -BARY && u >= -BARY && u + v <= 1.0 + BARY {
-                    best = Some(Exit { t, k, n });
+                if !(v >= -BARY && u >= -BARY && u + v <= 1.0 + BARY) {
+                    continue;
+                }
+                if beyond {
+                    t_next = t_next.min(t);
+                }
+                if wanted {
+                    let slot = if beyond { &mut far } else { &mut near };
+                    if slot.is_none_or(|b| t < b.t) {
+                        *slot = Some(Exit { t, k, n });
+                    }
                 }
             }
         }
-        best.or_else(|| self.exit_planes(cell, ray, entry, run))
+        match (near, far) {
+            (Some(nr), Some(fr)) => {
+                let inside = self.winding(cell, ray.at(0.5 * (t0 + t_next))) > 0.5;
+                Some(if inside { fr } else { nr })
+            }
+            (Some(x), None) | (None, Some(x)) => Some(x),
+            (None, None) => self.exit_planes(cell, ray, t0, entry, run),
+        }
     }
 
     /// The walk from the eye's cell to the first boundary; `emit(cell, t0, t1)` gets each
@@ -484,7 +538,7 @@ impl CellWalker {
         for _ in 0..self.max_steps {
             let c = cell as usize;
             let exit = match self.fast.get(c) {
-                Some(true) => self.exit_planes(c, ray, entry, &run[..run_len]),
+                Some(true) => self.exit_planes(c, ray, t0, entry, &run[..run_len]),
                 Some(false) => self.exit_triangles(c, ray, t0, entry, &run[..run_len]),
                 None => return Err((cell, t0, "the walk reached a cell id outside the mesh")),
             };
