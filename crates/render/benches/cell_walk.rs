@@ -29,11 +29,11 @@ fn camera_rays(eye: [f64; 3], w: usize, h: usize, hfov_deg: f64) -> Vec<Ray> {
     rays
 }
 
-fn bench_generated(name: &str, shape: CellShape, marcher: bool) {
+fn bench_generated(name: &str, shape: CellShape, jitter: f64, marcher: bool) {
     let t = Instant::now();
-    let mesh = BoxSpec::uniform([0.0; 3], [30.0, 30.0, 10.0], [60, 60, 20], shape)
-        .build()
-        .expect("mesh builds");
+    let mut spec = BoxSpec::uniform([0.0; 3], [30.0, 30.0, 10.0], [60, 60, 20], shape);
+    spec.jitter = jitter;
+    let mesh = spec.build().expect("mesh builds");
     bench(name, &mesh, t.elapsed().as_secs_f64(), marcher);
 }
 
@@ -95,8 +95,10 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
 }
 
 fn main() {
-    bench_generated("generated hex 60x60x20", CellShape::Hex, true);
-    bench_generated("generated tet6 60x60x20", CellShape::Tet6, false);
+    bench_generated("generated hex 60x60x20", CellShape::Hex, 0.0, true);
+    bench_generated("generated tet6 60x60x20", CellShape::Tet6, 0.0, false);
+    // Interior nodes moved by up to 10 % of a cell: warped faces, the face-triangle path.
+    bench_generated("generated hex 60x60x20 jittered", CellShape::Hex, 0.1, false);
     // The real 0.5 m room-fire mesh (OpenFOAM), where the shared data are present.
     let real = Path::new("/work/shared/data/room_fire/openfoam_0.5m");
     if real.join("constant/polyMesh").is_dir() {

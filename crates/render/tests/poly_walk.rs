@@ -428,3 +428,34 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn nearly_planar_faces_take_the_fast_path_and_still_sum_to_the_chord() {
+    // Interior nodes moved by 1e-8 of a cell, like a mesh written with 8 significant digits.
+    for shape in [CellShape::Hex, CellShape::Prism] {
+        let mesh = spec(shape, 1e-8).build().unwrap();
+        let walker = CellWalker::new(&mesh);
+        assert_eq!(walker.convex_cell_count(), mesh.cell_count(), "{shape:?}");
+        for (o, d) in [
+            ([0.3, 0.4, 0.5], [1.0, 0.7, 0.3]),
+            ([1.0, 1.0, 1.0], [-1.0, -1.0, -1.0]),
+        ] {
+            let ray = Ray::new(o, d).unwrap();
+            let mut segs = Vec::new();
+            let hit = walker.trace(&mesh, &ray, &mut segs).unwrap();
+            let (chord, _) = box_exit(LO, HI, ray.origin, ray.dir).unwrap();
+            let sum: f64 = segs.iter().map(|s| s.length()).sum();
+            assert!(
+                close(sum, chord, 1e-9) && close(hit.t, chord, 1e-9),
+                "{shape:?}: {sum} vs {chord}"
+            );
+        }
+    }
+}
+
+#[test]
+fn walker_and_marcher_can_be_shared_across_threads() {
+    fn shared<T: Send + Sync>() {}
+    shared::<CellWalker>();
+    shared::<sightline_render::traverse::poly_march::PolyMarcher>();
+}

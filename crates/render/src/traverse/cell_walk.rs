@@ -15,7 +15,8 @@
 //!   from the area vector, through the face centre); a non-planar face is the fan of triangles
 //!   about its face centre (OpenFOAM's decomposition). Both cells use the same numbers, with the
 //!   sign flipped, so a ray can only leave a cell into the cell across the face it crossed.
-//! - Convex cells with planar faces, no two in one plane (checked once per cell), use convex
+//! - Convex cells with planar faces, no two in one plane (checked once per cell, relative
+//!   tolerance 1e-6 of the face or cell size, so rounded ASCII meshes qualify), use convex
 //!   clipping: the exit is the smallest plane distance among the faces the ray points out of
 //!   (`n·d > 1e-12`); faces the ray runs parallel to or along are skipped. Other cells
 //!   (non-convex, warped or split faces) intersect the face triangles
@@ -51,6 +52,12 @@ const NO_FACE: u32 = u32::MAX;
 const PARALLEL: f64 = 1e-12;
 /// Barycentric tolerance of the ray-triangle test.
 const BARY: f64 = 1e-9;
+/// Geometric tolerance, relative to the face size (√area) or cell size (∛volume): a face whose
+/// points are within it of its plane is planar, a cell whose points are within it inside all its
+/// face planes is convex, two faces of a cell whose planes agree to it are coplanar. A mesh
+/// written with 7 significant digits still walks on the fast path; faces then move by at most
+/// `FLAT` × their size, and both cells of a face use the same plane, so nothing leaks.
+const FLAT: f64 = 1e-6;
 /// Most cells visited at one point before the walk gives up.
 const MAX_RUN: usize = 64;
 /// Candidates tried after the nearest centre when locating the eye.
@@ -65,13 +72,29 @@ struct Side {
     face: u32,
 }
 
-/// One triangle of a face's fan, in the owner's orientation (`n` unit, out of the owner).
+/// One triangle of a face's fan, in the owner's orientation (`n` unit, out of the owner), with
+/// its barycentric constants (`inv_den` is NaN for a degenerate triangle, which never hits).
 #[derive(Debug, Clone, Copy)]
 struct Tri {
     p0: [f64; 3],
     e1: [f64; 3],
     e2: [f64; 3],
     n: [f64; 3],
+    d00: f64,
+    d01: f64,
+    d11: f64,
+    inv_den: f64,
+}
+
+/// Bounds of a triangulated face: mean unit normal (owner orientation), an upper bound of
+/// `|n_triangle − n|` (so `n·d + warp ≤ 0` means no triangle faces along `d`), centre and
+/// radius of a sphere holding the face.
+#[derive(Debug, Clone, Copy)]
+struct FaceBound {
+    n: [f64; 3],
+    warp: f64,
+    c: [f64; 3],
+    r: f64,
 }
 
 /// Prepared walker over one polyhedral mesh: oriented face planes per cell, face triangles
@@ -84,6 +107,8 @@ pub struct CellWalker {
     fast: Vec<bool>,
     tri_off: Vec<u32>,
     tris: Vec<Tri>,
+    /// Per face where any cell needs triangles (empty when every cell is fast).
+    bounds: Vec<FaceBound>,
     tree: Option<ImmutableKdTree<f64, 3>>,
     centres: Vec<[f64; 3]>,
     cell_box: Vec<([f64; 3], [f64; 3])>,
@@ -148,7 +173,7 @@ impl CellWalker {
             let mag = norm(a);
             let n = if mag > 0.0 { scale(a, 1.0 / mag) } else { [0.0; 3] };
             let d = dot(n, c);
-            let tol = 1e-10 * mag.sqrt().max(1e-12 * diag);
+            let tol = FLAT * mag.sqrt().max(1e-12 * diag);
             let flat = mesh.face(f).iter().all(|&p| (dot(n, pts[p as usize]) - d).abs() <= tol);
             planes.push((n, d, c));
             planar.push(flat && mag > 0.0);
@@ -181,7 +206,7 @@ impl CellWalker {
             // Convex: every point of the cell lies on the inner side of every face plane.
             if ok {
                 let size = mesh.cell_volumes()[c].cbrt();
-                let tol = 1e-9 * size.max(1e-12 * diag);
+                let tol = FLAT * size.max(1e-12 * diag);
                 'outer: for s in &sides[first..] {
                     for &f in cf {
                         for &p in mesh.face(f as usize) {
@@ -197,12 +222,12 @@ impl CellWalker {
             // of them the ray crosses, so such cells intersect the face polygons instead.
             if ok {
                 let size = mesh.cell_volumes()[c].cbrt();
-                let tol = 1e-9 * size.max(1e-12 * diag);
+                let tol = FLAT * size.max(1e-12 * diag);
                 let own = &sides[first..];
                 ok = !own.iter().enumerate().any(|(i, a)| {
                     own[i + 1..]
                         .iter()
-                        .any(|b| dot(a.n, b.n) > 1.0 - 1e-9 && (a.d - b.d).abs() <= tol)
+                        .any(|b| dot(a.n, b.n) > 1.0 - FLAT && (a.d - b.d).abs() <= tol)
                 });
             }
             fast.push(ok);
@@ -217,10 +242,19 @@ impl CellWalker {
                 }
             }
         }
+        let any_slow = need.iter().any(|&x| x);
         let mut tri_off = Vec::with_capacity(n_faces + 1);
         let mut tris = Vec::new();
+        let mut bounds = Vec::with_capacity(if any_slow { n_faces } else { 0 });
         tri_off.push(0u32);
         for f in 0..n_faces {
+            let (fn_, _, fc) = planes[f];
+            let mut bound = FaceBound {
+                n: fn_,
+                warp: 0.0,
+                c: fc,
+                r: 0.0,
+            };
             if need[f] {
                 let fp = mesh.face(f);
                 let mut push = |p0: [f64; 3], p1: [f64; 3], p2: [f64; 3]| {
@@ -228,16 +262,39 @@ impl CellWalker {
                     let a = cross(e1, e2);
                     let m = norm(a);
                     let n = if m > 0.0 { scale(a, 1.0 / m) } else { [0.0; 3] };
-                    tris.push(Tri { p0, e1, e2, n });
+                    let (d00, d01, d11) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
+                    let den = d00 * d11 - d01 * d01;
+                    // A degenerate triangle gets NaN barycentrics: it never hits.
+                    let inv_den = if den > 0.0 && den.is_finite() {
+                        1.0 / den
+                    } else {
+                        f64::NAN
+                    };
+                    bound.warp = bound.warp.max(norm(sub(n, fn_)));
+                    for q in [p0, p1, p2] {
+                        bound.r = bound.r.max(norm(sub(q, fc)));
+                    }
+                    tris.push(Tri {
+                        p0,
+                        e1,
+                        e2,
+                        n,
+                        d00,
+                        d01,
+                        d11,
+                        inv_den,
+                    });
                 };
                 if fp.len() == 3 {
                     push(pts[fp[0] as usize], pts[fp[1] as usize], pts[fp[2] as usize]);
                 } else {
-                    let c = planes[f].2;
                     for i in 0..fp.len() {
-                        push(c, pts[fp[i] as usize], pts[fp[(i + 1) % fp.len()] as usize]);
+                        push(fc, pts[fp[i] as usize], pts[fp[(i + 1) % fp.len()] as usize]);
                     }
                 }
+            }
+            if any_slow {
+                bounds.push(bound);
             }
             tri_off.push(tris.len() as u32);
         }
@@ -265,6 +322,7 @@ impl CellWalker {
             fast,
             tri_off,
             tris,
+            bounds,
             tree,
             centres,
             cell_box,
@@ -426,6 +484,32 @@ impl CellWalker {
     /// the next boundary crossing of any kind decides (generalised winding number), and the
     /// ray either leaves at once or at its first outgoing crossing further on.
     fn exit_triangles(&self, cell: usize, ray: &Ray, t0: f64, entry: u32, run: &[u32]) -> Option<Exit> {
+        let (near, far, _) = self.scan_triangles(cell, ray, t0, entry, run, false);
+        match (near, far) {
+            (Some(nr), Some(fr)) => {
+                let (_, _, t_next) = self.scan_triangles(cell, ray, t0, entry, run, true);
+                let inside = self.winding(cell, ray.at(0.5 * (t0 + t_next.min(fr.t)))) > 0.5;
+                Some(if inside { fr } else { nr })
+            }
+            (Some(x), None) | (None, Some(x)) => Some(x),
+            (None, None) => self.exit_planes(cell, ray, t0, entry, run),
+        }
+    }
+
+    /// Crossings of the ray with the face triangles of `cell` at `t ≥ t0 − tol_t`: the first
+    /// outgoing one at `t0` (near) and beyond it (far), allowed as exits; with `all`, also the
+    /// first crossing of any kind beyond `t0` (the third value; infinite otherwise). Faces whose
+    /// triangles cannot point along the ray (normal bound) or whose bounding sphere the ray
+    /// misses are skipped.
+    fn scan_triangles(
+        &self,
+        cell: usize,
+        ray: &Ray,
+        t0: f64,
+        entry: u32,
+        run: &[u32],
+        all: bool,
+    ) -> (Option<Exit>, Option<Exit>, f64) {
         let (o, d) = (ray.origin, ray.dir);
         let mut near: Option<Exit> = None;
         let mut far: Option<Exit> = None;
@@ -434,9 +518,19 @@ impl CellWalker {
         for k in self.cell_sides(cell) {
             let s = &self.sides[k];
             let entering = s.face == entry;
-            let in_run = skip_run && run.contains(&s.next);
             let f = s.face as usize;
             let sign = if self.side_flip[k] { -1.0 } else { 1.0 };
+            let Some(fb) = self.bounds.get(f) else { continue };
+            if !all && (entering || sign * dot(fb.n, d) + fb.warp <= PARALLEL) {
+                continue;
+            }
+            let oc = sub(fb.c, o);
+            let along = dot(oc, d);
+            let reach = fb.r + self.tol;
+            if dot(oc, oc) - along * along > reach * reach || along + reach < t0 - self.tol_t {
+                continue;
+            }
+            let in_run = skip_run && run.contains(&s.next);
             for tri in &self.tris[self.tri_off[f] as usize..self.tri_off[f + 1] as usize] {
                 let n = scale(tri.n, sign);
                 let nd = dot(n, d);
@@ -446,19 +540,14 @@ impl CellWalker {
                 let t = dot(n, sub(tri.p0, o)) / nd;
                 let beyond = t > t0 + self.tol_t;
                 let wanted = nd > 0.0 && !entering && (beyond || !in_run);
-                if t < t0 - self.tol_t || (beyond && t >= t_next && !wanted) {
+                if t < t0 - self.tol_t || !(wanted || (all && beyond && t < t_next)) {
                     continue;
                 }
                 // Barycentric coordinates of the crossing point.
                 let w = sub(ray.at(t), tri.p0);
-                let (d00, d01, d11) = (dot(tri.e1, tri.e1), dot(tri.e1, tri.e2), dot(tri.e2, tri.e2));
                 let (d20, d21) = (dot(w, tri.e1), dot(w, tri.e2));
-                let den = d00 * d11 - d01 * d01;
-                if den.is_nan() || den <= 0.0 {
-                    continue;
-                }
-                let v = (d11 * d20 - d01 * d21) / den;
-                let u = (d00 * d21 - d01 * d20) / den;
+                let v = (tri.d11 * d20 - tri.d01 * d21) * tri.inv_den;
+                let u = (tri.d00 * d21 - tri.d01 * d20) * tri.inv_den;
                 if !(v >= -BARY && u >= -BARY && u + v <= 1.0 + BARY) {
                     continue;
                 }
@@ -473,14 +562,7 @@ impl CellWalker {
                 }
             }
         }
-        match (near, far) {
-            (Some(nr), Some(fr)) => {
-                let inside = self.winding(cell, ray.at(0.5 * (t0 + t_next))) > 0.5;
-                Some(if inside { fr } else { nr })
-            }
-            (Some(x), None) | (None, Some(x)) => Some(x),
-            (None, None) => self.exit_planes(cell, ray, t0, entry, run),
-        }
+        (near, far, t_next)
     }
 
     /// The walk from the eye's cell to the first boundary; `emit(cell, t0, t1)` gets each
