@@ -190,6 +190,15 @@ fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
         }
     }
     let (nx, ny, nz) = (xs.len() - 1, ys.len() - 1, zs.len() - 1);
+    let nodes = (nx + 1)
+        .checked_mul(ny + 1)
+        .and_then(|v| v.checked_mul(nz + 1))
+        .filter(|&v| v < u32::MAX as usize && v.saturating_mul(6) < u32::MAX as usize);
+    if nodes.is_none() {
+        return Err(FieldError::Invalid(format!(
+            "{nx} × {ny} × {nz} lattice cells are too many for u32 point and cell ids"
+        )));
+    }
     let node = |i: usize, j: usize, k: usize| (i + (nx + 1) * (j + (ny + 1) * k)) as u32;
     // Nodes, with interior jitter.
     let min_d = |v: &[f64]| v.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
