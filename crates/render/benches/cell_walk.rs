@@ -14,6 +14,17 @@ use sightline_render::Ray;
 use std::path::Path;
 use std::time::Instant;
 
+/// CPU time of this thread (s) from /proc (Linux; clock ticks of 1/100 s), so the figure is per
+/// core even when other work shares the machine. `None` elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn camera_rays(eye: [f64; 3], w: usize, h: usize, hfov_deg: f64) -> Vec<Ray> {
     let tx = (0.5 * hfov_deg).to_radians().tan();
     let ty = tx * h as f64 / w as f64;
@@ -51,6 +62,7 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
         segs += out.len();
     }
     let mut passes = 0usize;
+    let cpu0 = cpu_seconds();
     let t = Instant::now();
     while passes < 3 || t.elapsed().as_secs_f64() < 2.0 {
         for r in &rays {
@@ -59,11 +71,16 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
         }
         passes += 1;
     }
-    let secs = t.elapsed().as_secs_f64();
+    let wall = t.elapsed().as_secs_f64();
+    // Per core: CPU seconds of this thread where known (immune to other load), else wall time.
+    let secs = match (cpu0, cpu_seconds()) {
+        (Some(a), Some(b)) if b - a > 0.5 => b - a,
+        _ => wall,
+    };
     let rate = (segs * passes) as f64 / secs;
     println!(
         "{name}: {} cells, mesh {:.2} s, walker setup {:.2} s ({} convex-fast cells); {} rays, {} segments/pass ({:.1}/ray); \
-         walker {:.1} M segments/s/core ({:.1} ns/segment, {:.2} µs/ray)",
+         walker {:.1} M segments/s/core ({:.1} ns/segment, {:.2} µs/ray; {:.2} s CPU of {:.2} s wall)",
         mesh.cell_count(),
         build_mesh,
         build_walker,
@@ -73,7 +90,9 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
         segs as f64 / rays.len() as f64,
         rate / 1e6,
         1e9 / rate,
-        secs / (passes * rays.len()) as f64 * 1e6
+        secs / (passes * rays.len()) as f64 * 1e6,
+        secs,
+        wall
     );
     if marcher {
         let m = PolyMarcher::new(mesh);
