@@ -190,6 +190,15 @@ fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
         }
     }
     let (nx, ny, nz) = (xs.len() - 1, ys.len() - 1, zs.len() - 1);
+    let nodes = (nx + 1)
+        .checked_mul(ny + 1)
+        .and_then(|v| v.checked_mul(nz + 1))
+        .filter(|&v| v < u32::MAX as usize && v.saturating_mul(6) < u32::MAX as usize);
+    if nodes.is_none() {
+        return Err(FieldError::Invalid(format!(
+            "{nx} × {ny} × {nz} lattice cells are too many for u32 point and cell ids"
+        )));
+    }
     let node = |i: usize, j: usize, k: usize| (i + (nx + 1) * (j + (ny + 1) * k)) as u32;
     // Nodes, with interior jitter.
     let min_d = |v: &[f64]| v.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
@@ -355,4 +364,58 @@ pub fn slab_length(o: [f64; 3], d: [f64; 3], t_max: f64, z0: f64, z1: f64) -> f6
     let (ta, tb) = ((z0 - o[2]) / d[2], (z1 - o[2]) / d[2]);
     let (ta, tb) = if ta < tb { (ta, tb) } else { (tb, ta) };
     (tb.min(t_max) - ta.max(0.0)).max(0.0)
+}
+
+/// Merges cells into larger polyhedra: old cell `c` becomes new cell `group[c]` (new ids must
+/// be `0..G`, each used). Faces between two cells of one group are dropped; the rest keep their
+/// points, patches and order (internal first), re-oriented so the owner is the lower new id.
+/// Merging an L of three hexes gives a non-convex cell with coplanar faces.
+pub fn merge_cells(mesh: &PolyMesh, group: &[u32]) -> Result<PolyMesh, FieldError> {
+    if group.len() != mesh.cell_count() {
+        return Err(FieldError::Invalid(format!(
+            "{} group ids for {} cells",
+            group.len(),
+            mesh.cell_count()
+        )));
+    }
+    let (owner, neigh) = (mesh.owner(), mesh.neighbour());
+    let mut face_offsets = vec![0u32];
+    let mut face_points = Vec::new();
+    let (mut owners, mut neighbours) = (Vec::new(), Vec::new());
+    let mut push = |pts: &[u32], reverse: bool| {
+        if reverse {
+            face_points.extend(pts.iter().rev());
+        } else {
+            face_points.extend_from_slice(pts);
+        }
+        face_offsets.push(face_points.len() as u32);
+    };
+    for f in 0..mesh.internal_face_count() {
+        let (a, b) = (group[owner[f] as usize], group[neigh[f] as usize]);
+        if a != b {
+            push(mesh.face(f), a > b);
+            owners.push(a.min(b));
+            neighbours.push(a.max(b));
+        }
+    }
+    let n_internal = neighbours.len() as u32;
+    let mut patches = mesh.patches().to_vec();
+    let mut start = n_internal;
+    for p in &mut patches {
+        for f in p.start..p.start + p.count {
+            push(mesh.face(f as usize), false);
+            owners.push(group[owner[f as usize] as usize]);
+        }
+        p.start = start;
+        start += p.count;
+    }
+    PolyMesh::new(
+        mesh.points().to_vec(),
+        face_offsets,
+        face_points,
+        owners,
+        neighbours,
+        patches,
+        mesh.surfaces().to_vec(),
+    )
 }
