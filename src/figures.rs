@@ -220,10 +220,14 @@ fn sample_plane(
                 } else {
                     (origin[ha] - seg.t1 - lo[ha], origin[ha] - seg.t0 - lo[ha])
                 };
-                let first = ((a / dh - 0.5).ceil().max(0.0)) as usize;
-                let last = ((b / dh - 0.5).floor().min(nx as f64 - 1.0)) as isize;
-                for col in first..=last.max(-1) as usize {
-                    if last < 0 || col >= nx || !row[col].is_nan() {
+                let first = (a / dh - 0.5).ceil().max(0.0) as usize;
+                let last = (b / dh - 0.5).floor();
+                if last < 0.0 {
+                    continue;
+                }
+                let last = (last as usize).min(nx - 1);
+                for (col, value) in row.iter_mut().enumerate().take(last + 1).skip(first) {
+                    if !value.is_nan() {
                         continue;
                     }
                     let t = if forward {
@@ -234,7 +238,7 @@ fn sample_plane(
                     if t > hit.t {
                         continue;
                     }
-                    row[col] = match location {
+                    *value = match location {
                         Location::Cell => values[seg.cell as usize],
                         Location::Node => node_value(domain, values, seg.cell, ray.at(t)),
                     };

@@ -413,10 +413,17 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
     let marks = peak_and_dip(&times, &lambda);
-    figures::write_series_plots(plan, &rows)?;
-    figures::write_animation(plan, &picks)?;
-    figures::write_grid(plan, &picks)?;
-    figures::write_contours(plan, domain, reader, &picks, &info)?;
+    // The animation (and ffmpeg's MP4) runs beside the other figures.
+    let (animation, others) = rayon::join(
+        || figures::write_animation(plan, &picks),
+        || -> Result<(), RunError> {
+            figures::write_series_plots(plan, &rows)?;
+            figures::write_grid(plan, &picks)?;
+            figures::write_contours(plan, domain, reader, &picks, &info)
+        },
+    );
+    animation?;
+    others?;
     let summary = figures::summary_json(plan, &case, &info, &rows, marks, table_reused, &table, &hits, &clear);
     report::write_json(plan.out_dir.join("summary.json"), &summary)?;
     stages.push(("figures", clock.elapsed().as_secs_f64()));

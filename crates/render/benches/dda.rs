@@ -13,7 +13,11 @@ fn main() {
     let grid = RectGrid::uniform("bench", [0.0; 3], [20.0, 20.0, 10.0], [200, 200, 100]).unwrap();
     let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
     let tracer = Tracer::new(&domain, Method::Exact).unwrap();
-    let vp = Viewport::Plane { distance_m: 1.0, width_m: 2.4, height_m: 1.6 };
+    let vp = Viewport::Plane {
+        distance_m: 1.0,
+        width_m: 2.4,
+        height_m: 1.6,
+    };
     let up = [0.0, 0.0, 1.0];
     let eye = [0.05, 10.0, 2.0];
     for (w, h, reps) in [(1920usize, 1080usize, 1usize), (240, 160, 20)] {

@@ -55,12 +55,48 @@ pub fn quantize8(v: f32) -> u8 {
 /// below 0.0031308, else 1.055·v^(1/2.4) − 0.055), then [`quantize8`].
 pub fn srgb_encode8(linear: f32) -> u8 {
     let v = linear.clamp(0.0, 1.0);
+    // NaN fails every comparison and, like `quantize8`, ends at 0.
+    if v.is_nan() {
+        return 0;
+    }
+    // The curve is increasing, so the byte is the number of level thresholds at or below v:
+    // a binary search over 255 precomputed linear values gives the same byte as the formula.
+    let t = srgb_thresholds();
+    t.partition_point(|&x| x <= v) as u8
+}
+
+/// Reference formula of [`srgb_encode8`], evaluated directly.
+pub fn srgb_encode8_formula(linear: f32) -> u8 {
+    let v = linear.clamp(0.0, 1.0);
     let e = if v <= 0.003_130_8 {
         12.92 * v
     } else {
         1.055 * v.powf(1.0 / 2.4) - 0.055
     };
     quantize8(e)
+}
+
+/// `t[k]` is the smallest f32 in 0..1 whose formula byte exceeds `k`, found by bisection on
+/// the bits of the f32 (positive floats order like their bit patterns).
+fn srgb_thresholds() -> &'static [f32; 255] {
+    static T: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let mut t = [0.0f32; 255];
+        for (k, slot) in t.iter_mut().enumerate() {
+            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+            // Invariant: formula(lo) ≤ k < formula(hi).
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if srgb_encode8_formula(f32::from_bits(mid)) as usize > k {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            *slot = f32::from_bits(hi);
+        }
+        t
+    })
 }
 
 /// Checks `width × height × channels == len` and that both sizes are positive.
@@ -118,7 +154,9 @@ pub(crate) fn encode_png<'a>(
     let mut enc = png::Encoder::new(w, width, height);
     enc.set_color(format.color_type());
     enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Balanced);
+    // Fast (fdeflate) compression: several times quicker than Balanced on these flat images,
+    // files about a third larger, output still deterministic.
+    enc.set_compression(png::Compression::Fast);
     if srgb {
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     }
@@ -225,5 +263,30 @@ mod tests {
         assert_eq!(quantize8(0.5), 128); // 127.5 rounds away from zero
         assert_eq!(quantize8(f32::NAN), 0);
         assert_eq!(quantize8(1.0 / 255.0), 1);
+    }
+}
+
+#[cfg(test)]
+mod srgb_tests {
+    use super::*;
+
+    #[test]
+    fn table_search_equals_the_formula() {
+        // Every 97th f32 bit pattern in 0..1, plus the edges and every threshold's neighbours.
+        let mut bits = 0u32;
+        while bits <= 1.0f32.to_bits() {
+            let v = f32::from_bits(bits);
+            assert_eq!(srgb_encode8(v), srgb_encode8_formula(v), "v = {v:e}");
+            bits += 97;
+        }
+        for &t in srgb_thresholds() {
+            for v in [f32::from_bits(t.to_bits() - 1), t, f32::from_bits(t.to_bits() + 1)] {
+                assert_eq!(srgb_encode8(v), srgb_encode8_formula(v), "v = {v:e}");
+            }
+        }
+        for v in [-1.0, 0.0, 1.0, 2.0, f32::INFINITY, f32::NEG_INFINITY] {
+            assert_eq!(srgb_encode8(v), srgb_encode8_formula(v));
+        }
+        assert_eq!(srgb_encode8(f32::NAN), 0);
     }
 }
