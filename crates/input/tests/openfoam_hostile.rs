@@ -216,3 +216,39 @@ fn real_file_truncations() {
     }
     assert!(errors > 300);
 }
+
+mod mutations {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// Random byte edits of good files (ASCII and binary) never panic; whatever reads must
+        /// stay within the limits.
+        #[test]
+        fn mutated_files_never_panic(edits in prop::collection::vec((0usize..4096, any::<u8>()), 1..8), which in 0usize..7) {
+            let t = root().join("openfoam/two_hex");
+            let (kind, mut data) = match which {
+                0 => ("points", std::fs::read(t.join("constant/polyMesh/points")).unwrap()),
+                1 => ("faces", std::fs::read(t.join("constant/polyMesh/faces")).unwrap()),
+                2 => ("owner", std::fs::read(t.join("constant/polyMesh/owner")).unwrap()),
+                3 => ("boundary", std::fs::read(t.join("constant/polyMesh/boundary")).unwrap()),
+                4 => ("points", binary_points()),
+                5 => ("field", std::fs::read(t.join("1.5/Ysoot")).unwrap()),
+                _ => ("field", std::fs::read(t.join("1.5/U")).unwrap()),
+            };
+            for (pos, byte) in edits {
+                let n = data.len();
+                data[pos % n] = byte;
+            }
+            let lim = Limits { max_values: 1 << 16, max_mesh_items: 1 << 16 };
+            if kind == "field" {
+                if let Ok(f) = parse_field_bytes(Path::new(kind), data, 2, 0, &lim) {
+                    prop_assert_eq!(f.values.len(), 2 * f.comps);
+                }
+            } else if let Ok(n) = parse_mesh_bytes(Path::new(kind), kind, data, &lim) {
+                prop_assert!(n as u64 <= lim.max_mesh_items + 1);
+            }
+        }
+    }
+}

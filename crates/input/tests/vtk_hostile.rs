@@ -203,3 +203,31 @@ fn real_file_truncations() {
         let _ = parse_bytes(p, &data[..n], &lim);
     }
 }
+
+mod mutations {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// Random byte edits of good legacy (ASCII, binary) and XML files never panic.
+        #[test]
+        fn mutated_files_never_panic(edits in prop::collection::vec((0usize..8192, any::<u8>()), 1..8), which in 0usize..3) {
+            let mut data = match which {
+                0 => good_legacy_ascii(),
+                1 => good_legacy_binary(),
+                _ => good_vtu(),
+            };
+            for (pos, byte) in edits {
+                let n = data.len();
+                data[pos % n] = byte;
+            }
+            let lim = Limits { max_values: 1 << 16, max_mesh_items: 1 << 16 };
+            if let Ok(ds) = parse_bytes(Path::new("m"), &data, &lim) {
+                for a in ds.cell_data.iter().chain(&ds.point_data) {
+                    prop_assert!(a.values.len() as u64 <= lim.max_values);
+                }
+            }
+        }
+    }
+}
