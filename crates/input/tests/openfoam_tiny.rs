@@ -87,6 +87,26 @@ fn ascii_two_hex_case() {
         }
     );
     assert!(matches!(s.read(2), Err(InputError::Request { .. })));
+    // The ParaView marker file inside a case opens the case.
+    let marker = std::env::temp_dir().join(format!("sightline_foam_marker_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&marker);
+    std::fs::create_dir_all(marker.join("constant")).unwrap();
+    for f in ["points", "faces", "owner", "neighbour", "boundary"] {
+        std::fs::create_dir_all(marker.join("constant/polyMesh")).unwrap();
+        std::fs::copy(
+            tiny().join("constant/polyMesh").join(f),
+            marker.join("constant/polyMesh").join(f),
+        )
+        .unwrap();
+    }
+    std::fs::write(marker.join("case.foam"), "").unwrap();
+    let m = open(&marker.join("case.foam"), &FoamOptions::default());
+    // No time directory holds rho and Ysoot: a Request error that says so.
+    match m {
+        Err(InputError::Request { message }) => assert!(message.contains("rho and Ysoot"), "{message}"),
+        other => panic!("expected a Request error, got {other:?}"),
+    }
+    let _ = std::fs::remove_dir_all(&marker);
 }
 
 #[test]

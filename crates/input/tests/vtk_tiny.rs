@@ -637,3 +637,100 @@ proptest! {
         assert_outward(p);
     }
 }
+
+#[test]
+fn xml_polyhedron_next_to_a_hexahedron() {
+    // Cell 0: the unit cube as a polyhedron; cell 1: a hexahedron (faceoffset -1).
+    let faces: Vec<Vec<u64>> = vec![
+        vec![0, 3, 4, 1],
+        vec![6, 7, 10, 9],
+        vec![0, 1, 7, 6],
+        vec![3, 9, 10, 4],
+        vec![0, 6, 9, 3],
+        vec![1, 4, 10, 7],
+    ];
+    let mut stream = vec![faces.len() as u64];
+    for f in &faces {
+        stream.push(f.len() as u64);
+        stream.extend_from_slice(f);
+    }
+    let j = |v: &[u64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
+    let pts: Vec<String> = TWO_HEX_PTS
+        .iter()
+        .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+        .collect();
+    let text = format!(
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"12\" NumberOfCells=\"2\">\n\
+<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray></Points>\n<Cells>\n\
+<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">0 1 3 4 6 7 9 10 {}</DataArray>\n\
+<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">8 16</DataArray>\n\
+<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">42 12</DataArray>\n\
+<DataArray type=\"Int64\" Name=\"faces\" format=\"ascii\">{}</DataArray>\n\
+<DataArray type=\"Int64\" Name=\"faceoffsets\" format=\"ascii\">{} -1</DataArray>\n</Cells>\n\
+<CellData><DataArray type=\"Float32\" Name=\"rho\" format=\"ascii\">1.2 1.1</DataArray>\
+<DataArray type=\"Float32\" Name=\"Ysoot\" format=\"ascii\">0.001 0.002</DataArray></CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n",
+        pts.join(" "),
+        j(&TWO_HEX_CELLS[1]),
+        j(&stream),
+        stream.len()
+    );
+    let d = tmp("xml_polyh");
+    let f = d.join("p.vtu");
+    std::fs::write(&f, text).unwrap();
+    let c = open(&f, &VtkOptions::default()).unwrap();
+    check_two_hex(poly(&c.domain));
+    assert_eq!(rho_y(&c, 0), (vec![1.2, 1.1], vec![0.001, 0.002]));
+}
+
+#[test]
+fn legacy_binary_with_metadata_blocks() {
+    // VTK 9 writes METADATA/INFORMATION blocks after arrays; they must be skipped.
+    let mut b = legacy_binary_two_hex(false);
+    let at = b.windows(10).position(|w| w == b"CELL_TYPES").unwrap();
+    let mut meta = b"METADATA\nINFORMATION 1\nNAME L2_NORM_RANGE LOCATION vtkDataArray\nDATA 2 0 2.5 \n\n".to_vec();
+    meta.extend_from_slice(&b[at..]);
+    b.truncate(at);
+    b.extend_from_slice(&meta);
+    b.extend_from_slice(b"METADATA\nINFORMATION 0\n\n");
+    let d = tmp("meta");
+    let f = d.join("m.vtk");
+    std::fs::write(&f, b).unwrap();
+    let c = open(&f, &VtkOptions::default()).unwrap();
+    check_two_hex(poly(&c.domain));
+    assert_eq!(rho_y(&c, 0), (vec![1.2, 1.1], vec![0.001, 0.002]));
+}
+
+#[test]
+fn patch_class_overrides() {
+    use sightline_field::SurfaceClass;
+    let d = tmp("override");
+    let f = d.join("a.vtk");
+    std::fs::write(&f, legacy_ascii(&TWO_HEX_PTS, &two_hex_cells(), CD)).unwrap();
+    let o = VtkOptions {
+        patch_classes: vec![("boundary".into(), SurfaceClass::Opening)],
+        ..Default::default()
+    };
+    let c = open(&f, &o).unwrap();
+    assert_eq!(poly(&c.domain).surfaces()[0].class, SurfaceClass::Opening);
+    let o = VtkOptions {
+        patch_classes: vec![("doors".into(), SurfaceClass::Opening)],
+        ..Default::default()
+    };
+    match open(&f, &o) {
+        Err(sightline_input::InputError::Request { message }) => {
+            assert!(message.contains("doors") && message.contains("boundary"))
+        }
+        other => panic!("expected a Request error, got {other:?}"),
+    }
+    let o = VtkOptions {
+        extinction: Some("K".into()),
+        ..Default::default()
+    };
+    assert!(matches!(open(&f, &o), Err(sightline_input::InputError::Request { .. })));
+    let o = VtkOptions {
+        soot_density: Some("rho".into()),
+        ..Default::default()
+    };
+    let c = open(&f, &o).unwrap();
+    assert_eq!(c.sources[0].read(0).unwrap(), SmokeFrame::SootDensity(vec![1.2, 1.1]));
+}

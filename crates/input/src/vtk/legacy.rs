@@ -371,7 +371,8 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
             }
             "CELL_DATA" | "POINT_DATA" => section = Some((kw == "CELL_DATA", c.count("the number of tuples")?)),
             "METADATA" => {
-                // Skip to the next blank line.
+                // Skip the rest of this line, then to the next blank line.
+                c.line();
                 loop {
                     let l = c.line();
                     if l.trim().is_empty() || c.pos >= c.d.len() {
@@ -493,6 +494,12 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
         "UNSTRUCTURED_GRID" => {
             let points = points.ok_or_else(|| missing("POINTS"))?;
             let types = types.ok_or_else(|| missing("CELL_TYPES"))?;
+            if version >= 5.0 && types.contains(&42) {
+                return Err(c.unsupported(
+                    types_at,
+                    "polyhedra in a version 5 legacy file; write the data as .vtu (XML) or legacy 4.2".into(),
+                ));
+            }
             let (mut offsets, mut conn) = cells.ok_or_else(|| missing("CELLS"))?;
             if let Some(off) = v5_offsets {
                 if off.first() != Some(&0)

@@ -750,12 +750,19 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                     get("faces").ok_or_else(|| err(path, cat, "polyhedra need a faces array"))?,
                     "faces",
                 )?;
-                let fo = ids(
-                    path,
-                    cat,
-                    get("faceoffsets").ok_or_else(|| err(path, cat, "polyhedra need a faceoffsets array"))?,
-                    "faceoffsets",
-                )?;
+                // faceoffsets: the end of each polyhedron's stream in `faces`, -1 for other cells.
+                let fo_a = get("faceoffsets").ok_or_else(|| err(path, cat, "polyhedra need a faceoffsets array"))?;
+                let fo: Vec<i64> = fo_a
+                    .values
+                    .iter()
+                    .map(|&x| {
+                        if x >= -1.0 && x.fract() == 0.0 && x < 9e15 {
+                            Ok(x as i64)
+                        } else {
+                            Err(err(path, cat, format!("faceoffsets: {x} is not a valid offset")))
+                        }
+                    })
+                    .collect::<Result<_, _>>()?;
                 if fo.len() != types.len() {
                     return Err(err(path, cat, "faceoffsets must have one entry per cell"));
                 }
@@ -765,7 +772,8 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                         faces.push(Vec::new());
                         continue;
                     }
-                    let end = o as usize;
+                    let end = usize::try_from(o)
+                        .map_err(|_| err(path, cat, format!("polyhedron cell {i} has faceoffset {o}")))?;
                     let s = fs
                         .get(start..end)
                         .ok_or_else(|| err(path, cat, format!("faceoffsets of cell {i} are out of range")))?;
