@@ -2,7 +2,7 @@
 """Trim an OpenFOAM case to what sightline's room-fire example needs.
 
 Copies constant/polyMesh (points, faces, owner, neighbour, boundary: verbatim, plain or .gz),
-system/controlDict and the time directories whose time is a multiple of --every seconds,
+system/controlDict (run controls only, function objects dropped) and the time directories whose time is a multiple of --every seconds,
 keeping only the named fields (default rho and Ysoot). Each field is rewritten as gzipped
 ASCII with --digits significant digits: every binary `List<scalar> N (...)` block (the internal
 field and nonuniform patch values) becomes an ASCII list; everything else in the file is kept as
@@ -94,8 +94,15 @@ def main():
         shutil.copyfile(p, os.path.join(mesh_dst, os.path.basename(p)))
     ctl = os.path.join(a.src, "system", "controlDict")
     if os.path.isfile(ctl):
+        # Keep the run controls, drop the function objects (they #include dictionaries that
+        # are not kept).
+        text = open(ctl).read()
+        cut = re.search(r"^functions\b", text, re.M)
+        if cut:
+            text = text[:cut.start()].rstrip() + "\n\n// function objects of the full run left out\n"
         os.makedirs(os.path.join(a.dst, "system"))
-        shutil.copyfile(ctl, os.path.join(a.dst, "system", "controlDict"))
+        with open(os.path.join(a.dst, "system", "controlDict"), "w") as f:
+            f.write(text)
     times = []
     for d in os.listdir(a.src):
         try:
@@ -113,8 +120,10 @@ def main():
                 print(f"time {d}: no {f}, skipped", file=sys.stderr)
                 continue
             data = to_ascii(read(p), a.digits)
-            with gzip.open(os.path.join(a.dst, d, f + ".gz"), "wb", compresslevel=9) as g:
-                g.write(data)
+            # mtime 0 and no name in the gzip header: reruns give identical files.
+            with open(os.path.join(a.dst, d, f + ".gz"), "wb") as raw:
+                with gzip.GzipFile(filename="", mode="wb", compresslevel=9, fileobj=raw, mtime=0) as g:
+                    g.write(data)
     with open(os.path.join(a.dst, "roomfire_1m.foam"), "w"):
         pass
     total = sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(a.dst) for f in fs)
