@@ -110,4 +110,14 @@ fn coarse_openfoam_and_vtk_agree() {
 #[test]
 fn production_openfoam_and_vtk_agree() {
     compare("openfoam_0.5m", "vtk_0.5m/roomfire.vtk.series");
+    let vpath = Path::new(SHARED).join("vtk_0.5m/roomfire.vtk.series");
+    if !vpath.is_file() {
+        return;
+    }
+    // One unnamed all-patch boundary file: the boundary is one wall patch with OpenFOAM's
+    // 12,708 boundary faces.
+    let b = vtk::open(&vpath, &VtkOptions::default()).unwrap();
+    let p = poly(&b.domain);
+    let got: Vec<(String, u32)> = p.patches().iter().map(|q| (q.name.clone(), q.count)).collect();
+    assert_eq!(got, vec![("boundary".to_string(), 12708)], "warnings: {:?}", b.warnings);
 }

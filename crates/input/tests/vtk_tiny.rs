@@ -734,3 +734,30 @@ fn patch_class_overrides() {
     let c = open(&f, &o).unwrap();
     assert_eq!(c.sources[0].read(0).unwrap(), SmokeFrame::SootDensity(vec![1.2, 1.1]));
 }
+
+#[test]
+fn patch_files_name_boundary_faces() {
+    // foamToVTK layout: m_t000.vtk (internal mesh) and m_boundary_<patch>_t000.vtk (POLYDATA,
+    // own point numbering). The inlet face x = 0 is given with its own 4 points.
+    let d = tmp("patchfiles");
+    std::fs::write(d.join("m_t000.vtk"), legacy_ascii(&TWO_HEX_PTS, &two_hex_cells(), CD)).unwrap();
+    let inlet = "# vtk DataFile Version 3.0\ninlet\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n0 1 1\n0 0 0\n0 1 0\n0 0 1\nPOLYGONS 1 5\n4 1 2 0 3\n";
+    std::fs::write(d.join("m_boundary_inlet_t000.vtk"), inlet).unwrap();
+    // An all-patch file without names is ignored.
+    std::fs::write(d.join("m_boundary_t000.vtk"), inlet).unwrap();
+    let c = open(&d.join("m_t000.vtk"), &VtkOptions::default()).unwrap();
+    let p = poly(&c.domain);
+    let got: Vec<(String, u32)> = p.patches().iter().map(|q| (q.name.clone(), q.count)).collect();
+    assert_eq!(got, vec![("inlet".to_string(), 1), ("boundary".to_string(), 9)]);
+    let f = p.patches()[0].start as usize;
+    let (fc, a) = p.face_centre_and_area(f);
+    close(fc, [0.0, 0.5, 0.5]);
+    assert_eq!(a, [-1.0, 0.0, 0.0]);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("9 boundary faces are in no patch file")),
+        "{:?}",
+        c.warnings
+    );
+}

@@ -169,7 +169,11 @@ fn patch_files(first: &Path) -> Vec<(String, PathBuf)> {
             }
             _ => (rest, String::new()),
         };
-        if name.is_empty() {
+        // `<stem>_boundary_t000.vtk` holds all patches in one file, without names: no help.
+        let all_patches = name
+            .strip_prefix('t')
+            .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()));
+        if name.is_empty() || all_patches {
             continue;
         }
         // Earliest time tag wins (boundaries do not move).
