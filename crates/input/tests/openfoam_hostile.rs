@@ -62,7 +62,11 @@ fn every_bad_file_gives_a_clear_error() {
         ("points_unclosed_comment", Malformed, "comment"),
         ("points_unknown_format", Malformed, "binery"),
         ("rho_binary_short", Malformed, "field values"),
-        ("rho_huge_uniform_list", Limit, "4000000000"),
+        (
+            "rho_huge_uniform_list",
+            Malformed,
+            "4000000000 values but the mesh has 2 cells",
+        ),
         ("rho_no_internal_field", Malformed, "internalField"),
         ("rho_not_a_number", Malformed, "nan"),
         ("rho_unterminated", Malformed, "expected"),

@@ -104,6 +104,16 @@ pub(crate) fn parse_internal_field(
                 }
             }
             let lat = lx.pos;
+            // The count must be the mesh's: checked before the list (a uniform `N{v}` list
+            // would otherwise be allocated from a few bytes).
+            if let Tok::Num(n) = lx.peek()? {
+                if n.parse::<u64>().ok() != Some(n_cells as u64) {
+                    return Err(lx.err_at(
+                        lat,
+                        format!("the internal field has {n} values but the mesh has {n_cells} cells: the field belongs to another mesh"),
+                    ));
+                }
+            }
             let v = list::scalars(&mut lx, comps, "field values", limits.max_values)?;
             if v.len() != n_cells * comps {
                 return Err(lx.err_at(

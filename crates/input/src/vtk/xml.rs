@@ -342,7 +342,8 @@ impl Ctx<'_> {
             ));
         }
         let comp = take(3 * hw + nb as usize * hw, ctotal as usize)?;
-        let mut out = Vec::with_capacity(total as usize);
+        // Grow as the blocks inflate: the header's total is not trusted with an up-front allocation.
+        let mut out = Vec::with_capacity((total as usize).min(ctotal.saturating_mul(4) as usize));
         let mut o = 0usize;
         for (k, &s) in sizes.iter().enumerate() {
             let want = if k + 1 == nb as usize && last != 0 { last } else { bs };
