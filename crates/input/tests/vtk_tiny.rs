@@ -761,3 +761,63 @@ fn patch_files_name_boundary_faces() {
         c.warnings
     );
 }
+
+#[test]
+fn multiblock_with_patch_files_and_series() {
+    // The layout of foamToVTK (XML): case_N.vtm naming case_N/internal.vtu and
+    // case_N/boundary/<patch>.vtp.
+    let d = tmp("vtm");
+    let j = |v: &[u64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
+    let pts: Vec<String> = TWO_HEX_PTS
+        .iter()
+        .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+        .collect();
+    for (n, k) in [(0, 1.0f64), (10, 2.0)] {
+        let sub = d.join(format!("case_{n}"));
+        std::fs::create_dir_all(sub.join("boundary")).unwrap();
+        let vtu = format!(
+            "<VTKFile type='UnstructuredGrid' version='1.0'>\n<UnstructuredGrid>\n<Piece NumberOfPoints='12' NumberOfCells='2'>\n\
+<Points><DataArray type='Float32' NumberOfComponents='3' format='ascii'>{}</DataArray></Points>\n<Cells>\n\
+<DataArray type='Int64' Name='connectivity' format='ascii'>{} {}</DataArray>\n\
+<DataArray type='Int64' Name='offsets' format='ascii'>8 16</DataArray>\n\
+<DataArray type='UInt8' Name='types' format='ascii'>12 12</DataArray>\n</Cells>\n\
+<CellData><DataArray type='Float32' Name='rho' format='ascii'>{} {}</DataArray>\
+<DataArray type='Float32' Name='Ysoot' format='ascii'>0.001 0.002</DataArray></CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n",
+            pts.join(" "),
+            j(&TWO_HEX_CELLS[0]),
+            j(&TWO_HEX_CELLS[1]),
+            1.2 * k,
+            1.1 * k
+        );
+        std::fs::write(sub.join("internal.vtu"), vtu).unwrap();
+        // The outlet face x = 2 with its own point numbering.
+        let vtp = "<VTKFile type='PolyData' version='1.0'>\n<PolyData>\n<Piece NumberOfPoints='4' NumberOfPolys='1'>\n\
+<Points><DataArray type='Float32' NumberOfComponents='3' format='ascii'>2 0 0 2 1 0 2 1 1 2 0 1</DataArray></Points>\n\
+<Polys><DataArray type='Int64' Name='connectivity' format='ascii'>0 1 2 3</DataArray>\
+<DataArray type='Int64' Name='offsets' format='ascii'>4</DataArray></Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+        std::fs::write(sub.join("boundary/outlet.vtp"), vtp).unwrap();
+        let vtm = format!(
+            "<?xml version='1.0'?>\n<VTKFile type='vtkMultiBlockDataSet' version='1.0'>\n<vtkMultiBlockDataSet>\n\
+  <DataSet index='0' name='internal' file='case_{n}/internal.vtu' />\n  <Block index='1' name='boundary'>\n\
+    <DataSet index='0' name='outlet' file='case_{n}/boundary/outlet.vtp' />\n  </Block>\n</vtkMultiBlockDataSet>\n\
+<FieldData><DataArray type='Float64' Name='TimeValue' NumberOfTuples='1' format='ascii'>{n}</DataArray></FieldData>\n</VTKFile>\n"
+        );
+        std::fs::write(d.join(format!("case_{n}.vtm")), vtm).unwrap();
+    }
+    let c = open(&d.join("case_10.vtm"), &VtkOptions::default()).unwrap();
+    assert_eq!(c.sources[0].info().times, vec![10.0]);
+    let p = poly(&c.domain);
+    let got: Vec<(String, u32)> = p.patches().iter().map(|q| (q.name.clone(), q.count)).collect();
+    assert_eq!(got, vec![("outlet".to_string(), 1), ("boundary".to_string(), 9)]);
+    assert_eq!(p.face_centre_and_area(p.patches()[0].start as usize).1, [1.0, 0.0, 0.0]);
+    assert_eq!(rho_y(&c, 0).0, vec![2.4, 2.2]);
+    std::fs::write(
+        d.join("case.vtm.series"),
+        r#"{"file-series-version": "1.0", "files": [{"name": "case_0.vtm", "time": 0}, {"name": "case_10.vtm", "time": 10}]}"#,
+    )
+    .unwrap();
+    let c = open(&d.join("case.vtm.series"), &VtkOptions::default()).unwrap();
+    assert_eq!(c.sources[0].info().times, vec![0.0, 10.0]);
+    assert_eq!(rho_y(&c, 0).0, vec![1.2, 1.1]);
+    assert_eq!(rho_y(&c, 1).0, vec![2.4, 2.2]);
+}

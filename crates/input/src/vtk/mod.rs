@@ -1,6 +1,7 @@
 //! VTK readers: legacy `.vtk` (ASCII and big-endian binary) and XML `.vti`/`.vtr`/`.vts`/`.vtu`
-//! (ASCII, base64, appended raw or base64, zlib-compressed), single files or time series
-//! (`.pvd`, `.vtk.series`), into a [`Case`].
+//! (ASCII, base64, appended raw or base64, zlib-compressed), `.vtm` multiblocks (the volume
+//! data set, with `.vtp` patches naming the boundary), single files or time series (`.pvd`,
+//! `.vtk.series`, `.vtm.series`), into a [`Case`].
 //!
 //! Invariants: unstructured and curvilinear grids become a [`PolyMesh`] whose cell `i` is the
 //! file's cell `i` (faces derived by [`cells`]); image data and rectilinear grids become one
@@ -82,10 +83,69 @@ pub fn parse_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<DataSet
     }
 }
 
-/// Parses one VTK file.
+/// Parses one VTK file. A `.vtm` multiblock file stands for its volume data set (the one
+/// named `internal`, else the first `.vtu`/`.vts`/`.vtr`/`.vti`), with the multiblock's time.
 pub fn parse_file(path: &Path, limits: &Limits) -> Result<DataSet, InputError> {
     let bytes = read_bytes(path, limits)?;
+    if xml::is_multiblock(&bytes) {
+        let (internal, _, time) = resolve_multiblock(path, &bytes, limits)?;
+        let mut ds = parse_file_plain(&internal, limits)?;
+        ds.time = ds.time.or(time);
+        return Ok(ds);
+    }
     parse_bytes(path, &bytes, limits)
+}
+
+fn parse_file_plain(path: &Path, limits: &Limits) -> Result<DataSet, InputError> {
+    let bytes = read_bytes(path, limits)?;
+    if xml::is_multiblock(&bytes) {
+        return Err(InputError::Unsupported {
+            path: path.into(),
+            place: Place::File,
+            message: "a multiblock file inside a multiblock file".into(),
+        });
+    }
+    parse_bytes(path, &bytes, limits)
+}
+
+/// The volume data set of a multiblock file, its `.vtp` patch files (named by their data
+/// sets) and its time.
+#[allow(clippy::type_complexity)]
+fn resolve_multiblock(
+    path: &Path,
+    bytes: &[u8],
+    limits: &Limits,
+) -> Result<(PathBuf, Vec<(String, PathBuf)>, Option<f64>), InputError> {
+    let (entries, time) = xml::multiblock(path, bytes, limits)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let volume = |f: &str| [".vtu", ".vts", ".vtr", ".vti"].iter().any(|e| f.ends_with(e));
+    let internal = entries
+        .iter()
+        .find(|e| e.name == "internal" && volume(&e.file))
+        .or_else(|| entries.iter().find(|e| volume(&e.file)))
+        .ok_or_else(|| {
+            InputError::malformed(
+                path,
+                Place::File,
+                "the multiblock file names no volume data set (.vtu, .vts, .vtr, .vti)",
+            )
+        })?;
+    let internal_path = dir.join(&internal.file);
+    if !internal_path.is_file() {
+        return Err(InputError::Missing {
+            path: internal_path,
+            named_by: path.into(),
+            place: Place::File,
+            hint: "the multiblock file names a data set that is not there".into(),
+        });
+    }
+    let patches = entries
+        .iter()
+        .filter(|e| e.file.ends_with(".vtp"))
+        .map(|e| (e.name.clone(), dir.join(&e.file)))
+        .filter(|(_, p)| p.is_file())
+        .collect();
+    Ok((internal_path, patches, time))
 }
 
 /// The files and times of a series (`.pvd`, `.series`) or of one file.
@@ -267,7 +327,10 @@ fn build_domain(
     }
     // Named patches from boundary files.
     let mut named = Vec::new();
-    let pf = patch_files(path);
+    let pf = match std::fs::read(path) {
+        Ok(b) if xml::is_multiblock(&b) => resolve_multiblock(path, &b, &options.limits)?.1,
+        _ => patch_files(path),
+    };
     if !pf.is_empty() {
         let mut by_coord = std::collections::HashMap::with_capacity(points.len());
         for (i, p) in points.iter().enumerate() {
@@ -462,7 +525,7 @@ impl FrameReader for VtkSource {
     }
 }
 
-/// Opens a VTK file, an XML VTK file, a `.pvd` or a `.vtk.series`.
+/// Opens a VTK file, an XML VTK file, a `.vtm`, a `.pvd` or a `.series` file.
 pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
     let list = series(path, &options.limits)?;
     let first = &list[0].1;

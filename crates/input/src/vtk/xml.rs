@@ -790,6 +790,41 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                 faces,
             }
         }
+        "PolyData" => {
+            let points = points(&ctx)?;
+            let mut polys = Vec::new();
+            if let Some(pe) = ctx.child(piece, "Polys") {
+                let at = ctx.doc.elems[pe].at;
+                let arrays = ctx.arrays(Some(pe))?;
+                let get = |n: &str| arrays.iter().find(|a| a.name == n);
+                let conn = ids(
+                    path,
+                    at,
+                    get("connectivity").ok_or_else(|| err(path, at, "no connectivity array"))?,
+                    "connectivity",
+                )?;
+                let offs = ids(
+                    path,
+                    at,
+                    get("offsets").ok_or_else(|| err(path, at, "no offsets array"))?,
+                    "offsets",
+                )?;
+                let mut start = 0usize;
+                for &o in &offs {
+                    let end = usize::try_from(o).map_err(|_| err(path, at, "polygon offset too large"))?;
+                    let s = conn.get(start..end).ok_or_else(|| {
+                        err(
+                            path,
+                            at,
+                            format!("polygon offset {o} is out of order or past the connectivity"),
+                        )
+                    })?;
+                    polys.push(s.to_vec());
+                    start = end;
+                }
+            }
+            Geometry::Poly { points, polys }
+        }
         other => {
             return Err(InputError::Unsupported {
                 path: path.into(),
@@ -834,4 +869,69 @@ pub fn pvd(path: &Path, d: &[u8]) -> Result<Vec<(Option<f64>, String, Place)>, I
         out.push((t, file.to_string(), Place::Offset(e.at as u64)));
     }
     Ok(out)
+}
+
+/// One data set of a `.vtm` multiblock file: its block path (`boundary/walls`), its name and
+/// file (relative to the `.vtm`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockEntry {
+    /// Names of the enclosing blocks, outermost first.
+    pub blocks: Vec<String>,
+    /// The data set's own name (`internal`, `walls`, …), or its index.
+    pub name: String,
+    /// File, relative to the `.vtm`.
+    pub file: String,
+}
+
+/// True when `d` is an XML VTK file of type `vtkMultiBlockDataSet`.
+pub fn is_multiblock(d: &[u8]) -> bool {
+    let head = &d[..d.len().min(512)];
+    head.windows(27)
+        .any(|w| w == b"type=\"vtkMultiBlockDataSet\"" || w == b"type='vtkMultiBlockDataSet'")
+}
+
+/// The data sets of a `.vtm` multiblock file, and the TimeValue its FieldData states.
+pub fn multiblock(path: &Path, d: &[u8], limits: &Limits) -> Result<(Vec<BlockEntry>, Option<f64>), InputError> {
+    let doc = scan(path, d)?;
+    let mut out = Vec::new();
+    let mut time = None;
+    for (i, e) in doc.elems.iter().enumerate() {
+        if e.name == "DataSet" {
+            let Some(file) = e.attr("file") else { continue };
+            let mut blocks = Vec::new();
+            let mut p = e.parent;
+            while let Some(q) = p {
+                if doc.elems[q].name == "Block" {
+                    blocks.push(
+                        doc.elems[q]
+                            .attr("name")
+                            .or(doc.elems[q].attr("index"))
+                            .unwrap_or("")
+                            .to_string(),
+                    );
+                }
+                p = doc.elems[q].parent;
+            }
+            blocks.reverse();
+            let name = e.attr("name").or(e.attr("index")).unwrap_or("").to_string();
+            out.push(BlockEntry {
+                blocks,
+                name,
+                file: file.to_string(),
+            });
+        }
+        if e.name == "DataArray" && e.attr("Name") == Some("TimeValue") {
+            let ctx = Ctx {
+                doc: scan(path, d)?,
+                big: false,
+                hw: 4,
+                zlib: false,
+                limits: *limits,
+            };
+            if e.attr("format").unwrap_or("ascii") == "ascii" {
+                time = ctx.array(i)?.values.first().copied();
+            }
+        }
+    }
+    Ok((out, time))
 }
