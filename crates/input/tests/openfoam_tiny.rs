@@ -340,3 +340,24 @@ fn binary_variants_read_the_same() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+#[test]
+fn directives_and_macros() {
+    let lim = Limits::default();
+    let head = "FoamFile { format ascii; class volScalarField; object rho; }\n";
+    let ok = format!("{head}#inputMode merge\ndimensions [1 -3 0 0 0 0 0];\ninternalField uniform 1.5;\n");
+    let f = parse_field_bytes(Path::new("rho"), ok.into_bytes(), 3, 1, &lim).unwrap();
+    assert_eq!(f.values, vec![1.5; 3]);
+    let inc = format!("{head}#include \"ic\"\ninternalField uniform 1.5;\n");
+    let e = parse_field_bytes(Path::new("rho"), inc.into_bytes(), 3, 1, &lim).unwrap_err();
+    assert!(
+        matches!(e, InputError::Unsupported { .. }) && e.to_string().contains("foamDictionary"),
+        "{e}"
+    );
+    let mac = format!("{head}internalField $rho0;\n");
+    let e = parse_field_bytes(Path::new("rho"), mac.into_bytes(), 3, 1, &lim).unwrap_err();
+    assert!(
+        matches!(e, InputError::Unsupported { .. }) && e.to_string().contains("$rho0"),
+        "{e}"
+    );
+}

@@ -52,6 +52,17 @@ pub(crate) fn parse_internal_field(
         let at = lx.pos;
         match lx.next()? {
             Tok::Word("internalField") => break,
+            // Directives (`#include "file"`, `#inputMode merge`) take one argument, no ';'.
+            Tok::Word(w) if w.starts_with('#') => {
+                if w == "#include" || w == "#includeEtc" || w == "#includeFunc" {
+                    return Err(InputError::Unsupported {
+                        path: src.path.clone(),
+                        place: lx.place(at),
+                        message: format!("{w} in a field file; expand it first (foamDictionary -expand)"),
+                    });
+                }
+                lx.next()?;
+            }
             Tok::Word(_) | Tok::Str(_) => {
                 skip_entry(&mut lx)?;
             }
@@ -126,6 +137,13 @@ pub(crate) fn parse_internal_field(
                 ));
             }
             v
+        }
+        Tok::Word(w) if w.starts_with('$') || w.starts_with('#') => {
+            return Err(InputError::Unsupported {
+                path: src.path.clone(),
+                place: lx.place(at),
+                message: format!("internalField is '{w}' (a macro); expand the file first (foamDictionary -expand)"),
+            })
         }
         t => {
             return Err(lx.err_at(
