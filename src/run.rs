@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use sightline_analysis::{peak_and_dip, ImageStats};
 use sightline_field::{Domain, Location, SmokeFrame, SurfaceClass};
 use sightline_input::{Case, FrameReader, SourceKind};
-use sightline_render::compose::{clear_scene, composite, smoke_mask, ClearScene};
+use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene};
 use sightline_render::optics::opacity;
 use sightline_render::table::RayTable;
 use sightline_render::traverse::{TraceError, Tracer};
@@ -241,27 +241,45 @@ fn progress(len: usize, what: &str) -> ProgressBar {
     }
 }
 
-/// The ray table and hits, from `ray_table.bin` when its key matches, else traced and saved.
+/// The ray table and hits, from `ray_table.bin` of the previous run when its key matches, else
+/// traced (after checking the eye) and saved. Creates the output folder once the camera is
+/// known to be valid.
 fn table_for(
     plan: &Plan,
     previous: &Path,
-    tracer: &Tracer,
+    domain: &Domain,
     location: Location,
 ) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
-    let key = key::table_key(&plan.camera, plan.method, location, tracer.domain());
+    let key = key::table_key(&plan.camera, plan.method, location, domain);
     let path = previous.join("ray_table.bin");
     if plan.reuse_table {
         if let Ok(bytes) = std::fs::read(&path) {
             if let Ok(Some((table, hits))) = key::decode_table(&bytes, &key) {
                 if hits.len() == plan.camera.pixel_count()
-                    && table.sample_count() == tracer.domain().sample_count(location).unwrap_or(0)
+                    && table.sample_count() == domain.sample_count(location).unwrap_or(0)
                 {
+                    // Same camera, geometry and method: the eye was valid when it was built.
+                    check_out_dir(plan, previous)?;
                     return Ok((table, hits, true));
                 }
             }
         }
     }
-    let (table, hits) = RayTable::build(tracer, &plan.camera, location)?;
+    // Validate the eye once: the centre ray must start in gas inside the domain.
+    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
+    let centre = plan.camera.ray(plan.camera.width() / 2, plan.camera.height() / 2);
+    tracer
+        .trace(&centre, &mut Vec::new())
+        .map_err(|e| camera_error(plan, e))?;
+    let (table, hits) = RayTable::build(&tracer, &plan.camera, location).map_err(|e| match e {
+        sightline_render::table::TableError::Trace { source, .. }
+            if matches!(source, TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) =>
+        {
+            camera_error(plan, source)
+        }
+        other => other.into(),
+    })?;
+    check_out_dir(plan, previous)?;
     if plan.reuse_table {
         let bytes = key::encode_table(&table, &hits, &key);
         report::atomic_write(plan.out_dir.join("ray_table.bin"), |w| w.write_all(&bytes))?;
@@ -271,8 +289,15 @@ fn table_for(
 
 /// Runs a plan. `quiet` hides the progress bar even on a terminal.
 pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
+    let clock = std::time::Instant::now();
     let case = open_case(plan)?;
-    render_case(plan, case, quiet)
+    let opened = clock.elapsed().as_secs_f64();
+    let mut summary = render_case(plan, case, quiet)?;
+    for stage in &mut summary.stages {
+        stage.1 += opened;
+    }
+    summary.stages.insert(0, ("read mesh", opened));
+    Ok(summary)
 }
 
 /// Runs a plan on a case already opened (or built in memory).
@@ -322,20 +347,27 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         return Err(sightline_render::table::TableError::NodesOnPolyhedral.into());
     }
 
-    // Validate the eye once: the centre ray must start in gas inside the domain.
-    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
-    let centre = plan.camera.ray(plan.camera.width() / 2, plan.camera.height() / 2);
-    tracer
-        .trace(&centre, &mut Vec::new())
-        .map_err(|e| camera_error(plan, e))?;
-    check_out_dir(plan, previous)?;
-
-    stages.push(("open", clock.elapsed().as_secs_f64()));
-    let (table, hits, table_reused) = table_for(plan, previous, &tracer, info.location)?;
+    stages.push(("select", clock.elapsed().as_secs_f64()));
+    // The table is built before the output folder is touched, so an impossible camera leaves
+    // nothing behind; only then is the output folder checked and created.
+    let (table, hits, table_reused) = table_for(plan, previous, domain, info.location)?;
     stages.push(("ray table", clock.elapsed().as_secs_f64()));
     let mut palette = plan.palette.clone();
     palette.per_surface = figures::surface_colours(plan, domain)?;
     let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), &palette, &plan.signs);
+    let target_pixels: Vec<Vec<usize>> = plan
+        .targets
+        .iter()
+        .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
+        .collect();
+    for ((rect, _), px) in plan.targets.iter().zip(&target_pixels) {
+        if px.is_empty() {
+            warnings.push(format!(
+                "target '{}' is not seen by any pixel (hidden or outside the view)",
+                rect.name
+            ));
+        }
+    }
     let (w, h) = (plan.camera.width(), plan.camera.height());
     report::write_png_rgb8(plan.out_dir.join("clear.png"), w as u32, h as u32, &clear.colour)?;
 
@@ -347,17 +379,19 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         progress(picks.len(), "frames")
     };
     let mut rows = Vec::with_capacity(picks.len());
+    let mut target_rows = Vec::with_capacity(picks.len());
     let mut quantisation_notes = Vec::new();
     for chunk in picks.chunks(batch) {
         let results: Vec<Result<FrameResult, RunError>> = chunk
             .par_iter()
-            .map(|pick| render_frame(plan, reader, &table, &clear, &hits, pick))
+            .map(|pick| render_frame(plan, reader, &table, &clear, &target_pixels, pick))
             .collect();
         for r in results {
             let r = r?;
             if let Some(n) = r.note {
                 quantisation_notes.push(n);
             }
+            target_rows.push(r.targets);
             rows.push(r.row);
             bar.inc(1);
         }
@@ -373,6 +407,9 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     }
 
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
+    if !plan.targets.is_empty() {
+        write_targets_csv(plan, &rows, &target_rows, &target_pixels)?;
+    }
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
     let marks = peak_and_dip(&times, &lambda);
@@ -396,7 +433,46 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
 
 struct FrameResult {
     row: report::FrameRow,
+    /// Mean optical depth over each target's pixels (NaN for a target no pixel sees).
+    targets: Vec<f64>,
     note: Option<String>,
+}
+
+/// `targets.csv`: per frame and target, the mean optical depth τ over the target's pixels, the
+/// transmission exp(−τ) and whether it is visible, τ ≤ C (the visibility constant of
+/// S = C/K: 8 for light-emitting signs, 3 for light-reflecting surfaces).
+fn write_targets_csv(
+    plan: &Plan,
+    rows: &[report::FrameRow],
+    taus: &[Vec<f64>],
+    pixels: &[Vec<usize>],
+) -> Result<(), RunError> {
+    let mut text =
+        String::from("frame,time_s,target,pixels,mean_optical_depth,transmission,visibility_factor,visible\n");
+    for (row, tau) in rows.iter().zip(taus) {
+        for (((rect, c), t), px) in plan.targets.iter().zip(tau).zip(pixels) {
+            let visible = if px.is_empty() {
+                ""
+            } else if *t <= *c {
+                "1"
+            } else {
+                "0"
+            };
+            text += &format!(
+                "{},{:.6},{},{},{:.6},{:.6},{},{}\n",
+                row.frame,
+                row.time_s,
+                rect.name,
+                px.len(),
+                t,
+                (-t).exp(),
+                c,
+                visible
+            );
+        }
+    }
+    report::atomic_write(plan.out_dir.join("targets.csv"), |w| w.write_all(text.as_bytes()))?;
+    Ok(())
 }
 
 /// File stem of frame `n` of the run: `NNNN`.
@@ -409,7 +485,7 @@ fn render_frame(
     reader: &dyn FrameReader,
     table: &RayTable,
     clear: &ClearScene,
-    hits: &[Hit],
+    target_pixels: &[Vec<usize>],
     pick: &FramePick,
 ) -> Result<FrameResult, RunError> {
     let (alpha, _frame) = alpha_of(plan, reader, pick)?;
@@ -441,8 +517,18 @@ fn render_frame(
             &composite(&clear.colour, &op, plan.palette.smoke),
         )?;
     }
-    let _ = hits;
+    let targets = target_pixels
+        .iter()
+        .map(|px| {
+            if px.is_empty() {
+                f64::NAN
+            } else {
+                px.iter().map(|&p| tau[p]).sum::<f64>() / px.len() as f64
+            }
+        })
+        .collect();
     Ok(FrameResult {
+        targets,
         row: report::FrameRow {
             frame: pick.ordinal,
             time_s: pick.time_s,
