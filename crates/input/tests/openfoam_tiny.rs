@@ -87,6 +87,26 @@ fn ascii_two_hex_case() {
         }
     );
     assert!(matches!(s.read(2), Err(InputError::Request { .. })));
+    // The ParaView marker file inside a case opens the case.
+    let marker = std::env::temp_dir().join(format!("sightline_foam_marker_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&marker);
+    std::fs::create_dir_all(marker.join("constant")).unwrap();
+    for f in ["points", "faces", "owner", "neighbour", "boundary"] {
+        std::fs::create_dir_all(marker.join("constant/polyMesh")).unwrap();
+        std::fs::copy(
+            tiny().join("constant/polyMesh").join(f),
+            marker.join("constant/polyMesh").join(f),
+        )
+        .unwrap();
+    }
+    std::fs::write(marker.join("case.foam"), "").unwrap();
+    let m = open(&marker.join("case.foam"), &FoamOptions::default());
+    // No time directory holds rho and Ysoot: a Request error that says so.
+    match m {
+        Err(InputError::Request { message }) => assert!(message.contains("rho and Ysoot"), "{message}"),
+        other => panic!("expected a Request error, got {other:?}"),
+    }
+    let _ = std::fs::remove_dir_all(&marker);
 }
 
 #[test]
@@ -319,4 +339,25 @@ fn binary_variants_read_the_same() {
         }
     }
     let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn directives_and_macros() {
+    let lim = Limits::default();
+    let head = "FoamFile { format ascii; class volScalarField; object rho; }\n";
+    let ok = format!("{head}#inputMode merge\ndimensions [1 -3 0 0 0 0 0];\ninternalField uniform 1.5;\n");
+    let f = parse_field_bytes(Path::new("rho"), ok.into_bytes(), 3, 1, &lim).unwrap();
+    assert_eq!(f.values, vec![1.5; 3]);
+    let inc = format!("{head}#include \"ic\"\ninternalField uniform 1.5;\n");
+    let e = parse_field_bytes(Path::new("rho"), inc.into_bytes(), 3, 1, &lim).unwrap_err();
+    assert!(
+        matches!(e, InputError::Unsupported { .. }) && e.to_string().contains("foamDictionary"),
+        "{e}"
+    );
+    let mac = format!("{head}internalField $rho0;\n");
+    let e = parse_field_bytes(Path::new("rho"), mac.into_bytes(), 3, 1, &lim).unwrap_err();
+    assert!(
+        matches!(e, InputError::Unsupported { .. }) && e.to_string().contains("$rho0"),
+        "{e}"
+    );
 }

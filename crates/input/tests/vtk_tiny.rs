@@ -637,3 +637,187 @@ proptest! {
         assert_outward(p);
     }
 }
+
+#[test]
+fn xml_polyhedron_next_to_a_hexahedron() {
+    // Cell 0: the unit cube as a polyhedron; cell 1: a hexahedron (faceoffset -1).
+    let faces: Vec<Vec<u64>> = vec![
+        vec![0, 3, 4, 1],
+        vec![6, 7, 10, 9],
+        vec![0, 1, 7, 6],
+        vec![3, 9, 10, 4],
+        vec![0, 6, 9, 3],
+        vec![1, 4, 10, 7],
+    ];
+    let mut stream = vec![faces.len() as u64];
+    for f in &faces {
+        stream.push(f.len() as u64);
+        stream.extend_from_slice(f);
+    }
+    let j = |v: &[u64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
+    let pts: Vec<String> = TWO_HEX_PTS
+        .iter()
+        .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+        .collect();
+    let text = format!(
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"12\" NumberOfCells=\"2\">\n\
+<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray></Points>\n<Cells>\n\
+<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">0 1 3 4 6 7 9 10 {}</DataArray>\n\
+<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">8 16</DataArray>\n\
+<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">42 12</DataArray>\n\
+<DataArray type=\"Int64\" Name=\"faces\" format=\"ascii\">{}</DataArray>\n\
+<DataArray type=\"Int64\" Name=\"faceoffsets\" format=\"ascii\">{} -1</DataArray>\n</Cells>\n\
+<CellData><DataArray type=\"Float32\" Name=\"rho\" format=\"ascii\">1.2 1.1</DataArray>\
+<DataArray type=\"Float32\" Name=\"Ysoot\" format=\"ascii\">0.001 0.002</DataArray></CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n",
+        pts.join(" "),
+        j(&TWO_HEX_CELLS[1]),
+        j(&stream),
+        stream.len()
+    );
+    let d = tmp("xml_polyh");
+    let f = d.join("p.vtu");
+    std::fs::write(&f, text).unwrap();
+    let c = open(&f, &VtkOptions::default()).unwrap();
+    check_two_hex(poly(&c.domain));
+    assert_eq!(rho_y(&c, 0), (vec![1.2, 1.1], vec![0.001, 0.002]));
+}
+
+#[test]
+fn legacy_binary_with_metadata_blocks() {
+    // VTK 9 writes METADATA/INFORMATION blocks after arrays; they must be skipped.
+    let mut b = legacy_binary_two_hex(false);
+    let at = b.windows(10).position(|w| w == b"CELL_TYPES").unwrap();
+    let mut meta = b"METADATA\nINFORMATION 1\nNAME L2_NORM_RANGE LOCATION vtkDataArray\nDATA 2 0 2.5 \n\n".to_vec();
+    meta.extend_from_slice(&b[at..]);
+    b.truncate(at);
+    b.extend_from_slice(&meta);
+    b.extend_from_slice(b"METADATA\nINFORMATION 0\n\n");
+    let d = tmp("meta");
+    let f = d.join("m.vtk");
+    std::fs::write(&f, b).unwrap();
+    let c = open(&f, &VtkOptions::default()).unwrap();
+    check_two_hex(poly(&c.domain));
+    assert_eq!(rho_y(&c, 0), (vec![1.2, 1.1], vec![0.001, 0.002]));
+}
+
+#[test]
+fn patch_class_overrides() {
+    use sightline_field::SurfaceClass;
+    let d = tmp("override");
+    let f = d.join("a.vtk");
+    std::fs::write(&f, legacy_ascii(&TWO_HEX_PTS, &two_hex_cells(), CD)).unwrap();
+    let o = VtkOptions {
+        patch_classes: vec![("boundary".into(), SurfaceClass::Opening)],
+        ..Default::default()
+    };
+    let c = open(&f, &o).unwrap();
+    assert_eq!(poly(&c.domain).surfaces()[0].class, SurfaceClass::Opening);
+    let o = VtkOptions {
+        patch_classes: vec![("doors".into(), SurfaceClass::Opening)],
+        ..Default::default()
+    };
+    match open(&f, &o) {
+        Err(sightline_input::InputError::Request { message }) => {
+            assert!(message.contains("doors") && message.contains("boundary"))
+        }
+        other => panic!("expected a Request error, got {other:?}"),
+    }
+    let o = VtkOptions {
+        extinction: Some("K".into()),
+        ..Default::default()
+    };
+    assert!(matches!(open(&f, &o), Err(sightline_input::InputError::Request { .. })));
+    let o = VtkOptions {
+        soot_density: Some("rho".into()),
+        ..Default::default()
+    };
+    let c = open(&f, &o).unwrap();
+    assert_eq!(c.sources[0].read(0).unwrap(), SmokeFrame::SootDensity(vec![1.2, 1.1]));
+}
+
+#[test]
+fn patch_files_name_boundary_faces() {
+    // foamToVTK layout: m_t000.vtk (internal mesh) and m_boundary_<patch>_t000.vtk (POLYDATA,
+    // own point numbering). The inlet face x = 0 is given with its own 4 points.
+    let d = tmp("patchfiles");
+    std::fs::write(d.join("m_t000.vtk"), legacy_ascii(&TWO_HEX_PTS, &two_hex_cells(), CD)).unwrap();
+    let inlet = "# vtk DataFile Version 3.0\ninlet\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n0 1 1\n0 0 0\n0 1 0\n0 0 1\nPOLYGONS 1 5\n4 1 2 0 3\n";
+    std::fs::write(d.join("m_boundary_inlet_t000.vtk"), inlet).unwrap();
+    // An all-patch file without names is ignored.
+    std::fs::write(d.join("m_boundary_t000.vtk"), inlet).unwrap();
+    let c = open(&d.join("m_t000.vtk"), &VtkOptions::default()).unwrap();
+    let p = poly(&c.domain);
+    let got: Vec<(String, u32)> = p.patches().iter().map(|q| (q.name.clone(), q.count)).collect();
+    assert_eq!(got, vec![("inlet".to_string(), 1), ("boundary".to_string(), 9)]);
+    let f = p.patches()[0].start as usize;
+    let (fc, a) = p.face_centre_and_area(f);
+    close(fc, [0.0, 0.5, 0.5]);
+    assert_eq!(a, [-1.0, 0.0, 0.0]);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("9 boundary faces are in no patch file")),
+        "{:?}",
+        c.warnings
+    );
+}
+
+#[test]
+fn multiblock_with_patch_files_and_series() {
+    // The layout of foamToVTK (XML): case_N.vtm naming case_N/internal.vtu and
+    // case_N/boundary/<patch>.vtp.
+    let d = tmp("vtm");
+    let j = |v: &[u64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
+    let pts: Vec<String> = TWO_HEX_PTS
+        .iter()
+        .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+        .collect();
+    for (n, k) in [(0, 1.0f64), (10, 2.0)] {
+        let sub = d.join(format!("case_{n}"));
+        std::fs::create_dir_all(sub.join("boundary")).unwrap();
+        let vtu = format!(
+            "<VTKFile type='UnstructuredGrid' version='1.0'>\n<UnstructuredGrid>\n<Piece NumberOfPoints='12' NumberOfCells='2'>\n\
+<Points><DataArray type='Float32' NumberOfComponents='3' format='ascii'>{}</DataArray></Points>\n<Cells>\n\
+<DataArray type='Int64' Name='connectivity' format='ascii'>{} {}</DataArray>\n\
+<DataArray type='Int64' Name='offsets' format='ascii'>8 16</DataArray>\n\
+<DataArray type='UInt8' Name='types' format='ascii'>12 12</DataArray>\n</Cells>\n\
+<CellData><DataArray type='Float32' Name='rho' format='ascii'>{} {}</DataArray>\
+<DataArray type='Float32' Name='Ysoot' format='ascii'>0.001 0.002</DataArray></CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n",
+            pts.join(" "),
+            j(&TWO_HEX_CELLS[0]),
+            j(&TWO_HEX_CELLS[1]),
+            1.2 * k,
+            1.1 * k
+        );
+        std::fs::write(sub.join("internal.vtu"), vtu).unwrap();
+        // The outlet face x = 2 with its own point numbering.
+        let vtp = "<VTKFile type='PolyData' version='1.0'>\n<PolyData>\n<Piece NumberOfPoints='4' NumberOfPolys='1'>\n\
+<Points><DataArray type='Float32' NumberOfComponents='3' format='ascii'>2 0 0 2 1 0 2 1 1 2 0 1</DataArray></Points>\n\
+<Polys><DataArray type='Int64' Name='connectivity' format='ascii'>0 1 2 3</DataArray>\
+<DataArray type='Int64' Name='offsets' format='ascii'>4</DataArray></Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+        std::fs::write(sub.join("boundary/outlet.vtp"), vtp).unwrap();
+        let vtm = format!(
+            "<?xml version='1.0'?>\n<VTKFile type='vtkMultiBlockDataSet' version='1.0'>\n<vtkMultiBlockDataSet>\n\
+  <DataSet index='0' name='internal' file='case_{n}/internal.vtu' />\n  <Block index='1' name='boundary'>\n\
+    <DataSet index='0' name='outlet' file='case_{n}/boundary/outlet.vtp' />\n  </Block>\n</vtkMultiBlockDataSet>\n\
+<FieldData><DataArray type='Float64' Name='TimeValue' NumberOfTuples='1' format='ascii'>{n}</DataArray></FieldData>\n</VTKFile>\n"
+        );
+        std::fs::write(d.join(format!("case_{n}.vtm")), vtm).unwrap();
+    }
+    let c = open(&d.join("case_10.vtm"), &VtkOptions::default()).unwrap();
+    assert_eq!(c.sources[0].info().times, vec![10.0]);
+    let p = poly(&c.domain);
+    let got: Vec<(String, u32)> = p.patches().iter().map(|q| (q.name.clone(), q.count)).collect();
+    assert_eq!(got, vec![("outlet".to_string(), 1), ("boundary".to_string(), 9)]);
+    assert_eq!(p.face_centre_and_area(p.patches()[0].start as usize).1, [1.0, 0.0, 0.0]);
+    assert_eq!(rho_y(&c, 0).0, vec![2.4, 2.2]);
+    std::fs::write(
+        d.join("case.vtm.series"),
+        r#"{"file-series-version": "1.0", "files": [{"name": "case_0.vtm", "time": 0}, {"name": "case_10.vtm", "time": 10}]}"#,
+    )
+    .unwrap();
+    let c = open(&d.join("case.vtm.series"), &VtkOptions::default()).unwrap();
+    assert_eq!(c.sources[0].info().times, vec![0.0, 10.0]);
+    assert_eq!(rho_y(&c, 0).0, vec![1.2, 1.1]);
+    assert_eq!(rho_y(&c, 1).0, vec![2.4, 2.2]);
+}

@@ -342,7 +342,8 @@ impl Ctx<'_> {
             ));
         }
         let comp = take(3 * hw + nb as usize * hw, ctotal as usize)?;
-        let mut out = Vec::with_capacity(total as usize);
+        // Grow as the blocks inflate: the header's total is not trusted with an up-front allocation.
+        let mut out = Vec::with_capacity((total as usize).min(ctotal.saturating_mul(4) as usize));
         let mut o = 0usize;
         for (k, &s) in sizes.iter().enumerate() {
             let want = if k + 1 == nb as usize && last != 0 { last } else { bs };
@@ -750,12 +751,19 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                     get("faces").ok_or_else(|| err(path, cat, "polyhedra need a faces array"))?,
                     "faces",
                 )?;
-                let fo = ids(
-                    path,
-                    cat,
-                    get("faceoffsets").ok_or_else(|| err(path, cat, "polyhedra need a faceoffsets array"))?,
-                    "faceoffsets",
-                )?;
+                // faceoffsets: the end of each polyhedron's stream in `faces`, -1 for other cells.
+                let fo_a = get("faceoffsets").ok_or_else(|| err(path, cat, "polyhedra need a faceoffsets array"))?;
+                let fo: Vec<i64> = fo_a
+                    .values
+                    .iter()
+                    .map(|&x| {
+                        if x >= -1.0 && x.fract() == 0.0 && x < 9e15 {
+                            Ok(x as i64)
+                        } else {
+                            Err(err(path, cat, format!("faceoffsets: {x} is not a valid offset")))
+                        }
+                    })
+                    .collect::<Result<_, _>>()?;
                 if fo.len() != types.len() {
                     return Err(err(path, cat, "faceoffsets must have one entry per cell"));
                 }
@@ -765,7 +773,8 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                         faces.push(Vec::new());
                         continue;
                     }
-                    let end = o as usize;
+                    let end = usize::try_from(o)
+                        .map_err(|_| err(path, cat, format!("polyhedron cell {i} has faceoffset {o}")))?;
                     let s = fs
                         .get(start..end)
                         .ok_or_else(|| err(path, cat, format!("faceoffsets of cell {i} are out of range")))?;
@@ -780,6 +789,41 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
                 conn,
                 faces,
             }
+        }
+        "PolyData" => {
+            let points = points(&ctx)?;
+            let mut polys = Vec::new();
+            if let Some(pe) = ctx.child(piece, "Polys") {
+                let at = ctx.doc.elems[pe].at;
+                let arrays = ctx.arrays(Some(pe))?;
+                let get = |n: &str| arrays.iter().find(|a| a.name == n);
+                let conn = ids(
+                    path,
+                    at,
+                    get("connectivity").ok_or_else(|| err(path, at, "no connectivity array"))?,
+                    "connectivity",
+                )?;
+                let offs = ids(
+                    path,
+                    at,
+                    get("offsets").ok_or_else(|| err(path, at, "no offsets array"))?,
+                    "offsets",
+                )?;
+                let mut start = 0usize;
+                for &o in &offs {
+                    let end = usize::try_from(o).map_err(|_| err(path, at, "polygon offset too large"))?;
+                    let s = conn.get(start..end).ok_or_else(|| {
+                        err(
+                            path,
+                            at,
+                            format!("polygon offset {o} is out of order or past the connectivity"),
+                        )
+                    })?;
+                    polys.push(s.to_vec());
+                    start = end;
+                }
+            }
+            Geometry::Poly { points, polys }
         }
         other => {
             return Err(InputError::Unsupported {
@@ -825,4 +869,69 @@ pub fn pvd(path: &Path, d: &[u8]) -> Result<Vec<(Option<f64>, String, Place)>, I
         out.push((t, file.to_string(), Place::Offset(e.at as u64)));
     }
     Ok(out)
+}
+
+/// One data set of a `.vtm` multiblock file: its block path (`boundary/walls`), its name and
+/// file (relative to the `.vtm`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockEntry {
+    /// Names of the enclosing blocks, outermost first.
+    pub blocks: Vec<String>,
+    /// The data set's own name (`internal`, `walls`, …), or its index.
+    pub name: String,
+    /// File, relative to the `.vtm`.
+    pub file: String,
+}
+
+/// True when `d` is an XML VTK file of type `vtkMultiBlockDataSet`.
+pub fn is_multiblock(d: &[u8]) -> bool {
+    let head = &d[..d.len().min(512)];
+    head.windows(27)
+        .any(|w| w == b"type=\"vtkMultiBlockDataSet\"" || w == b"type='vtkMultiBlockDataSet'")
+}
+
+/// The data sets of a `.vtm` multiblock file, and the TimeValue its FieldData states.
+pub fn multiblock(path: &Path, d: &[u8], limits: &Limits) -> Result<(Vec<BlockEntry>, Option<f64>), InputError> {
+    let doc = scan(path, d)?;
+    let mut out = Vec::new();
+    let mut time = None;
+    for (i, e) in doc.elems.iter().enumerate() {
+        if e.name == "DataSet" {
+            let Some(file) = e.attr("file") else { continue };
+            let mut blocks = Vec::new();
+            let mut p = e.parent;
+            while let Some(q) = p {
+                if doc.elems[q].name == "Block" {
+                    blocks.push(
+                        doc.elems[q]
+                            .attr("name")
+                            .or(doc.elems[q].attr("index"))
+                            .unwrap_or("")
+                            .to_string(),
+                    );
+                }
+                p = doc.elems[q].parent;
+            }
+            blocks.reverse();
+            let name = e.attr("name").or(e.attr("index")).unwrap_or("").to_string();
+            out.push(BlockEntry {
+                blocks,
+                name,
+                file: file.to_string(),
+            });
+        }
+        if e.name == "DataArray" && e.attr("Name") == Some("TimeValue") {
+            let ctx = Ctx {
+                doc: scan(path, d)?,
+                big: false,
+                hw: 4,
+                zlib: false,
+                limits: *limits,
+            };
+            if e.attr("format").unwrap_or("ascii") == "ascii" {
+                time = ctx.array(i)?.values.first().copied();
+            }
+        }
+    }
+    Ok((out, time))
 }
