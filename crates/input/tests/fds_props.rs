@@ -1,0 +1,105 @@
+//! Property tests: RLE round trip, and 3-D slices over random multi-mesh (stretched) layouts
+//! landing on the right global cells and nodes.
+mod fds_support;
+use fds_support::*;
+use proptest::prelude::*;
+use sightline_field::Domain;
+use sightline_input::fds::writer::{self, MeshSpec};
+use sightline_input::fds::{self, decode_rle, FdsOptions};
+
+proptest! {
+    #[test]
+    fn rle_round_trip(data in proptest::collection::vec(prop_oneof![0u8..=254, Just(0u8), Just(254u8)], 0..3000)) {
+        let enc = writer::rle_encode(&data);
+        prop_assert!(enc.len() <= data.len());
+        prop_assert_eq!(decode_rle(&enc, data.len()).unwrap(), data);
+    }
+
+    #[test]
+    fn rle_decoder_never_panics(data in proptest::collection::vec(any::<u8>(), 0..500), n in 0usize..2000) {
+        let _ = decode_rle(&data, n);
+    }
+}
+
+/// Strictly increasing node list from positive widths.
+fn axis(start: f64, widths: &[f64]) -> Vec<f64> {
+    let mut v = vec![start];
+    for w in widths {
+        // Round to the 5 decimals the .smv keeps, so writer and reader agree exactly.
+        let next = ((v.last().unwrap() + w) * 1e5).round() / 1e5;
+        v.push(next);
+    }
+    v
+}
+
+fn widths(n: std::ops::Range<usize>) -> impl Strategy<Value = Vec<f64>> {
+    proptest::collection::vec(0.05f64..0.6, n)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    /// Meshes stacked along x with their own (stretched) widths and resolutions; cell-centred and
+    /// node-centred 3-D slices of an analytic field: every global sample holds the field at its
+    /// own cell centre or node.
+    #[test]
+    fn random_multimesh_slices(
+        xs in proptest::collection::vec(widths(1..5), 1..4),
+        ys in widths(1..4),
+        zs in widths(1..4),
+        cell in any::<bool>(),
+    ) {
+        let dir = Tmp::new(&format!("prop-{}", std::thread::current().name().unwrap_or("t").len()));
+        let mut meshes = Vec::new();
+        let mut x0 = 0.0;
+        for (m, w) in xs.iter().enumerate() {
+            let x = axis(x0, w);
+            x0 = *x.last().unwrap();
+            meshes.push(MeshSpec {
+                id: format!("m{m}"),
+                nodes: [x, axis(0.0, &ys), axis(-1.0, &zs)],
+                obsts: Vec::new(),
+                vents: Vec::new(),
+            });
+        }
+        for (m, mesh) in meshes.iter().enumerate() {
+            write_slice(&dir, &format!("e{m}.sf"), mesh, full(mesh), cell, "SOOT EXTINCTION COEFFICIENT", "1/m");
+        }
+        let smv = smv(&dir, meshes.clone(), |w| {
+            for (m, mesh) in meshes.iter().enumerate() {
+                w.slice_entry(cell, m + 1, full(mesh), 1, &format!("e{m}.sf"), "SOOT EXTINCTION COEFFICIENT", "e", "1/m");
+            }
+        });
+        let case = fds::open(&smv, &FdsOptions::default()).unwrap();
+        let Domain::Rectilinear(mm) = &case.domain else { panic!() };
+        let SmokeFrameValues(v) = SmokeFrameValues::from(case.sources[0].read(2).unwrap());
+        for (m, g) in mm.meshes().iter().enumerate() {
+            let [nx, ny, nz] = g.cells();
+            if cell {
+                prop_assert_eq!(v.len(), mm.cell_count());
+                for k in 0..nz { for j in 0..ny { for i in 0..nx {
+                    let c = |a: usize, i: usize| 0.5 * (g.nodes(a)[i] + g.nodes(a)[i + 1]);
+                    let want = field([c(0, i), c(1, j), c(2, k)], TIMES[2]);
+                    let got = v[mm.cell_offset(m) as usize + g.cell_index(i, j, k)];
+                    prop_assert!((got - want).abs() <= 1e-5 * want.abs().max(1.0), "{} vs {}", got, want);
+                }}}
+            } else {
+                prop_assert_eq!(v.len(), mm.node_count());
+                for k in 0..=nz { for j in 0..=ny { for i in 0..=nx {
+                    let want = field([g.nodes(0)[i], g.nodes(1)[j], g.nodes(2)[k]], TIMES[2]);
+                    let got = v[mm.node_offset(m) as usize + g.node_index(i, j, k)];
+                    prop_assert!((got - want).abs() <= 1e-5 * want.abs().max(1.0), "{} vs {}", got, want);
+                }}}
+            }
+        }
+    }
+}
+
+struct SmokeFrameValues(Vec<f32>);
+impl From<sightline_field::SmokeFrame> for SmokeFrameValues {
+    fn from(f: sightline_field::SmokeFrame) -> Self {
+        match f {
+            sightline_field::SmokeFrame::Extinction(v) => SmokeFrameValues(v),
+            other => panic!("{other:?}"),
+        }
+    }
+}
