@@ -16,6 +16,16 @@
 //! [`InputError::Missing`]; with [`FdsOptions::missing_mesh_as_clear`] that mesh is read as
 //! smoke-free (zeros) and a warning goes to [`Case::warnings`].
 //!
+//! Decisions (documented where implemented):
+//! * An obstruction whose index box leaves its mesh is an error (FDS clips every piece to its
+//!   mesh, so such a file is corrupt); thin obstructions are thickened to one cell.
+//! * Samples a 3-D slice does not cover (meshes without a piece, parts of a mesh outside the
+//!   slice volume) are 0, i.e. smoke-free; a warning says how many meshes a source covers.
+//! * A `.s3d.sz` that disagrees with the scanned `.s3d` (frame count beyond one trailing frame,
+//!   n_in, n_out, time) is an error naming the `.sz` line.
+//! * Errors of the best source are returned; a later source that fails is skipped with a
+//!   warning. Within a rank, cell-centred slices come before node-centred ones.
+//!
 //! ```no_run
 //! use sightline_input::fds::{open, FdsOptions};
 //! let case = open(std::path::Path::new("run/model.smv"), &FdsOptions::default()).unwrap();
@@ -309,7 +319,9 @@ pub fn open_sources(
 ) -> Result<Vec<Box<dyn FrameReader>>, InputError> {
     type Build<'a> = Box<dyn Fn(&mut Vec<String>) -> Result<Box<dyn FrameReader>, InputError> + 'a>;
     let groups = slice_groups(smv, &options.limits);
-    let mut candidates: Vec<(Rank, String, Build)> = Vec::new();
+    // (rank, tie-break, name, builder); within a rank cell-centred slices come first (exact cell
+    // values; node values are averages that exclude solid cells).
+    let mut candidates: Vec<(Rank, u8, String, Build)> = Vec::new();
     for g in &groups {
         let rank = match g.role {
             SliceRole::Extinction => Rank::SliceExtinction,
@@ -318,6 +330,7 @@ pub fn open_sources(
         };
         candidates.push((
             rank,
+            u8::from(g.kind != SliceKind::Cell),
             format!("3-D slice {}", g.label),
             Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, None, options, w)),
         ));
@@ -333,6 +346,7 @@ pub fn open_sources(
         if let Some(p) = partner {
             candidates.push((
                 Rank::SliceDensityMassFraction,
+                u8::from(g.kind != SliceKind::Cell),
                 format!("3-D slices {} x {}", g.label, p.label),
                 Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, Some(p), options, w)),
             ));
@@ -345,6 +359,7 @@ pub fn open_sources(
         for (label, entries) in smoke3d::soot_groups(smv, mode) {
             candidates.push((
                 rank,
+                0,
                 format!("SMOKE3D {label} ({})", mode.name()),
                 Box::new(move |w: &mut Vec<String>| {
                     smoke3d::open_source(smv, domain, &label, &entries, mode, options, w)
@@ -356,6 +371,7 @@ pub fn open_sources(
     for (label, entries, q) in plot3d::smoke_groups(smv) {
         candidates.push((
             Rank::Plot3d,
+            0,
             format!("Plot3D {label}"),
             Box::new(move |w: &mut Vec<String>| {
                 plot3d::open_source(smv, domain, &label, &entries, q, options, w)
@@ -363,7 +379,7 @@ pub fn open_sources(
             }),
         ));
     }
-    candidates.sort_by_key(|c| c.0);
+    candidates.sort_by_key(|c| (c.0, c.1));
     if let Some(kind) = options.prefer {
         candidates.retain(|c| c.0.kind() == kind);
         if candidates.is_empty() {
@@ -376,7 +392,7 @@ pub fn open_sources(
         }
     }
     let mut out: Vec<Box<dyn FrameReader>> = Vec::new();
-    for (i, (_, name, build)) in candidates.iter().enumerate() {
+    for (i, (_, _, name, build)) in candidates.iter().enumerate() {
         match build(warnings) {
             Ok(r) => out.push(r),
             Err(e) if i == 0 => return Err(e),
