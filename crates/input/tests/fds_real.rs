@@ -267,3 +267,191 @@ fn real_s3d_files_reencode_byte_for_byte() {
     println!("{checked} real .s3d files re-encoded byte for byte");
     assert!(checked >= 27);
 }
+
+/// `open` on every real case with missing meshes read as clear: what it picks.
+#[test]
+fn open_every_real_case() {
+    let opts = FdsOptions {
+        missing_mesh_as_clear: true,
+        ..FdsOptions::default()
+    };
+    for (c, expect) in [
+        ("fdsvismap_room_fire", Some(SourceKind::FdsSmoke3d)),
+        ("pyfdstools_hfg_slice", Some(SourceKind::FdsSmoke3d)),
+        ("fdsreader_smoke_sensor", Some(SourceKind::FdsSmoke3d)),
+        ("pyfdstools_stretched_mesh", None),
+    ] {
+        let Some(smv) = real(c) else { return };
+        let case = fds::open(&smv, &opts).unwrap_or_else(|e| panic!("{c}: {e}"));
+        println!("{c}: {case:?}");
+        assert_eq!(case.sources.first().map(|s| s.info().kind), expect, "{c}");
+        if let Some(s) = case.sources.first() {
+            let f = s.read(s.info().times.len() - 1).unwrap();
+            assert_eq!(Some(f.len()), case.domain.sample_count(s.info().location));
+        }
+    }
+    // No smoke data at all: the soot SMOKE3D files are not in these snapshots.
+    for c in ["fds_toolbox_demohaus2", "fdsreader_vort3d_plot3d"] {
+        let Some(smv) = real(c) else { return };
+        let e = fds::open(&smv, &FdsOptions::default()).unwrap_err();
+        assert!(matches!(e, InputError::Missing { .. }), "{c}: {e}");
+        println!("{c}: {e}");
+    }
+}
+
+/// smoke_sensor (FDS 6.7.5): s3d-inverted K at the nodes of the SOOT EXTINCTION COEFFICIENT node
+/// plane k = 9 (z = 2.25 m). fds.md reports the s3d running 5–12 % low there (node averages
+/// include solid and ghost cells); asserted within 20 %.
+#[test]
+fn smoke_sensor_s3d_vs_node_plane() {
+    let Some(smv) = real("fdsreader_smoke_sensor") else {
+        return;
+    };
+    let case = fds::open(&smv, &FdsOptions::default()).unwrap();
+    let Domain::Rectilinear(mm) = &case.domain else {
+        panic!()
+    };
+    let src = &case.sources[0];
+    let dir = smv.parent().unwrap();
+    let (mut a, mut b) = (0f64, 0f64);
+    for m in 0..2 {
+        let sf = SliceFile::open(
+            &dir.join(format!("smoke_sensor_000{}_01.sf", m + 1)),
+            None,
+            &Limits::default(),
+        )
+        .unwrap();
+        assert_eq!(sf.bounds, [0, 24, 0, 36, 9, 9]);
+        let g = &mm.meshes()[m];
+        let off = mm.node_offset(m) as usize;
+        for f in (0..src.info().times.len()).step_by(25) {
+            let t = src.info().times[f];
+            let sfi = sf.times.iter().position(|&x| (x - t).abs() < 0.05).unwrap();
+            let v = sf.read_frame(sfi).unwrap();
+            let SmokeFrame::Extinction(k) = src.read(f).unwrap() else {
+                panic!()
+            };
+            for j in 0..=36 {
+                for i in 0..=24 {
+                    a += v[i + 25 * j] as f64;
+                    b += k[off + g.node_index(i, j, 9)] as f64;
+                }
+            }
+        }
+    }
+    println!("smoke_sensor k = 9: mean-K ratio s3d/slice = {:.4}", b / a);
+    assert!(a > 0.0 && (b / a - 1.0).abs() < 0.2, "{}", b / a);
+}
+
+/// A Plot3D quantity named by the user (vort3d, TEMPERATURE read as a fuel concentration just
+/// to exercise the path): one frame at t = 10.06 s, values as stored.
+#[test]
+fn plot3d_named_quantity() {
+    let Some(smv_path) = real("fdsreader_vort3d_plot3d") else {
+        return;
+    };
+    let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
+    let mut w = Vec::new();
+    let (mm, _) = fds::build_domain(&smv, &mut w).unwrap();
+    let opts = FdsOptions {
+        missing_mesh_as_clear: true,
+        ..FdsOptions::default()
+    };
+    let r = fds::open_plot3d_quantity(
+        &smv,
+        &mm,
+        "temperature",
+        sightline_field::SmokeQuantity::FuelConcentration,
+        &opts,
+        &mut w,
+    )
+    .unwrap();
+    use sightline_input::FrameReader;
+    assert_eq!(r.info().times[0], 10.06);
+    let SmokeFrame::FuelConcentration(v) = r.read(0).unwrap() else {
+        panic!()
+    };
+    assert_eq!(v.len(), mm.node_count());
+    let lo = v.iter().copied().fold(f32::MAX, f32::min);
+    let hi = v.iter().copied().fold(f32::MIN, f32::max);
+    println!("vort3d TEMPERATURE at 10.06 s: {lo} … {hi} C");
+    // inspect() found 19.999 … 69.32 C over both meshes at 10.06 s.
+    assert!(lo > 19.0 && hi < 100.0);
+}
+
+/// Plot3D reader against FDS's own `.q.bnd` (min max of each of the 5 quantities, written by
+/// FDS from the same arrays): equal to float precision.
+#[test]
+fn plot3d_ranges_match_q_bnd() {
+    let Some(smv) = real("fdsreader_vort3d_plot3d") else {
+        return;
+    };
+    for m in 1..=2 {
+        let p = smv.with_file_name(format!("vort3d_80_000{m}_00000010_06.q"));
+        let q = fds::Plot3dFile::open(&p, None, &Limits::default()).unwrap();
+        assert_eq!(q.nodes, [25, 37, 13]);
+        let bnd = std::fs::read_to_string(p.with_extension("q.bnd")).unwrap();
+        for (k, line) in bnd.lines().take(5).enumerate() {
+            let v = q.read_quantity(k).unwrap();
+            let lo = v.iter().copied().fold(f32::MAX, f32::min) as f64;
+            let hi = v.iter().copied().fold(f32::MIN, f32::max) as f64;
+            let want: Vec<f64> = line.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            let tol = 1e-5 * want[1].abs().max(want[0].abs()).max(1e-3);
+            assert!(
+                (lo - want[0]).abs() <= tol && (hi - want[1]).abs() <= tol,
+                "mesh {m} q{k}: {lo}..{hi} vs {want:?}"
+            );
+        }
+    }
+}
+
+/// Slice values against FDS's `.sf.bnd` (time min max per frame, FDS 6.7.x): for cell-centred
+/// slices FDS leaves the extra leading layer out of min/max (fds.md §3.2), so min/max over the
+/// kept cells must match the file exactly, which checks the layer-dropping rule on real data.
+#[test]
+fn slice_ranges_match_sf_bnd() {
+    let mut checked = 0;
+    for (c, pattern, cell) in [
+        ("fdsvismap_room_fire", "model_{}_3.sf", true),
+        ("pyfdstools_stretched_mesh", "stretched_mesh_example_{}_1.sf", false),
+    ] {
+        let Some(smv) = real(c) else { return };
+        for m in 1..=14 {
+            let p = smv.with_file_name(pattern.replace("{}", &m.to_string()));
+            if !p.exists() {
+                continue;
+            }
+            let sf = SliceFile::open(&p, None, &Limits::default()).unwrap();
+            let b = sf.bounds;
+            let ext: Vec<usize> = (0..3).map(|a| (b[2 * a + 1] - b[2 * a] + 1) as usize).collect();
+            let bnd = std::fs::read_to_string(format!("{}.bnd", p.display())).unwrap();
+            for (f, line) in bnd.lines().enumerate().take(sf.times.len()) {
+                let want: Vec<f64> = line.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                assert!((want[0] - sf.times[f]).abs() < 1e-4 * want[0].abs().max(1.0));
+                let v = sf.read_frame(f).unwrap();
+                let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+                for k in 0..ext[2] {
+                    for j in 0..ext[1] {
+                        for i in 0..ext[0] {
+                            let skip = |ii: usize, a: usize| cell && ext[a] > 1 && ii == 0;
+                            if skip(i, 0) || skip(j, 1) || skip(k, 2) {
+                                continue;
+                            }
+                            let x = v[i + ext[0] * (j + ext[1] * k)] as f64;
+                            lo = lo.min(x);
+                            hi = hi.max(x);
+                        }
+                    }
+                }
+                let tol = 1e-5 * want[2].abs().max(1e-6);
+                assert!(
+                    (lo - want[1]).abs() <= tol && (hi - want[2]).abs() <= tol,
+                    "{} frame {f}: {lo}..{hi} vs {want:?}",
+                    p.display()
+                );
+                checked += 1;
+            }
+        }
+    }
+    println!("{checked} slice frames match their .sf.bnd");
+}

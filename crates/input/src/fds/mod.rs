@@ -308,6 +308,35 @@ pub fn open_smoke3d(
     }
 }
 
+/// Opens the Plot3D quantity named `label` (case-insensitive, e.g. a user-defined smoke tracer)
+/// as a node source of `as_quantity`, values taken as they are stored (they must already be in
+/// the SI units of `as_quantity`). One frame per PL3D time.
+pub fn open_plot3d_quantity(
+    smv: &Smv,
+    domain: &MultiMesh,
+    label: &str,
+    as_quantity: SmokeQuantity,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Plot3dReader, InputError> {
+    if as_quantity == SmokeQuantity::DensityAndMassFraction {
+        return Err(InputError::Request {
+            message: "a single Plot3D quantity cannot be read as density x mass fraction".into(),
+        });
+    }
+    let (entries, q) = plot3d::groups_for(smv, label).ok_or_else(|| InputError::Request {
+        message: format!(
+            "{}: no Plot3D quantity named '{label}' (PL3D entries list: {})",
+            smv.path.display(),
+            smv.plot3d
+                .first()
+                .map(|e| e.quantities.iter().map(|x| x.0.clone()).collect::<Vec<_>>().join(", "))
+                .unwrap_or_else(|| "none".into())
+        ),
+    })?;
+    plot3d::open_source(smv, domain, label, &entries, q, Some(as_quantity), options, warnings)
+}
+
 /// Opens every smoke source of a case, best first. The best source's errors are returned;
 /// errors in later sources become warnings (the source is skipped). With `prefer`, only that
 /// kind is considered and its absence is an error.
@@ -374,7 +403,7 @@ pub fn open_sources(
             0,
             format!("Plot3D {label}"),
             Box::new(move |w: &mut Vec<String>| {
-                plot3d::open_source(smv, domain, &label, &entries, q, options, w)
+                plot3d::open_source(smv, domain, &label, &entries, q, None, options, w)
                     .map(|r| Box::new(r) as Box<dyn FrameReader>)
             }),
         ));

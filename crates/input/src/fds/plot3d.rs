@@ -143,6 +143,26 @@ impl Plot3dFile {
     }
 }
 
+/// Plot3D entries holding quantity `label` (case-insensitive): (entries, quantity index).
+pub fn groups_for(smv: &Smv, label: &str) -> Option<(Vec<usize>, usize)> {
+    let want = label.trim().to_ascii_uppercase();
+    let mut out: Option<(Vec<usize>, usize)> = None;
+    for (i, e) in smv.plot3d.iter().enumerate() {
+        if let Some(q) = e
+            .quantities
+            .iter()
+            .position(|x| x.0.trim().to_ascii_uppercase() == want)
+        {
+            match &mut out {
+                Some((v, q0)) if *q0 == q => v.push(i),
+                Some(_) => {}
+                None => out = Some((vec![i], q)),
+            }
+        }
+    }
+    out
+}
+
 /// Smoke-related Plot3D quantities: (label, entries, quantity index).
 pub fn smoke_groups(smv: &Smv) -> Vec<(String, Vec<usize>, usize)> {
     let mut out: Vec<(String, Vec<usize>, usize)> = Vec::new();
@@ -177,13 +197,16 @@ pub struct Plot3dReader {
     node_offsets: Vec<usize>,
 }
 
-/// Opens a Plot3D source from `smv.plot3d` entries `entries`, quantity `q`.
+/// Opens a Plot3D source from `smv.plot3d` entries `entries`, quantity `q` (as `as_quantity`
+/// when given, else by its label).
+#[allow(clippy::too_many_arguments)]
 pub fn open_source(
     smv: &Smv,
     domain: &MultiMesh,
     label: &str,
     entries: &[usize],
     q: usize,
+    as_quantity: Option<SmokeQuantity>,
     options: &FdsOptions,
     warnings: &mut Vec<String>,
 ) -> Result<Plot3dReader, InputError> {
@@ -242,11 +265,17 @@ pub fn open_source(
             message: format!("Plot3D '{label}': every file is missing"),
         });
     }
-    let quantity = match slice_role(label) {
-        Some(SliceRole::Extinction) => SmokeQuantity::Extinction,
+    let quantity = match (as_quantity, slice_role(label)) {
+        (Some(q), _) => q,
+        (None, Some(SliceRole::Extinction)) => SmokeQuantity::Extinction,
         _ => SmokeQuantity::SootDensity,
     };
-    let scale = si_factor(quantity, &units, false).ok_or_else(|| InputError::Unsupported {
+    let scale = match as_quantity {
+        // A user-named quantity is taken as given (already in SI units for `quantity`).
+        Some(_) => Some(1.0),
+        None => si_factor(quantity, &units, false),
+    }
+    .ok_or_else(|| InputError::Unsupported {
         path: smv.path.clone(),
         place: Place::File,
         message: format!("units '{units}' of Plot3D quantity '{label}' are not understood"),
@@ -300,6 +329,7 @@ impl FrameReader for Plot3dReader {
         }
         Ok(match self.info.quantity {
             SmokeQuantity::Extinction => SmokeFrame::Extinction(out),
+            SmokeQuantity::FuelConcentration => SmokeFrame::FuelConcentration(out),
             _ => SmokeFrame::SootDensity(out),
         })
     }
