@@ -106,6 +106,13 @@ impl SliceFile {
                 limit: limits.max_values,
             });
         }
+        if 4 * n > i32::MAX as u64 {
+            return Err(InputError::Unsupported {
+                path: path.to_path_buf(),
+                place: Place::Offset(boff + 4),
+                message: format!("{n} values per frame need a record over 2 GiB (Fortran sub-records)"),
+            });
+        }
         let frame_bytes = 4 * n + 20;
         let data = f.len.saturating_sub(off);
         let frames = data / frame_bytes;

@@ -12,8 +12,9 @@
 //! Line rules (see `shared/formats/fds.md` §2): a keyword starts in column 1 and is matched on its
 //! whole first token. Known keywords consume exactly their data lines. Lines of keywords this
 //! parser does not need are skipped: indented lines, blank lines, and column-1 lines whose first
-//! token is keyword-like (`[A-Za-z][A-Za-z0-9_.+-]*`) or a number. Anything else in column 1, or a
-//! control character anywhere, is garbage and an error with its line number.
+//! character is a letter, a digit, a sign or a point. Anything else in column 1 (`@`, `{`, a
+//! replacement character from bytes that are not text, …), or a control character anywhere, is
+//! garbage and an error with its line number. Data lines of the keywords read here must parse.
 use crate::error::{InputError, Limits, Place};
 use std::path::{Path, PathBuf};
 
@@ -345,14 +346,16 @@ fn check_chars(path: &Path, n: usize, l: &str) -> Result<(), InputError> {
     Ok(())
 }
 
+/// A column-1 token of a keyword this parser skips, or of a data line of one (FDS writes a few
+/// data lines unindented: the version string, `Revisio…`, negative RAMP values).
 fn is_keyword_like(t: &str) -> bool {
-    let mut c = t.chars();
-    matches!(c.next(), Some(ch) if ch.is_ascii_alphabetic())
-        && c.all(|ch| ch.is_ascii_alphanumeric() || matches!(ch, '_' | '-' | '.' | '+'))
+    t.chars().next().is_some_and(|ch| ch.is_ascii_alphabetic())
 }
 
 fn is_number_like(t: &str) -> bool {
-    t.parse::<f64>().is_ok()
+    t.chars()
+        .next()
+        .is_some_and(|ch| ch.is_ascii_digit() || matches!(ch, '-' | '+' | '.'))
 }
 
 fn show(s: &str) -> String {
