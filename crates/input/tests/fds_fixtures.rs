@@ -177,3 +177,27 @@ fn fixture_truncation_never_panics() {
     let _ = std::fs::remove_dir_all(&dir);
     println!("{runs} truncated fixture variants, no panic");
 }
+
+/// With no scan budget, inspect takes SMOKE3D ranges from the `.sz` maxima: the same maximum K
+/// as reading every frame (the `.sz` maximum rounds to the largest byte).
+#[test]
+fn inspect_without_scanning_uses_sz() {
+    let smv = fixture("room_fire_2mesh", "model.smv");
+    let full = fds::inspect(&smv, &InspectOptions::default()).unwrap();
+    let quick = fds::inspect(
+        &smv,
+        &InspectOptions {
+            max_scan_bytes: 0,
+            ..InspectOptions::default()
+        },
+    )
+    .unwrap();
+    for (a, b) in full.files.iter().zip(quick.files.iter()) {
+        if a.keyword == "SMOKF3D" {
+            assert!(b.status.contains(".sz"), "{}", b.status);
+            assert_eq!(a.range.unwrap()[1], b.range.unwrap()[1]);
+        } else {
+            assert_eq!(b.range, None, "no .sf.bnd in the fixture");
+        }
+    }
+}

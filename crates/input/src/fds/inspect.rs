@@ -6,7 +6,9 @@
 //! inspection: its entry gets a status line saying so.
 //!
 //! Invariants: value ranges come from reading every frame (exact; SMOKE3D soot bytes converted to
-//! K in 1/m, other SMOKE3D quantities reported as bytes 0..254) unless `scan_values` is false.
+//! K in 1/m, other SMOKE3D quantities reported as bytes 0..254) unless `scan_values` is false or
+//! the byte budget is spent; then FDS's own summaries (`.sf.bnd` time/min/max lines, `.s3d.sz`
+//! frame maxima) give the range and the status says so.
 //! Units as the files state them.
 use super::binary::NamedBy;
 use super::geometry::build_domain;
@@ -26,6 +28,9 @@ pub struct InspectOptions {
     pub limits: Limits,
     /// Read every frame to report value ranges (default true).
     pub scan_values: bool,
+    /// Data bytes read for value ranges at most (default 1 GiB); files beyond it take their
+    /// range from FDS's `.sf.bnd` / `.s3d.sz` summaries when present.
+    pub max_scan_bytes: u64,
 }
 
 impl Default for InspectOptions {
@@ -33,6 +38,7 @@ impl Default for InspectOptions {
         InspectOptions {
             limits: Limits::default(),
             scan_values: true,
+            max_scan_bytes: 1 << 30,
         }
     }
 }
@@ -190,6 +196,19 @@ fn is_stretched(g: &sightline_field::RectGrid) -> bool {
     })
 }
 
+/// (min, max) over the lines `time min max` of a `.sf.bnd` file.
+fn bnd_range(path: &Path) -> Option<[f64; 2]> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut r = None;
+    for l in text.lines() {
+        let v: Vec<f64> = l.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        if let [_, a, b] = v[..] {
+            range_add(&mut r, a, b);
+        }
+    }
+    r
+}
+
 fn range_add(r: &mut Option<[f64; 2]>, a: f64, b: f64) {
     *r = Some(match *r {
         None => [a, b],
@@ -228,6 +247,7 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         })
         .collect();
     let mut files = Vec::new();
+    let mut scanned = 0u64;
     let nb = |line: usize| NamedBy {
         file: smv.path.clone(),
         line,
@@ -264,12 +284,17 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
                             e.file, sf.trailing_bytes
                         ));
                     }
-                    if options.scan_values {
+                    let size = sf.frame_bytes.saturating_mul(sf.times.len() as u64);
+                    if options.scan_values && scanned.saturating_add(size) <= options.max_scan_bytes {
+                        scanned += size;
                         match sf.value_range() {
                             Ok(Some((a, b))) => f.range = Some([a as f64, b as f64]),
                             Ok(None) => {}
                             Err(err) => f.status = status_of(&err),
                         }
+                    } else if let Some(r) = bnd_range(&smv.file_path(&format!("{}.bnd", e.file))) {
+                        f.range = Some(r);
+                        f.status = "ok (range from .sf.bnd)".into();
                     }
                 }
                 Err(err) => f.status = status_of(&err),
@@ -323,9 +348,17 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
                         messages.push(format!("{}: {err}", e.file));
                     }
                 }
-                if options.scan_values {
-                    let mesh = domain.meshes().get(e.mesh - 1);
-                    let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
+                let mesh = domain.meshes().get(e.mesh - 1);
+                let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
+                let size: u64 = sf.frames.iter().map(|x| x.n_out as u64).sum();
+                if !(options.scan_values && scanned.saturating_add(size) <= options.max_scan_bytes) {
+                    if let (true, Ok(sz)) = (soot, SzFile::open(&szp)) {
+                        let hi = sz.lines.iter().map(|l| l.max_value).fold(0.0, f64::max);
+                        f.range = Some([0.0, byte_to_extinction(hi.round().clamp(0.0, 254.0) as u8, dx)]);
+                        f.status = "ok (range from .sz maxima)".into();
+                    }
+                } else {
+                    scanned += size;
                     let mut r: Option<[f64; 2]> = None;
                     for fi in 0..sf.frames.len() {
                         match sf.frame_bytes(fi) {
