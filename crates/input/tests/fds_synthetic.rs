@@ -192,6 +192,11 @@ fn sources_are_ranked_and_prefer_forces() {
             (SourceKind::FdsSmoke3d, SmokeQuantity::Extinction),
         ]
     );
+    let ins = fds::inspect(&smv, &fds::InspectOptions::default()).unwrap();
+    assert_eq!(ins.smoke_sources.len(), 3, "{:?}", ins.smoke_sources);
+    assert!(ins.smoke_sources[0].starts_with("3-D slice SOOT EXTINCTION COEFFICIENT, cell"));
+    assert!(ins.smoke_sources[1].starts_with("3-D slice SOOT DENSITY, node"));
+    assert!(ins.smoke_sources[2].starts_with("SMOKE3D SOOT DENSITY"));
     let opts = FdsOptions {
         prefer: Some(SourceKind::FdsSmoke3d),
         ..FdsOptions::default()

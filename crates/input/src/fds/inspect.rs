@@ -174,6 +174,8 @@ pub struct Inspection {
     pub obstruction_events: Vec<InspectedEvent>,
     /// OPEN_VENT / CLOSE_VENT events.
     pub vent_events: Vec<InspectedEvent>,
+    /// Smoke sources `open` would consider, best first.
+    pub smoke_sources: Vec<String>,
     /// Things to know (missing files, partly written frames, …).
     pub messages: Vec<String>,
 }
@@ -511,6 +513,7 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         quantities,
         obstruction_events: ev(&smv.obst_events),
         vent_events: ev(&smv.vent_events),
+        smoke_sources: super::smoke_candidates(&smv, &options.limits),
         messages,
     })
 }
@@ -605,6 +608,14 @@ impl fmt::Display for Inspection {
                     "    {} {}: {:.6} … {:.6} {} ({} files)",
                     q.family, q.quantity, q.min, q.max, q.units, q.files
                 )?;
+            }
+        }
+        if self.smoke_sources.is_empty() {
+            writeln!(f, "  smoke sources: none")?;
+        } else {
+            writeln!(f, "  smoke sources (best first):")?;
+            for (i, s) in self.smoke_sources.iter().enumerate() {
+                writeln!(f, "    {}. {s}", i + 1)?;
             }
         }
         for e in self.obstruction_events.iter().chain(self.vent_events.iter()) {

@@ -291,6 +291,68 @@ fn slice_source(
     Ok(Box::new(r))
 }
 
+/// What [`open`] would consider, best first, without opening anything: one line per candidate
+/// source with its kind and how many meshes name a file for it (files may still be missing).
+pub fn smoke_candidates(smv: &Smv, limits: &Limits) -> Vec<String> {
+    let n = smv.meshes.len();
+    let groups = slice_groups(smv, limits);
+    let mut out: Vec<(Rank, u8, String)> = Vec::new();
+    for g in &groups {
+        let rank = match g.role {
+            SliceRole::Extinction => Rank::SliceExtinction,
+            SliceRole::SootDensity => Rank::SliceSootDensity,
+            SliceRole::GasDensity => Rank::SliceDensityMassFraction,
+            SliceRole::SootMassFraction => continue,
+        };
+        let what = if g.role == SliceRole::GasDensity {
+            " (with SOOT MASS FRACTION, if paired)"
+        } else {
+            ""
+        };
+        out.push((
+            rank,
+            u8::from(g.kind != SliceKind::Cell),
+            format!(
+                "3-D slice {}{what}, {}-centred, {} of {n} meshes",
+                g.label,
+                if g.kind == SliceKind::Cell { "cell" } else { "node" },
+                g.entries.len()
+            ),
+        ));
+    }
+    for (mode, rank) in [
+        (Smoke3dMode::Density, Rank::Smoke3dDensity),
+        (Smoke3dMode::Opacity, Rank::Smoke3dOpacity),
+    ] {
+        for (label, entries) in smoke3d::soot_groups(smv, mode) {
+            let present = entries
+                .iter()
+                .filter(|&&k| {
+                    let p = smv.file_path(&smv.smoke3d[k].file);
+                    match mode {
+                        Smoke3dMode::Opacity => p.exists(),
+                        Smoke3dMode::Density => smoke3d::density_path(&p).exists(),
+                    }
+                })
+                .count();
+            out.push((
+                rank,
+                0,
+                format!(
+                    "SMOKE3D {label} ({}), {} of {n} meshes, {present} files present",
+                    mode.name(),
+                    entries.len()
+                ),
+            ));
+        }
+    }
+    for (label, entries, _) in plot3d::smoke_groups(smv) {
+        out.push((Rank::Plot3d, 0, format!("Plot3D {label}, {} dumps", entries.len())));
+    }
+    out.sort_by_key(|c| (c.0, c.1));
+    out.into_iter().map(|c| c.2).collect()
+}
+
 /// Opens the best SMOKE3D soot source (`.s3d` opacity bytes) as its concrete type, for callers
 /// that want [`Smoke3dReader::quantisation`]. `None` when the case has no soot SMOKE3D entry.
 pub fn open_smoke3d(
