@@ -103,3 +103,34 @@ impl From<sightline_field::SmokeFrame> for SmokeFrameValues {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+    /// Random obstruction index boxes (not thin) on a stretched mesh: a cell is solid exactly when
+    /// its centre lies inside one of the boxes' real-space extents (independent of indices).
+    #[test]
+    fn obstruction_cells_match_real_space_boxes(
+        xw in widths(2..7), yw in widths(2..6), zw in widths(2..5),
+        boxes in proptest::collection::vec((0usize..6, 1usize..6, 0usize..5, 1usize..5, 0usize..4, 1usize..4), 0..4),
+    ) {
+        let dir = Tmp::new("prop-obst");
+        let mut mesh = MeshSpec { id: "m".into(), nodes: [axis(0.0, &xw), axis(0.0, &yw), axis(0.0, &zw)], obsts: Vec::new(), vents: Vec::new() };
+        let c = cells(&mesh);
+        let mut real = Vec::new();
+        for (i1, di, j1, dj, k1, dk) in boxes {
+            let (i1, j1, k1) = (i1.min(c[0] - 1), j1.min(c[1] - 1), k1.min(c[2] - 1));
+            let (i2, j2, k2) = ((i1 + di).min(c[0]), (j1 + dj).min(c[1]), (k1 + dk).min(c[2]));
+            mesh.obsts.push(writer::ObstSpec { ijk: [i1 as i64, i2 as i64, j1 as i64, j2 as i64, k1 as i64, k2 as i64], surface: 0, id: None });
+            real.push([mesh.nodes[0][i1], mesh.nodes[0][i2], mesh.nodes[1][j1], mesh.nodes[1][j2], mesh.nodes[2][k1], mesh.nodes[2][k2]]);
+        }
+        let smv = smv(&dir, vec![mesh], |_| {});
+        let case = fds::open(&smv, &FdsOptions::default()).unwrap();
+        let Domain::Rectilinear(mm) = &case.domain else { panic!() };
+        let g = &mm.meshes()[0];
+        for k in 0..c[2] { for j in 0..c[1] { for i in 0..c[0] {
+            let p = [0.5 * (g.nodes(0)[i] + g.nodes(0)[i + 1]), 0.5 * (g.nodes(1)[j] + g.nodes(1)[j + 1]), 0.5 * (g.nodes(2)[k] + g.nodes(2)[k + 1])];
+            let inside = real.iter().any(|b| (0..3).all(|a| p[a] > b[2 * a] && p[a] < b[2 * a + 1]));
+            prop_assert_eq!(g.blockers()[g.cell_index(i, j, k)] != sightline_field::GAS, inside, "cell {},{},{}", i, j, k);
+        }}}
+    }
+}

@@ -710,3 +710,60 @@ fn inspect_synthetic() {
     assert_eq!(json["meshes"].as_array().unwrap().len(), 2);
     assert_eq!(json["files"][0]["times"].as_array().unwrap().len(), 3);
 }
+
+/// Byte order is detected from the first marker: a big-endian slice file reads the same values.
+#[test]
+fn big_endian_slice() {
+    let dir = Tmp::new("be");
+    let meshes = vec![two_meshes().remove(1)];
+    let p = write_slice(
+        &dir,
+        "e.sf",
+        &meshes[0],
+        full(&meshes[0]),
+        true,
+        "SOOT EXTINCTION COEFFICIENT",
+        "1/m",
+    );
+    let le = std::fs::read(&p).unwrap();
+    // Swap every marker and every numeric payload word (records 1–3 are text).
+    let mut be = Vec::new();
+    let mut off = 0;
+    let mut rec = 0;
+    while off < le.len() {
+        let n = u32::from_le_bytes(le[off..off + 4].try_into().unwrap()) as usize;
+        be.extend_from_slice(&(n as u32).to_be_bytes());
+        let payload = &le[off + 4..off + 4 + n];
+        if rec < 3 {
+            be.extend_from_slice(payload);
+        } else {
+            for w in payload.chunks(4) {
+                be.extend(w.iter().rev());
+            }
+        }
+        be.extend_from_slice(&(n as u32).to_be_bytes());
+        off += n + 8;
+        rec += 1;
+    }
+    let smv = smv(&dir, meshes.clone(), |w| {
+        w.slice_entry(
+            true,
+            1,
+            full(&meshes[0]),
+            1,
+            "e.sf",
+            "SOOT EXTINCTION COEFFICIENT",
+            "e",
+            "1/m",
+        );
+    });
+    let a = values(
+        fds::open(&smv, &FdsOptions::default()).unwrap().sources[0]
+            .read(2)
+            .unwrap(),
+    );
+    std::fs::write(&p, be).unwrap();
+    let case = fds::open(&smv, &FdsOptions::default()).unwrap();
+    assert_eq!(case.sources[0].info().times, TIMES.to_vec());
+    assert_eq!(values(case.sources[0].read(2).unwrap()), a);
+}
