@@ -135,6 +135,11 @@ fn hfg_fixture_forms() {
     assert_eq!(mm.openings().len(), 4, "{:?}", mm.openings());
     assert_eq!(mm.surfaces().iter().filter(|s| s.name == "OBST-1").count(), 2);
     assert_eq!(case.sources[0].info().times.len(), 3);
+    let ins = fds::inspect(&fixture("hfg_2mesh", "hfg_slice.smv"), &InspectOptions::default()).unwrap();
+    assert_eq!(ins.obstruction_list[0].id, "OBST-1");
+    assert_eq!(ins.obstruction_list[0].max, [0.0, 0.0, 0.2]);
+    assert_eq!(ins.vent_list.iter().filter(|v| v.surface == "OPEN").count(), 4);
+    assert!(ins.to_string().contains("OPEN x4"), "{ins}");
 }
 
 /// Truncating the real fixture files at many lengths never panics.

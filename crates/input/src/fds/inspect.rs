@@ -101,6 +101,36 @@ pub struct InspectedFile {
     pub has_density_file: bool,
 }
 
+/// One obstruction piece.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedObstruction {
+    /// 1-based mesh.
+    pub mesh: usize,
+    /// `! ID` or `OBST <mesh>.<n>`.
+    pub id: String,
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
+    /// Colour (RGB 0..1) when the file gives one.
+    pub colour: Option<[f32; 3]>,
+}
+
+/// One vent.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedVent {
+    /// 1-based mesh.
+    pub mesh: usize,
+    /// Surface name (or the index when unknown).
+    pub surface: String,
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
+    /// FDS-generated exterior patch.
+    pub dummy: bool,
+}
+
 /// A quantity's range over all files that hold it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct QuantityRange {
@@ -162,6 +192,10 @@ pub struct Inspection {
     pub solid_cells: usize,
     /// Vents (over all meshes).
     pub vents: usize,
+    /// Every obstruction piece.
+    pub obstruction_list: Vec<InspectedObstruction>,
+    /// Every vent.
+    pub vent_list: Vec<InspectedVent>,
     /// Openings on the outer boundary.
     pub openings: usize,
     /// Surface names in file order.
@@ -491,6 +525,40 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
             })
             .collect()
     };
+    let surf_name = |k: i64| {
+        usize::try_from(k)
+            .ok()
+            .and_then(|k| smv.surfaces.get(k))
+            .map_or_else(|| format!("surface #{k}"), |s| s.name.clone())
+    };
+    let mut obstruction_list = Vec::new();
+    let mut vent_list = Vec::new();
+    for (mi, m) in smv.meshes.iter().enumerate() {
+        for (oi, o) in m.obsts.iter().enumerate() {
+            let colour = o.rgba.map(|c| [c[0], c[1], c[2]]).or_else(|| {
+                usize::try_from(o.surfaces[5])
+                    .ok()
+                    .and_then(|k| smv.surfaces.get(k))
+                    .and_then(|s| s.rgb)
+            });
+            obstruction_list.push(InspectedObstruction {
+                mesh: mi + 1,
+                id: o.id.clone().unwrap_or_else(|| format!("OBST {}.{}", mi + 1, oi + 1)),
+                min: [o.xb[0], o.xb[2], o.xb[4]],
+                max: [o.xb[1], o.xb[3], o.xb[5]],
+                colour,
+            });
+        }
+        for v in &m.vents {
+            vent_list.push(InspectedVent {
+                mesh: mi + 1,
+                surface: surf_name(v.surface),
+                min: [v.xb[0], v.xb[2], v.xb[4]],
+                max: [v.xb[1], v.xb[3], v.xb[5]],
+                dummy: v.dummy,
+            });
+        }
+    }
     let (lo, hi) = domain.bounds();
     Ok(Inspection {
         smv: smv.path.clone(),
@@ -507,6 +575,8 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         thin_obstructions: stats.thin_obstructions,
         solid_cells: stats.solid_cells,
         vents: smv.meshes.iter().map(|m| m.vents.len()).sum(),
+        obstruction_list,
+        vent_list,
         openings: stats.openings,
         surfaces: smv.surfaces.iter().map(|s| s.name.clone()).collect(),
         files,
@@ -576,6 +646,17 @@ impl fmt::Display for Inspection {
             "  obstructions: {} pieces ({} thin), {} solid cells; vents: {}, openings to ambient: {}",
             self.obstructions, self.thin_obstructions, self.solid_cells, self.vents, self.openings
         )?;
+        let mut tally: Vec<(String, usize)> = Vec::new();
+        for v in self.vent_list.iter().filter(|v| !v.dummy) {
+            match tally.iter_mut().find(|t| t.0 == v.surface) {
+                Some(t) => t.1 += 1,
+                None => tally.push((v.surface.clone(), 1)),
+            }
+        }
+        if !tally.is_empty() {
+            let t: Vec<String> = tally.iter().map(|(n, c)| format!("{n} x{c}")).collect();
+            writeln!(f, "  user vents by surface: {}", t.join(", "))?;
+        }
         writeln!(f, "  files:")?;
         for x in &self.files {
             let range = match x.range {
