@@ -455,3 +455,89 @@ fn slice_ranges_match_sf_bnd() {
     }
     println!("{checked} slice frames match their .sf.bnd");
 }
+
+/// TRN node lists (printed with 5 decimals) against FDS's float32 `.xyz` grid files: every node
+/// coordinate agrees to 1e-5 m + 1e-7 relative (the .smv rounding, and float32 at ~3000 m).
+#[test]
+fn trn_nodes_match_xyz_files() {
+    let mut checked = 0;
+    for (c, prefix) in [
+        ("pyfdstools_stretched_mesh", "stretched_mesh_example"),
+        ("pyfdstools_hfg_slice", "hfg_slice"),
+    ] {
+        let Some(smv_path) = real(c) else { return };
+        let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
+        for (m, mesh) in smv.meshes.iter().enumerate() {
+            let b = std::fs::read(smv_path.with_file_name(format!("{prefix}_{}.xyz", m + 1))).unwrap();
+            let i32at = |o: usize| i32::from_le_bytes(b[o..o + 4].try_into().unwrap()) as usize;
+            let (nx, ny, nz) = (i32at(4), i32at(8), i32at(12));
+            assert_eq!(
+                [nx, ny, nz],
+                [mesh.nodes[0].len(), mesh.nodes[1].len(), mesh.nodes[2].len()]
+            );
+            let n = nx * ny * nz;
+            let f = |a: usize, idx: usize| {
+                f32::from_le_bytes(b[24 + 4 * (a * n + idx)..28 + 4 * (a * n + idx)].try_into().unwrap()) as f64
+            };
+            for k in 0..nz {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let idx = i + nx * (j + ny * k);
+                        for (a, want) in [(0, mesh.nodes[0][i]), (1, mesh.nodes[1][j]), (2, mesh.nodes[2][k])] {
+                            let got = f(a, idx);
+                            assert!(
+                                (got - want).abs() <= 1e-5 + 1e-7 * want.abs(),
+                                "{c} mesh {} axis {a}: {got} vs {want}",
+                                m + 1
+                            );
+                        }
+                    }
+                }
+            }
+            checked += 1;
+        }
+    }
+    println!("{checked} meshes' TRN lists match their .xyz files");
+    assert_eq!(checked, 18);
+}
+
+/// Solid cells from the OBST lines against FDS's own IBLK in the `.xyz` files (0 where all 8
+/// cells around a node are solid): for every interior node, IBLK = 0 exactly when the domain has
+/// all 8 surrounding cells blocked.
+#[test]
+fn obstruction_cells_match_xyz_iblank() {
+    let (mut zero_nodes, mut meshes) = (0, 0);
+    for (c, prefix) in [
+        ("pyfdstools_stretched_mesh", "stretched_mesh_example"),
+        ("pyfdstools_hfg_slice", "hfg_slice"),
+    ] {
+        let Some(smv_path) = real(c) else { return };
+        let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
+        let mut w = Vec::new();
+        let (mm, _) = fds::build_domain(&smv, &mut w).unwrap();
+        for (m, g) in mm.meshes().iter().enumerate() {
+            let b = std::fs::read(smv_path.with_file_name(format!("{prefix}_{}.xyz", m + 1))).unwrap();
+            let [cx, cy, cz] = g.cells();
+            let (nx, ny, nz) = (cx + 1, cy + 1, cz + 1);
+            let n = nx * ny * nz;
+            let iblk =
+                |idx: usize| i32::from_le_bytes(b[24 + 12 * n + 4 * idx..28 + 12 * n + 4 * idx].try_into().unwrap());
+            for k in 1..nz - 1 {
+                for j in 1..ny - 1 {
+                    for i in 1..nx - 1 {
+                        let solid = (0..8).all(|q| {
+                            let c = g.cell_index(i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + ((q >> 2) & 1));
+                            g.blockers()[c] != sightline_field::GAS
+                        });
+                        let z = iblk(i + nx * (j + ny * k)) == 0;
+                        assert_eq!(z, solid, "{c} mesh {} node {i},{j},{k}", m + 1);
+                        zero_nodes += usize::from(z);
+                    }
+                }
+            }
+            meshes += 1;
+        }
+    }
+    println!("{meshes} meshes: {zero_nodes} interior nodes inside solids, all matching IBLK");
+    assert!(zero_nodes > 0);
+}
