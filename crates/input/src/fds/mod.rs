@@ -45,7 +45,9 @@ pub use geometry::{build_domain, DomainStats};
 pub use inspect::{inspect, InspectOptions, InspectedFile, InspectedMesh, Inspection};
 pub use plot3d::{Plot3dFile, Plot3dReader};
 pub use slice::{si_factor, slice_role, Slice3dReader, SliceFile, SlicePiece, SliceRole};
-pub use smoke3d::{decode_rle, Quantisation, Smoke3dFile, Smoke3dMode, Smoke3dReader, SzFile, SzLine};
+pub use smoke3d::{
+    byte_to_extinction, decode_rle, FrameEntry, Quantisation, Smoke3dFile, Smoke3dMode, Smoke3dReader, SzFile, SzLine,
+};
 pub use smv::{
     parse_smv, parse_smv_file, parse_version, ObjectEvent, Plot3dEntry, SliceEntry, SliceKind, Smoke3dEntry,
     Smoke3dKeyword, Smv, SmvMesh, SmvObst, SmvSurface, SmvVent, MAX_SMV_BYTES,
