@@ -135,6 +135,11 @@ fn hfg_fixture_forms() {
     assert_eq!(mm.openings().len(), 4, "{:?}", mm.openings());
     assert_eq!(mm.surfaces().iter().filter(|s| s.name == "OBST-1").count(), 2);
     assert_eq!(case.sources[0].info().times.len(), 3);
+    let ins = fds::inspect(&fixture("hfg_2mesh", "hfg_slice.smv"), &InspectOptions::default()).unwrap();
+    assert_eq!(ins.obstruction_list[0].id, "OBST-1");
+    assert_eq!(ins.obstruction_list[0].max, [0.0, 0.0, 0.2]);
+    assert_eq!(ins.vent_list.iter().filter(|v| v.surface == "OPEN").count(), 4);
+    assert!(ins.to_string().contains("OPEN x4"), "{ins}");
 }
 
 /// Truncating the real fixture files at many lengths never panics.
@@ -176,4 +181,28 @@ fn fixture_truncation_never_panics() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     println!("{runs} truncated fixture variants, no panic");
+}
+
+/// With no scan budget, inspect takes SMOKE3D ranges from the `.sz` maxima: the same maximum K
+/// as reading every frame (the `.sz` maximum rounds to the largest byte).
+#[test]
+fn inspect_without_scanning_uses_sz() {
+    let smv = fixture("room_fire_2mesh", "model.smv");
+    let full = fds::inspect(&smv, &InspectOptions::default()).unwrap();
+    let quick = fds::inspect(
+        &smv,
+        &InspectOptions {
+            max_scan_bytes: 0,
+            ..InspectOptions::default()
+        },
+    )
+    .unwrap();
+    for (a, b) in full.files.iter().zip(quick.files.iter()) {
+        if a.keyword == "SMOKF3D" {
+            assert!(b.status.contains(".sz"), "{}", b.status);
+            assert_eq!(a.range.unwrap()[1], b.range.unwrap()[1]);
+        } else {
+            assert_eq!(b.range, None, "no .sf.bnd in the fixture");
+        }
+    }
 }

@@ -6,7 +6,9 @@
 //! inspection: its entry gets a status line saying so.
 //!
 //! Invariants: value ranges come from reading every frame (exact; SMOKE3D soot bytes converted to
-//! K in 1/m, other SMOKE3D quantities reported as bytes 0..254) unless `scan_values` is false.
+//! K in 1/m, other SMOKE3D quantities reported as bytes 0..254) unless `scan_values` is false or
+//! the byte budget is spent; then FDS's own summaries (`.sf.bnd` time/min/max lines, `.s3d.sz`
+//! frame maxima) give the range and the status says so.
 //! Units as the files state them.
 use super::binary::NamedBy;
 use super::geometry::build_domain;
@@ -26,6 +28,9 @@ pub struct InspectOptions {
     pub limits: Limits,
     /// Read every frame to report value ranges (default true).
     pub scan_values: bool,
+    /// Data bytes read for value ranges at most (default 1 GiB); files beyond it take their
+    /// range from FDS's `.sf.bnd` / `.s3d.sz` summaries when present.
+    pub max_scan_bytes: u64,
 }
 
 impl Default for InspectOptions {
@@ -33,6 +38,7 @@ impl Default for InspectOptions {
         InspectOptions {
             limits: Limits::default(),
             scan_values: true,
+            max_scan_bytes: 1 << 30,
         }
     }
 }
@@ -93,6 +99,36 @@ pub struct InspectedFile {
     pub mass_extinction: Option<f64>,
     /// A `.s3dd` density file is present.
     pub has_density_file: bool,
+}
+
+/// One obstruction piece.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedObstruction {
+    /// 1-based mesh.
+    pub mesh: usize,
+    /// `! ID` or `OBST <mesh>.<n>`.
+    pub id: String,
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
+    /// Colour (RGB 0..1) when the file gives one.
+    pub colour: Option<[f32; 3]>,
+}
+
+/// One vent.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedVent {
+    /// 1-based mesh.
+    pub mesh: usize,
+    /// Surface name (or the index when unknown).
+    pub surface: String,
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
+    /// FDS-generated exterior patch.
+    pub dummy: bool,
 }
 
 /// A quantity's range over all files that hold it.
@@ -156,6 +192,10 @@ pub struct Inspection {
     pub solid_cells: usize,
     /// Vents (over all meshes).
     pub vents: usize,
+    /// Every obstruction piece.
+    pub obstruction_list: Vec<InspectedObstruction>,
+    /// Every vent.
+    pub vent_list: Vec<InspectedVent>,
     /// Openings on the outer boundary.
     pub openings: usize,
     /// Surface names in file order.
@@ -168,6 +208,8 @@ pub struct Inspection {
     pub obstruction_events: Vec<InspectedEvent>,
     /// OPEN_VENT / CLOSE_VENT events.
     pub vent_events: Vec<InspectedEvent>,
+    /// Smoke sources `open` would consider, best first.
+    pub smoke_sources: Vec<String>,
     /// Things to know (missing files, partly written frames, …).
     pub messages: Vec<String>,
 }
@@ -188,6 +230,19 @@ fn is_stretched(g: &sightline_field::RectGrid) -> bool {
         n.windows(2)
             .any(|w| ((w[1] - w[0]) - first).abs() > 2e-5 + 1e-6 * first.abs())
     })
+}
+
+/// (min, max) over the lines `time min max` of a `.sf.bnd` file.
+fn bnd_range(path: &Path) -> Option<[f64; 2]> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut r = None;
+    for l in text.lines() {
+        let v: Vec<f64> = l.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        if let [_, a, b] = v[..] {
+            range_add(&mut r, a, b);
+        }
+    }
+    r
 }
 
 fn range_add(r: &mut Option<[f64; 2]>, a: f64, b: f64) {
@@ -228,6 +283,7 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         })
         .collect();
     let mut files = Vec::new();
+    let mut scanned = 0u64;
     let nb = |line: usize| NamedBy {
         file: smv.path.clone(),
         line,
@@ -264,12 +320,17 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
                             e.file, sf.trailing_bytes
                         ));
                     }
-                    if options.scan_values {
+                    let size = sf.frame_bytes.saturating_mul(sf.times.len() as u64);
+                    if options.scan_values && scanned.saturating_add(size) <= options.max_scan_bytes {
+                        scanned += size;
                         match sf.value_range() {
                             Ok(Some((a, b))) => f.range = Some([a as f64, b as f64]),
                             Ok(None) => {}
                             Err(err) => f.status = status_of(&err),
                         }
+                    } else if let Some(r) = bnd_range(&smv.file_path(&format!("{}.bnd", e.file))) {
+                        f.range = Some(r);
+                        f.status = "ok (range from .sf.bnd)".into();
                     }
                 }
                 Err(err) => f.status = status_of(&err),
@@ -323,9 +384,17 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
                         messages.push(format!("{}: {err}", e.file));
                     }
                 }
-                if options.scan_values {
-                    let mesh = domain.meshes().get(e.mesh - 1);
-                    let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
+                let mesh = domain.meshes().get(e.mesh - 1);
+                let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
+                let size: u64 = sf.frames.iter().map(|x| x.n_out as u64).sum();
+                if !(options.scan_values && scanned.saturating_add(size) <= options.max_scan_bytes) {
+                    if let (true, Ok(sz)) = (soot, SzFile::open(&szp)) {
+                        let hi = sz.lines.iter().map(|l| l.max_value).fold(0.0, f64::max);
+                        f.range = Some([0.0, byte_to_extinction(hi.round().clamp(0.0, 254.0) as u8, dx)]);
+                        f.status = "ok (range from .sz maxima)".into();
+                    }
+                } else {
+                    scanned += size;
                     let mut r: Option<[f64; 2]> = None;
                     for fi in 0..sf.frames.len() {
                         match sf.frame_bytes(fi) {
@@ -456,6 +525,40 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
             })
             .collect()
     };
+    let surf_name = |k: i64| {
+        usize::try_from(k)
+            .ok()
+            .and_then(|k| smv.surfaces.get(k))
+            .map_or_else(|| format!("surface #{k}"), |s| s.name.clone())
+    };
+    let mut obstruction_list = Vec::new();
+    let mut vent_list = Vec::new();
+    for (mi, m) in smv.meshes.iter().enumerate() {
+        for (oi, o) in m.obsts.iter().enumerate() {
+            let colour = o.rgba.map(|c| [c[0], c[1], c[2]]).or_else(|| {
+                usize::try_from(o.surfaces[5])
+                    .ok()
+                    .and_then(|k| smv.surfaces.get(k))
+                    .and_then(|s| s.rgb)
+            });
+            obstruction_list.push(InspectedObstruction {
+                mesh: mi + 1,
+                id: o.id.clone().unwrap_or_else(|| format!("OBST {}.{}", mi + 1, oi + 1)),
+                min: [o.xb[0], o.xb[2], o.xb[4]],
+                max: [o.xb[1], o.xb[3], o.xb[5]],
+                colour,
+            });
+        }
+        for v in &m.vents {
+            vent_list.push(InspectedVent {
+                mesh: mi + 1,
+                surface: surf_name(v.surface),
+                min: [v.xb[0], v.xb[2], v.xb[4]],
+                max: [v.xb[1], v.xb[3], v.xb[5]],
+                dummy: v.dummy,
+            });
+        }
+    }
     let (lo, hi) = domain.bounds();
     Ok(Inspection {
         smv: smv.path.clone(),
@@ -472,12 +575,15 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         thin_obstructions: stats.thin_obstructions,
         solid_cells: stats.solid_cells,
         vents: smv.meshes.iter().map(|m| m.vents.len()).sum(),
+        obstruction_list,
+        vent_list,
         openings: stats.openings,
         surfaces: smv.surfaces.iter().map(|s| s.name.clone()).collect(),
         files,
         quantities,
         obstruction_events: ev(&smv.obst_events),
         vent_events: ev(&smv.vent_events),
+        smoke_sources: super::smoke_candidates(&smv, &options.limits),
         messages,
     })
 }
@@ -540,6 +646,17 @@ impl fmt::Display for Inspection {
             "  obstructions: {} pieces ({} thin), {} solid cells; vents: {}, openings to ambient: {}",
             self.obstructions, self.thin_obstructions, self.solid_cells, self.vents, self.openings
         )?;
+        let mut tally: Vec<(String, usize)> = Vec::new();
+        for v in self.vent_list.iter().filter(|v| !v.dummy) {
+            match tally.iter_mut().find(|t| t.0 == v.surface) {
+                Some(t) => t.1 += 1,
+                None => tally.push((v.surface.clone(), 1)),
+            }
+        }
+        if !tally.is_empty() {
+            let t: Vec<String> = tally.iter().map(|(n, c)| format!("{n} x{c}")).collect();
+            writeln!(f, "  user vents by surface: {}", t.join(", "))?;
+        }
         writeln!(f, "  files:")?;
         for x in &self.files {
             let range = match x.range {
@@ -572,6 +689,14 @@ impl fmt::Display for Inspection {
                     "    {} {}: {:.6} … {:.6} {} ({} files)",
                     q.family, q.quantity, q.min, q.max, q.units, q.files
                 )?;
+            }
+        }
+        if self.smoke_sources.is_empty() {
+            writeln!(f, "  smoke sources: none")?;
+        } else {
+            writeln!(f, "  smoke sources (best first):")?;
+            for (i, s) in self.smoke_sources.iter().enumerate() {
+                writeln!(f, "    {}. {s}", i + 1)?;
             }
         }
         for e in self.obstruction_events.iter().chain(self.vent_events.iter()) {

@@ -16,6 +16,16 @@
 //! [`InputError::Missing`]; with [`FdsOptions::missing_mesh_as_clear`] that mesh is read as
 //! smoke-free (zeros) and a warning goes to [`Case::warnings`].
 //!
+//! Decisions (documented where implemented):
+//! * An obstruction whose index box leaves its mesh is an error (FDS clips every piece to its
+//!   mesh, so such a file is corrupt); thin obstructions are thickened to one cell.
+//! * Samples a 3-D slice does not cover (meshes without a piece, parts of a mesh outside the
+//!   slice volume) are 0, i.e. smoke-free; a warning says how many meshes a source covers.
+//! * A `.s3d.sz` that disagrees with the scanned `.s3d` (frame count beyond one trailing frame,
+//!   n_in, n_out, time) is an error naming the `.sz` line.
+//! * Errors of the best source are returned; a later source that fails is skipped with a
+//!   warning. Within a rank, cell-centred slices come before node-centred ones.
+//!
 //! ```no_run
 //! use sightline_input::fds::{open, FdsOptions};
 //! let case = open(std::path::Path::new("run/model.smv"), &FdsOptions::default()).unwrap();
@@ -35,7 +45,9 @@ pub use geometry::{build_domain, DomainStats};
 pub use inspect::{inspect, InspectOptions, InspectedFile, InspectedMesh, Inspection};
 pub use plot3d::{Plot3dFile, Plot3dReader};
 pub use slice::{si_factor, slice_role, Slice3dReader, SliceFile, SlicePiece, SliceRole};
-pub use smoke3d::{decode_rle, Quantisation, Smoke3dFile, Smoke3dMode, Smoke3dReader, SzFile, SzLine};
+pub use smoke3d::{
+    byte_to_extinction, decode_rle, FrameEntry, Quantisation, Smoke3dFile, Smoke3dMode, Smoke3dReader, SzFile, SzLine,
+};
 pub use smv::{
     parse_smv, parse_smv_file, parse_version, ObjectEvent, Plot3dEntry, SliceEntry, SliceKind, Smoke3dEntry,
     Smoke3dKeyword, Smv, SmvMesh, SmvObst, SmvSurface, SmvVent, MAX_SMV_BYTES,
@@ -281,6 +293,68 @@ fn slice_source(
     Ok(Box::new(r))
 }
 
+/// What [`open`] would consider, best first, without opening anything: one line per candidate
+/// source with its kind and how many meshes name a file for it (files may still be missing).
+pub fn smoke_candidates(smv: &Smv, limits: &Limits) -> Vec<String> {
+    let n = smv.meshes.len();
+    let groups = slice_groups(smv, limits);
+    let mut out: Vec<(Rank, u8, String)> = Vec::new();
+    for g in &groups {
+        let rank = match g.role {
+            SliceRole::Extinction => Rank::SliceExtinction,
+            SliceRole::SootDensity => Rank::SliceSootDensity,
+            SliceRole::GasDensity => Rank::SliceDensityMassFraction,
+            SliceRole::SootMassFraction => continue,
+        };
+        let what = if g.role == SliceRole::GasDensity {
+            " (with SOOT MASS FRACTION, if paired)"
+        } else {
+            ""
+        };
+        out.push((
+            rank,
+            u8::from(g.kind != SliceKind::Cell),
+            format!(
+                "3-D slice {}{what}, {}-centred, {} of {n} meshes",
+                g.label,
+                if g.kind == SliceKind::Cell { "cell" } else { "node" },
+                g.entries.len()
+            ),
+        ));
+    }
+    for (mode, rank) in [
+        (Smoke3dMode::Density, Rank::Smoke3dDensity),
+        (Smoke3dMode::Opacity, Rank::Smoke3dOpacity),
+    ] {
+        for (label, entries) in smoke3d::soot_groups(smv, mode) {
+            let present = entries
+                .iter()
+                .filter(|&&k| {
+                    let p = smv.file_path(&smv.smoke3d[k].file);
+                    match mode {
+                        Smoke3dMode::Opacity => p.exists(),
+                        Smoke3dMode::Density => smoke3d::density_path(&p).exists(),
+                    }
+                })
+                .count();
+            out.push((
+                rank,
+                0,
+                format!(
+                    "SMOKE3D {label} ({}), {} of {n} meshes, {present} files present",
+                    mode.name(),
+                    entries.len()
+                ),
+            ));
+        }
+    }
+    for (label, entries, _) in plot3d::smoke_groups(smv) {
+        out.push((Rank::Plot3d, 0, format!("Plot3D {label}, {} dumps", entries.len())));
+    }
+    out.sort_by_key(|c| (c.0, c.1));
+    out.into_iter().map(|c| c.2).collect()
+}
+
 /// Opens the best SMOKE3D soot source (`.s3d` opacity bytes) as its concrete type, for callers
 /// that want [`Smoke3dReader::quantisation`]. `None` when the case has no soot SMOKE3D entry.
 pub fn open_smoke3d(
@@ -298,6 +372,35 @@ pub fn open_smoke3d(
     }
 }
 
+/// Opens the Plot3D quantity named `label` (case-insensitive, e.g. a user-defined smoke tracer)
+/// as a node source of `as_quantity`, values taken as they are stored (they must already be in
+/// the SI units of `as_quantity`). One frame per PL3D time.
+pub fn open_plot3d_quantity(
+    smv: &Smv,
+    domain: &MultiMesh,
+    label: &str,
+    as_quantity: SmokeQuantity,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Plot3dReader, InputError> {
+    if as_quantity == SmokeQuantity::DensityAndMassFraction {
+        return Err(InputError::Request {
+            message: "a single Plot3D quantity cannot be read as density x mass fraction".into(),
+        });
+    }
+    let (entries, q) = plot3d::groups_for(smv, label).ok_or_else(|| InputError::Request {
+        message: format!(
+            "{}: no Plot3D quantity named '{label}' (PL3D entries list: {})",
+            smv.path.display(),
+            smv.plot3d
+                .first()
+                .map(|e| e.quantities.iter().map(|x| x.0.clone()).collect::<Vec<_>>().join(", "))
+                .unwrap_or_else(|| "none".into())
+        ),
+    })?;
+    plot3d::open_source(smv, domain, label, &entries, q, Some(as_quantity), options, warnings)
+}
+
 /// Opens every smoke source of a case, best first. The best source's errors are returned;
 /// errors in later sources become warnings (the source is skipped). With `prefer`, only that
 /// kind is considered and its absence is an error.
@@ -309,7 +412,9 @@ pub fn open_sources(
 ) -> Result<Vec<Box<dyn FrameReader>>, InputError> {
     type Build<'a> = Box<dyn Fn(&mut Vec<String>) -> Result<Box<dyn FrameReader>, InputError> + 'a>;
     let groups = slice_groups(smv, &options.limits);
-    let mut candidates: Vec<(Rank, String, Build)> = Vec::new();
+    // (rank, tie-break, name, builder); within a rank cell-centred slices come first (exact cell
+    // values; node values are averages that exclude solid cells).
+    let mut candidates: Vec<(Rank, u8, String, Build)> = Vec::new();
     for g in &groups {
         let rank = match g.role {
             SliceRole::Extinction => Rank::SliceExtinction,
@@ -318,6 +423,7 @@ pub fn open_sources(
         };
         candidates.push((
             rank,
+            u8::from(g.kind != SliceKind::Cell),
             format!("3-D slice {}", g.label),
             Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, None, options, w)),
         ));
@@ -333,6 +439,7 @@ pub fn open_sources(
         if let Some(p) = partner {
             candidates.push((
                 Rank::SliceDensityMassFraction,
+                u8::from(g.kind != SliceKind::Cell),
                 format!("3-D slices {} x {}", g.label, p.label),
                 Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, Some(p), options, w)),
             ));
@@ -345,6 +452,7 @@ pub fn open_sources(
         for (label, entries) in smoke3d::soot_groups(smv, mode) {
             candidates.push((
                 rank,
+                0,
                 format!("SMOKE3D {label} ({})", mode.name()),
                 Box::new(move |w: &mut Vec<String>| {
                     smoke3d::open_source(smv, domain, &label, &entries, mode, options, w)
@@ -356,14 +464,15 @@ pub fn open_sources(
     for (label, entries, q) in plot3d::smoke_groups(smv) {
         candidates.push((
             Rank::Plot3d,
+            0,
             format!("Plot3D {label}"),
             Box::new(move |w: &mut Vec<String>| {
-                plot3d::open_source(smv, domain, &label, &entries, q, options, w)
+                plot3d::open_source(smv, domain, &label, &entries, q, None, options, w)
                     .map(|r| Box::new(r) as Box<dyn FrameReader>)
             }),
         ));
     }
-    candidates.sort_by_key(|c| c.0);
+    candidates.sort_by_key(|c| (c.0, c.1));
     if let Some(kind) = options.prefer {
         candidates.retain(|c| c.0.kind() == kind);
         if candidates.is_empty() {
@@ -376,7 +485,7 @@ pub fn open_sources(
         }
     }
     let mut out: Vec<Box<dyn FrameReader>> = Vec::new();
-    for (i, (_, name, build)) in candidates.iter().enumerate() {
+    for (i, (_, _, name, build)) in candidates.iter().enumerate() {
         match build(warnings) {
             Ok(r) => out.push(r),
             Err(e) if i == 0 => return Err(e),
