@@ -74,18 +74,7 @@ pub fn open_case(plan: &Plan) -> Result<Case, RunError> {
         .into());
     }
     let names = &plan.field_names;
-    if path.is_dir() || name.ends_with(".foam") {
-        let options = sightline_input::openfoam::FoamOptions {
-            density: names.density.clone(),
-            soot_mass_fraction: names.soot_mass_fraction.clone(),
-            extinction: names.extinction.clone(),
-            soot_density: names.soot_density.clone(),
-            patch_classes: plan.patch_classes.clone(),
-            limits,
-        };
-        return Ok(sightline_input::openfoam::open(path, &options)?);
-    }
-    let options = sightline_input::vtk::VtkOptions {
+    let options = sightline_input::FieldOptions {
         density: names.density.clone(),
         soot_mass_fraction: names.soot_mass_fraction.clone(),
         extinction: names.extinction.clone(),
@@ -93,6 +82,9 @@ pub fn open_case(plan: &Plan) -> Result<Case, RunError> {
         patch_classes: plan.patch_classes.clone(),
         limits,
     };
+    if path.is_dir() || name.ends_with(".foam") {
+        return Ok(sightline_input::openfoam::open(path, &options)?);
+    }
     Ok(sightline_input::vtk::open(path, &options)?)
 }
 

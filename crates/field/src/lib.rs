@@ -24,6 +24,7 @@ mod frame;
 mod poly;
 mod rect;
 mod surface;
+pub mod vec3;
 
 pub use domain::{Domain, Location};
 pub use error::FieldError;

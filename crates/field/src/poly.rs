@@ -7,6 +7,7 @@
 //! centres and volumes are computed once, by pyramid decomposition (as OpenFOAM does).
 use crate::error::FieldError;
 use crate::surface::{Surface, SurfaceClass};
+use crate::vec3::{cross, dot, sub};
 
 /// One boundary patch: a contiguous range of boundary faces.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,20 +40,6 @@ pub struct PolyMesh {
     cell_centres: Vec<[f64; 3]>,
     cell_volumes: Vec<f64>,
     face_patch: Vec<u32>,
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 impl PolyMesh {

@@ -22,6 +22,36 @@ pub use error::{InputError, Limits, Place};
 use sightline_field::{Domain, Location, SmokeFrame, SmokeQuantity};
 use std::path::PathBuf;
 
+/// Which fields to read from a cell-data case (OpenFOAM, VTK) and what its patches do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldOptions {
+    /// Gas density field (kg/m³), default `rho`.
+    pub density: String,
+    /// Soot mass fraction field (kg/kg), default `Ysoot`.
+    pub soot_mass_fraction: String,
+    /// A field holding the extinction coefficient (1/m), if the user has one.
+    pub extinction: Option<String>,
+    /// A field holding the soot mass concentration (kg/m³), if the user has one.
+    pub soot_density: Option<String>,
+    /// Scene overrides of the patch classes, by patch name.
+    pub patch_classes: Vec<(String, sightline_field::SurfaceClass)>,
+    /// Limits on what headers may claim.
+    pub limits: Limits,
+}
+
+impl Default for FieldOptions {
+    fn default() -> Self {
+        FieldOptions {
+            density: "rho".into(),
+            soot_mass_fraction: "Ysoot".into(),
+            extinction: None,
+            soot_density: None,
+            patch_classes: Vec::new(),
+            limits: Limits::default(),
+        }
+    }
+}
+
 /// What kind of data a smoke source is read from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SourceKind {

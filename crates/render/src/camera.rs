@@ -6,6 +6,7 @@
 //! Pixels: row 0 is the top of the image, column 0 is the left as the viewer sees it; pixel
 //! (col, row) is sampled at its centre. Pixel index `row * width + col`.
 use crate::ray::Ray;
+use sightline_field::vec3::{cross, norm, scale};
 use thiserror::Error;
 
 /// Largest number of rays one camera may cast (64 Mi, an 8K image is 33 Mi).
@@ -77,20 +78,6 @@ pub struct Camera {
     half_height: f64,
     width: usize,
     height: usize,
-}
-
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-fn scale(v: [f64; 3], s: f64) -> [f64; 3] {
-    [v[0] * s, v[1] * s, v[2] * s]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 impl Camera {

@@ -8,6 +8,7 @@
 //! Pixel order as in [`crate::camera`]: row 0 at the top.
 use crate::camera::Camera;
 use crate::ray::Hit;
+use sightline_field::vec3::{cross, dot};
 use sightline_field::{Surface, SurfaceClass};
 
 /// Linear RGB colour.
@@ -80,17 +81,6 @@ pub struct Sign {
     pub edge_v: [f64; 3],
     /// Colour.
     pub colour: Rgb,
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 impl Sign {

@@ -9,6 +9,7 @@
 //! the owner is the lower cell id. Lengths in m, world frame.
 // Axis-index loops read closer to the formulas than iterator chains here.
 #![allow(clippy::needless_range_loop)]
+use sightline_field::vec3::{cross, dot, sub};
 use sightline_field::{FieldError, Patch, PolyMesh, Surface, SurfaceClass};
 use std::collections::HashMap;
 
@@ -96,20 +97,6 @@ impl Rng {
         z ^= z >> 31;
         (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 // Local corner numbering of a lattice cell: bit 0 = +x, bit 1 = +y, bit 2 = +z.

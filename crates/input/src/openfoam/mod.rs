@@ -26,35 +26,8 @@ mod mesh;
 pub use field::InternalField;
 pub use mesh::BoundaryEntry;
 
-/// What to read from an OpenFOAM case.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FoamOptions {
-    /// Gas density field (kg/m³), default `rho`.
-    pub density: String,
-    /// Soot mass fraction field (kg/kg), default `Ysoot`.
-    pub soot_mass_fraction: String,
-    /// A field holding the extinction coefficient (1/m), if the user has one.
-    pub extinction: Option<String>,
-    /// A field holding the soot mass concentration (kg/m³), if the user has one.
-    pub soot_density: Option<String>,
-    /// Scene overrides of the patch classes, by patch name.
-    pub patch_classes: Vec<(String, SurfaceClass)>,
-    /// Limits on what headers may claim.
-    pub limits: Limits,
-}
-
-impl Default for FoamOptions {
-    fn default() -> Self {
-        FoamOptions {
-            density: "rho".into(),
-            soot_mass_fraction: "Ysoot".into(),
-            extinction: None,
-            soot_density: None,
-            patch_classes: Vec::new(),
-            limits: Limits::default(),
-        }
-    }
-}
+/// What to read from an OpenFOAM case: the shared [`crate::FieldOptions`].
+pub type FoamOptions = crate::FieldOptions;
 
 /// The class a patch of OpenFOAM type `kind` gets when the user does not say.
 pub fn default_patch_class(kind: &str) -> SurfaceClass {

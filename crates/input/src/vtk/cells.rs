@@ -8,6 +8,7 @@
 //! lower cell, orientation of the owner), once is boundary, three times is an error. Internal
 //! faces come first in owner order, then boundary faces grouped by patch. Cell ids are the
 //! file's cell order. Coordinates in m.
+use sightline_field::vec3::sub;
 use sightline_field::{Patch, PolyMesh, Surface, SurfaceClass};
 use std::collections::HashMap;
 
@@ -110,10 +111,6 @@ pub fn cell_faces(cell: usize, t: u8, pts: &[u64], stream: &[u64], out: &mut Vec
         out.push(face);
     }
     Ok(())
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// Newell area vector of a polygon (twice the area, any polygon).

@@ -24,35 +24,8 @@ mod xml;
 
 pub use data::{Array, DataSet, Geometry};
 
-/// What to read from VTK files.
-#[derive(Debug, Clone, PartialEq)]
-pub struct VtkOptions {
-    /// Gas density array (kg/m³), default `rho`.
-    pub density: String,
-    /// Soot mass fraction array (kg/kg), default `Ysoot`.
-    pub soot_mass_fraction: String,
-    /// An array holding the extinction coefficient (1/m), if the user has one.
-    pub extinction: Option<String>,
-    /// An array holding the soot mass concentration (kg/m³), if the user has one.
-    pub soot_density: Option<String>,
-    /// Scene overrides of the patch classes, by patch name.
-    pub patch_classes: Vec<(String, SurfaceClass)>,
-    /// Limits on what headers may claim.
-    pub limits: Limits,
-}
-
-impl Default for VtkOptions {
-    fn default() -> Self {
-        VtkOptions {
-            density: "rho".into(),
-            soot_mass_fraction: "Ysoot".into(),
-            extinction: None,
-            soot_density: None,
-            patch_classes: Vec::new(),
-            limits: Limits::default(),
-        }
-    }
-}
+/// What to read from VTK files: the shared [`crate::FieldOptions`].
+pub type VtkOptions = crate::FieldOptions;
 
 fn read_bytes(path: &Path, limits: &Limits) -> Result<Vec<u8>, InputError> {
     let meta = std::fs::metadata(path).map_err(|e| InputError::io(path, e))?;

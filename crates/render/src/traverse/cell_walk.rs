@@ -41,6 +41,7 @@
 use crate::ray::{Hit, Ray, Segment};
 use crate::traverse::TraceError;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use sightline_field::vec3::{add, cross, dot, norm, scale, sub};
 use sightline_field::PolyMesh;
 use std::num::NonZeroUsize;
 
@@ -117,35 +118,6 @@ pub struct CellWalker {
     tol: f64,
     tol_t: f64,
     max_steps: usize,
-}
-
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-#[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-#[inline]
-fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
 }
 
 /// The exit found from one cell: distance, index into `sides`, outward unit normal there.
