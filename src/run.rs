@@ -234,18 +234,18 @@ fn progress(len: usize, what: &str) -> ProgressBar {
 }
 
 /// The ray table and hits, from `ray_table.bin` of the previous run when its key matches, else
-/// traced (after checking the eye) and saved. Creates the output folder once the camera is
-/// known to be valid.
+/// traced (after checking the eye) and, if `save`, saved. Creates the output folder once the
+/// camera is known to be valid.
 fn table_for(
     plan: &Plan,
     previous: &Path,
     domain: &Domain,
     location: Location,
+    save: bool,
 ) -> Result<(RayTable, Vec<Hit>, bool), RunError> {
     let key = key::table_key(&plan.camera, plan.method, location, domain);
-    let path = previous.join("ray_table.bin");
-    if plan.reuse_table {
-        if let Ok(bytes) = std::fs::read(&path) {
+    if plan.reuse_table && save {
+        if let Ok(bytes) = std::fs::read(previous.join("ray_table.bin")) {
             if let Ok(Some((table, hits))) = key::decode_table(&bytes, &key) {
                 if hits.len() == plan.camera.pixel_count()
                     && table.sample_count() == domain.sample_count(location).unwrap_or(0)
@@ -272,11 +272,20 @@ fn table_for(
         other => other.into(),
     })?;
     check_out_dir(plan, previous)?;
-    if plan.reuse_table {
+    if plan.reuse_table && save {
         let bytes = key::encode_table(&table, &hits, &key);
         report::atomic_write(plan.out_dir.join("ray_table.bin"), |w| w.write_all(&bytes))?;
     }
     Ok((table, hits, false))
+}
+
+/// What the camera sees of one geometry state: its ray table, hits, clear scene and the pixels
+/// of each target.
+struct View {
+    table: RayTable,
+    hits: Vec<Hit>,
+    clear: ClearScene,
+    target_pixels: Vec<Vec<usize>>,
 }
 
 /// Runs a plan. `quiet` hides the progress bar even on a terminal.
@@ -340,19 +349,54 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     }
 
     stages.push(("select", clock.elapsed().as_secs_f64()));
-    // The table is built before the output folder is touched, so an impossible camera leaves
-    // nothing behind; only then is the output folder checked and created.
-    let (table, hits, table_reused) = table_for(plan, previous, domain, info.location)?;
-    stages.push(("ray table", clock.elapsed().as_secs_f64()));
+    // Geometry states: which solids are removed at each frame's time (FDS HIDE_OBST and
+    // SHOW_OBST). Almost always one state; each gets its own table, built once.
+    let mut states: Vec<Vec<u32>> = Vec::new();
+    let mut pick_state = Vec::with_capacity(picks.len());
+    for p in &picks {
+        let removed = case.removed_solids_at(p.time_s);
+        let i = states.iter().position(|s| *s == removed).unwrap_or_else(|| {
+            states.push(removed);
+            states.len() - 1
+        });
+        pick_state.push(i);
+    }
     let mut palette = plan.palette.clone();
     palette.per_surface = figures::surface_colours(plan, domain)?;
-    let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), &palette, &plan.signs);
-    let target_pixels: Vec<Vec<usize>> = plan
-        .targets
-        .iter()
-        .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
-        .collect();
-    for ((rect, _), px) in plan.targets.iter().zip(&target_pixels) {
+    let mut views = Vec::with_capacity(states.len());
+    let mut table_reused = false;
+    for (i, removed) in states.iter().enumerate() {
+        let changed = match domain {
+            Domain::Rectilinear(mm) if !removed.is_empty() => Some(Domain::Rectilinear(mm.without_solids(removed))),
+            _ => None,
+        };
+        let d = changed.as_ref().unwrap_or(domain);
+        // The table is built before the output folder is touched, so an impossible camera
+        // leaves nothing behind; only the first state's table is saved for reuse.
+        let (table, hits, reused) = table_for(plan, previous, d, info.location, i == 0)?;
+        table_reused |= reused && i == 0;
+        let clear = clear_scene(&plan.camera, &hits, d.surfaces(), &palette, &plan.signs);
+        let target_pixels: Vec<Vec<usize>> = plan
+            .targets
+            .iter()
+            .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
+            .collect();
+        views.push(View {
+            table,
+            hits,
+            clear,
+            target_pixels,
+        });
+    }
+    if states.len() > 1 {
+        warnings.push(format!(
+            "obstructions change during the run: {} geometry states, one ray table each",
+            states.len()
+        ));
+    }
+    stages.push(("ray table", clock.elapsed().as_secs_f64()));
+    let first = &views[0];
+    for ((rect, _), px) in plan.targets.iter().zip(&first.target_pixels) {
         if px.is_empty() {
             warnings.push(format!(
                 "target '{}' is not seen by any pixel (hidden or outside the view)",
@@ -361,7 +405,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         }
     }
     let (w, h) = (plan.camera.width(), plan.camera.height());
-    report::write_png_rgb8(plan.out_dir.join("clear.png"), w as u32, h as u32, &clear.colour)?;
+    report::write_png_rgb8(plan.out_dir.join("clear.png"), w as u32, h as u32, &first.clear.colour)?;
 
     // Frames stream in batches of about two per thread: memory stays bounded.
     let batch = 2 * rayon::current_num_threads().max(1);
@@ -372,17 +416,14 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     };
     let mut rows = Vec::with_capacity(picks.len());
     let mut target_rows = Vec::with_capacity(picks.len());
-    let mut quantisation_notes = Vec::new();
-    for chunk in picks.chunks(batch) {
+    for (chunk, chunk_states) in picks.chunks(batch).zip(pick_state.chunks(batch)) {
         let results: Vec<Result<FrameResult, RunError>> = chunk
             .par_iter()
-            .map(|pick| render_frame(plan, reader, &table, &clear, &target_pixels, pick))
+            .zip(chunk_states)
+            .map(|(pick, &v)| render_frame(plan, reader, &views[v], pick))
             .collect();
         for r in results {
             let r = r?;
-            if let Some(n) = r.note {
-                quantisation_notes.push(n);
-            }
             target_rows.push(r.targets);
             rows.push(r.row);
             bar.inc(1);
@@ -390,17 +431,10 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     }
     bar.finish_and_clear();
     stages.push(("frames", clock.elapsed().as_secs_f64()));
-    if !quantisation_notes.is_empty() {
-        warnings.push(format!(
-            "{} frame(s): {}",
-            quantisation_notes.len(),
-            quantisation_notes[0]
-        ));
-    }
 
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
     if !plan.targets.is_empty() {
-        write_targets_csv(plan, &rows, &target_rows, &target_pixels)?;
+        write_targets_csv(plan, &rows, &target_rows)?;
     }
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
@@ -416,7 +450,17 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     );
     animation?;
     others?;
-    let summary = figures::summary_json(plan, &case, &info, &rows, marks, table_reused, &table, &hits, &clear);
+    let summary = figures::summary_json(
+        plan,
+        &case,
+        &info,
+        &rows,
+        marks,
+        table_reused,
+        &first.table,
+        &first.hits,
+        &first.clear,
+    );
     report::write_json(plan.out_dir.join("summary.json"), &summary)?;
     stages.push(("figures", clock.elapsed().as_secs_f64()));
     Ok(RunSummary {
@@ -426,33 +470,27 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         source: info.label.clone(),
         warnings,
         table_reused,
-        table_entries: table.entry_count(),
+        table_entries: first.table.entry_count(),
     })
 }
 
 struct FrameResult {
     row: report::FrameRow,
-    /// Mean optical depth over each target's pixels (NaN for a target no pixel sees).
-    targets: Vec<f64>,
-    note: Option<String>,
+    /// Per target: the pixels that see it and their mean optical depth (NaN when none does).
+    targets: Vec<(usize, f64)>,
 }
 
 /// `targets.csv`: per frame and target, the mean optical depth τ over the target's pixels, the
 /// transmission exp(−τ) and whether it is visible, τ ≤ C (the visibility constant of
 /// S = C/K: 8 for light-emitting signs, 3 for light-reflecting surfaces).
-fn write_targets_csv(
-    plan: &Plan,
-    rows: &[report::FrameRow],
-    taus: &[Vec<f64>],
-    pixels: &[Vec<usize>],
-) -> Result<(), RunError> {
+fn write_targets_csv(plan: &Plan, rows: &[report::FrameRow], targets: &[Vec<(usize, f64)>]) -> Result<(), RunError> {
     let mut text =
         String::from("frame,time_s,target,pixels,mean_optical_depth,transmission,visibility_factor,visible\n");
-    for (row, tau) in rows.iter().zip(taus) {
-        for (((rect, c), t), px) in plan.targets.iter().zip(tau).zip(pixels) {
-            let visible = if px.is_empty() {
+    for (row, per_target) in rows.iter().zip(targets) {
+        for ((rect, c), &(px, t)) in plan.targets.iter().zip(per_target) {
+            let visible = if px == 0 {
                 ""
-            } else if *t <= *c {
+            } else if t <= *c {
                 "1"
             } else {
                 "0"
@@ -462,7 +500,7 @@ fn write_targets_csv(
                 row.frame,
                 row.time_s,
                 rect.name,
-                px.len(),
+                px,
                 t,
                 (-t).exp(),
                 c,
@@ -479,16 +517,9 @@ pub fn frame_stem(n: usize) -> String {
     format!("{n:04}")
 }
 
-fn render_frame(
-    plan: &Plan,
-    reader: &dyn FrameReader,
-    table: &RayTable,
-    clear: &ClearScene,
-    target_pixels: &[Vec<usize>],
-    pick: &FramePick,
-) -> Result<FrameResult, RunError> {
+fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &FramePick) -> Result<FrameResult, RunError> {
     let (alpha, _frame) = alpha_of(plan, reader, pick)?;
-    let tau = table.optical_depth(&alpha)?;
+    let tau = view.table.optical_depth(&alpha)?;
     let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
     let stats = ImageStats::of(&op, plan.obscured_threshold);
     let (w, h) = (plan.camera.width(), plan.camera.height());
@@ -513,17 +544,21 @@ fn render_frame(
             out.join(format!("view_{stem}.png")),
             w as u32,
             h as u32,
-            &composite(&clear.colour, &op, plan.palette.smoke),
+            &composite(&view.clear.colour, &op, plan.palette.smoke),
         )?;
     }
-    let targets = target_pixels
+    let targets = view
+        .target_pixels
         .iter()
         .map(|px| {
-            if px.is_empty() {
-                f64::NAN
-            } else {
-                px.iter().map(|&p| tau[p]).sum::<f64>() / px.len() as f64
-            }
+            (
+                px.len(),
+                if px.is_empty() {
+                    f64::NAN
+                } else {
+                    px.iter().map(|&p| tau[p]).sum::<f64>() / px.len() as f64
+                },
+            )
         })
         .collect();
     Ok(FrameResult {
@@ -535,7 +570,6 @@ fn render_frame(
             std_opacity: stats.std_dev,
             obscured_fraction: stats.obscured_fraction,
         },
-        note: None,
     })
 }
 

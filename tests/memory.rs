@@ -59,6 +59,7 @@ fn run(dir: &Path, frames: usize) {
         sources: vec![Box::new(Synthetic { info, cells })],
         warnings: vec![],
         format: "synthetic".into(),
+        solid_events: Vec::new(),
     };
     let scene = format!(
         "[data]\npath = \"{}/input/none.smv\"\n[camera]\neye = [1.0, 10.0, 2.0]\nlook_at = [20.0, 10.0, 5.0]\nvertical_fov_deg = 60.0\nresolution = [64, 48]\n[output]\ndir = \"{}/out{frames}\"\narrays = false\nimages = false\nanimation = \"none\"\n",

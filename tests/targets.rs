@@ -38,6 +38,7 @@ fn a_sign_at_ten_metres_disappears_when_alpha_l_exceeds_eight() {
         sources: vec![Box::new(Uniform { info, cells })],
         warnings: vec![],
         format: "synthetic".into(),
+        solid_events: Vec::new(),
     };
     let dir = tempfile::tempdir().unwrap();
     let scene = format!(

@@ -367,6 +367,21 @@ impl MultiMesh {
         self.meshes.iter().position(|m| m.contains(p))
     }
 
+    /// A copy in which the cells of the solids with the given surface indices are gas: the
+    /// domain after those obstructions were removed (FDS `HIDE_OBST`). A cell blocked by two
+    /// overlapping obstructions records only the last one, so removing that one frees the cell.
+    pub fn without_solids(&self, removed: &[u32]) -> MultiMesh {
+        let mut out = self.clone();
+        for g in &mut out.meshes {
+            for b in &mut g.blocker {
+                if *b != GAS && removed.contains(b) {
+                    *b = GAS;
+                }
+            }
+        }
+        out
+    }
+
     /// The opening whose rectangle holds boundary point `p` (tolerance `tol` m), if any.
     pub fn opening_at(&self, p: [f64; 3], tol: f64) -> Option<&Opening> {
         self.openings.iter().find(|o| o.contains(p, tol))

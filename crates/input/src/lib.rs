@@ -99,6 +99,17 @@ pub trait FrameReader: Send + Sync {
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError>;
 }
 
+/// An obstruction that appears or disappears during the run (FDS `SHOW_OBST` / `HIDE_OBST`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolidEvent {
+    /// From this time on (s)…
+    pub time_s: f64,
+    /// …the solid with this surface index…
+    pub surface: u32,
+    /// …is present (`true`) or removed (`false`).
+    pub present: bool,
+}
+
 /// Everything a reader found in a case.
 pub struct Case {
     /// The meshes, solids and openings.
@@ -109,6 +120,24 @@ pub struct Case {
     pub warnings: Vec<String>,
     /// Format and version, e.g. `FDS 6.7.9` or `OpenFOAM`.
     pub format: String,
+    /// Solids that appear or disappear during the run, in time order (empty for most cases).
+    pub solid_events: Vec<SolidEvent>,
+}
+
+impl Case {
+    /// The surfaces of solids removed at time `t` (s): every event up to `t` applied in order,
+    /// starting from all solids present. Sorted, for use as a key.
+    pub fn removed_solids_at(&self, t: f64) -> Vec<u32> {
+        let mut removed = std::collections::BTreeSet::new();
+        for e in self.solid_events.iter().filter(|e| e.time_s <= t) {
+            if e.present {
+                removed.remove(&e.surface);
+            } else {
+                removed.insert(e.surface);
+            }
+        }
+        removed.into_iter().collect()
+    }
 }
 
 impl std::fmt::Debug for Case {

@@ -85,12 +85,55 @@ pub fn open(smv_path: &Path, options: &FdsOptions) -> Result<Case, InputError> {
             smv_path.display()
         ));
     }
+    let solid_events = solid_events(&smv, &mut warnings);
     Ok(Case {
         domain: Domain::Rectilinear(domain),
         sources,
         warnings,
         format: smv.format_name(),
+        solid_events,
     })
+}
+
+/// `HIDE_OBST` / `SHOW_OBST` events as solid events. Obstruction surfaces are numbered mesh by
+/// mesh in `.smv` order (see `build_domain`), so event (mesh m, obstruction n) is surface
+/// Σ_{k<m} obstructions(k) + n − 1. Events naming an obstruction that does not exist are skipped
+/// with a warning.
+fn solid_events(smv: &Smv, warnings: &mut Vec<String>) -> Vec<crate::SolidEvent> {
+    let mut first = Vec::with_capacity(smv.meshes.len());
+    let mut count = 0usize;
+    for m in &smv.meshes {
+        first.push(count);
+        count += m.obsts.len();
+    }
+    let mut events = Vec::new();
+    for e in &smv.obst_events {
+        let present = match e.keyword.as_str() {
+            "SHOW_OBST" => true,
+            "HIDE_OBST" => false,
+            _ => continue,
+        };
+        let n = smv.meshes.get(e.mesh.wrapping_sub(1)).map_or(0, |m| m.obsts.len());
+        if e.mesh == 0 || e.number < 1 || e.number as usize > n {
+            warnings.push(format!(
+                "{}, line {}: {} names obstruction {} of mesh {}, which does not exist; ignored",
+                smv.path.display(),
+                e.line,
+                e.keyword,
+                e.number,
+                e.mesh
+            ));
+            continue;
+        }
+        let surface = (first[e.mesh - 1] + e.number as usize - 1) as u32;
+        events.push(crate::SolidEvent {
+            time_s: e.time,
+            surface,
+            present,
+        });
+    }
+    events.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    events
 }
 
 fn named_by(smv: &Smv, line: usize) -> NamedBy {

@@ -396,6 +396,7 @@ pub fn open(case_dir: &Path, options: &FoamOptions) -> Result<Case, InputError> 
         sources,
         warnings,
         format: "OpenFOAM".into(),
+        solid_events: Vec::new(),
     })
 }
 

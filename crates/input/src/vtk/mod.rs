@@ -615,5 +615,6 @@ pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
         sources,
         warnings,
         format: "VTK".into(),
+        solid_events: Vec::new(),
     })
 }
