@@ -328,7 +328,7 @@ pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, R
                 message: e.to_string(),
             })?;
         }
-        summary.out_dir = plan.out_dir.clone();
+        summary.out_dir = normalize(&plan.out_dir);
         figures::publish_gallery(plan)?;
         Ok(summary)
     });
