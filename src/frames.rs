@@ -115,3 +115,47 @@ pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, RunEr
     }
     Ok(picks)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(frames: &str) -> Plan {
+        let text = format!(
+            "[data]\npath = \"case.smv\"\n[camera]\neye = [0.5, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nresolution = [4, 4]\n[frames]\n{frames}\n"
+        );
+        Plan::from_str(&text, Path::new("scene.toml")).unwrap()
+    }
+    use std::path::Path;
+
+    const TIMES: [f64; 6] = [0.0, 5.0, 10.0, 15.0, 20.0, 25.0];
+
+    #[test]
+    fn range_and_stride() {
+        let p = select_frames(&plan("start_s = 4.0\nend_s = 21.0\nstride = 2"), &TIMES).unwrap();
+        assert_eq!(
+            p.iter().map(|p| (p.ordinal, p.index)).collect::<Vec<_>>(),
+            vec![(0, 1), (1, 3)]
+        );
+        assert_eq!(select_frames(&plan(""), &TIMES).unwrap().len(), 6);
+        assert!(select_frames(&plan("start_s = 30.0\nend_s = 40.0"), &TIMES).is_err());
+    }
+
+    #[test]
+    fn nearest_times_and_interpolation() {
+        let p = select_frames(&plan("times_s = [7.4, 7.6, 100.0]"), &TIMES).unwrap();
+        assert_eq!(p.iter().map(|p| p.index).collect::<Vec<_>>(), vec![1, 2, 5]);
+        assert_eq!(p[0].time_s, 5.0);
+        let p = select_frames(&plan("times_s = [7.5, 10.0]\ninterpolate = true"), &TIMES).unwrap();
+        assert_eq!((p[0].index, p[0].blend), (1, Some((2, 0.5))));
+        assert_eq!(p[0].time_s, 7.5);
+        assert_eq!((p[1].index, p[1].blend), (2, None));
+        assert!(select_frames(&plan("times_s = [30.0]\ninterpolate = true"), &TIMES).is_err());
+    }
+
+    #[test]
+    fn nearest_prefers_the_earlier_frame_on_a_tie() {
+        assert_eq!(nearest(&TIMES, 2.5), 0);
+        assert_eq!(nearest(&TIMES, 2.6), 1);
+    }
+}

@@ -240,3 +240,85 @@ fn inspect_describes_the_room_fire() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["mesh"]["cells"], 8910);
 }
+
+#[test]
+fn renders_the_committed_fds_fixture_from_smoke3d() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let smv = root.join("testdata/fds/room_fire_2mesh/model.smv");
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[data]\npath = \"{}\"\n[camera]\neye = [0.3, 3.9, 2.0]\nlook_at = [9.5, 3.9, 2.0]\nvertical_fov_deg = 60.0\nresolution = [64, 36]\n[output]\ndir = \"out\"\nanimation = \"none\"\n",
+            smv.display()
+        ),
+    )
+    .unwrap();
+    let o = sightline(&["render", scene.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("SOOT DENSITY") && err.contains("quantised"),
+        "the source used and its quantisation are reported: {err}"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("out/frames.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "three frames in the fixture: {csv}");
+    let o = sightline(&["inspect", "--json", smv.to_str().unwrap()]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v.to_string().contains("mesh_01_01"));
+}
+
+/// A legacy VTK box of 4 × 1 × 1 hexahedra of 1 m with uniform ρ and Ysoot: the axis ray from
+/// x = 0.5 m to the wall at 4 m has τ = α_m ρ Y × 3.5 m (Eq. 7).
+#[test]
+fn renders_a_legacy_vtk_unstructured_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("input");
+    std::fs::create_dir_all(&input).unwrap();
+    let mut points = String::new();
+    for z in 0..2 {
+        for y in 0..2 {
+            for x in 0..5 {
+                points += &format!("{x} {y} {z}\n");
+            }
+        }
+    }
+    let id = |x: usize, y: usize, z: usize| x + 5 * (y + 2 * z);
+    let mut cells = String::new();
+    for i in 0..4 {
+        cells += &format!(
+            "8 {} {} {} {} {} {} {} {}\n",
+            id(i, 0, 0),
+            id(i + 1, 0, 0),
+            id(i + 1, 1, 0),
+            id(i, 1, 0),
+            id(i, 0, 1),
+            id(i + 1, 0, 1),
+            id(i + 1, 1, 1),
+            id(i, 1, 1)
+        );
+    }
+    let vtk = format!(
+        "# vtk DataFile Version 3.0\nbox\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 20 float\n{points}CELLS 4 36\n{cells}CELL_TYPES 4\n12\n12\n12\n12\nCELL_DATA 4\nSCALARS rho float 1\nLOOKUP_TABLE default\n1.2 1.2 1.2 1.2\nSCALARS Ysoot float 1\nLOOKUP_TABLE default\n1e-5 1e-5 1e-5 1e-5\n"
+    );
+    let path = input.join("box.vtk");
+    std::fs::write(&path, vtk).unwrap();
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[data]\npath = \"{}\"\n[optics]\nmass_extinction_m2_per_g = 10.0\n[camera]\neye = [0.5, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nvertical_fov_deg = 0.01\nresolution = [1, 1]\n[output]\ndir = \"out\"\nanimation = \"none\"\n",
+            path.display()
+        ),
+    )
+    .unwrap();
+    let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let npy = std::fs::read(dir.path().join("out/optical_depth_0000.npy")).unwrap();
+    let n = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    let tau = f32::from_le_bytes(npy[10 + n..14 + n].try_into().unwrap()) as f64;
+    let want = 10_000.0 * 1.2 * 1e-5 * 3.5;
+    assert!((tau - want).abs() < 1e-5 * want, "τ = {tau}, want {want}");
+}
