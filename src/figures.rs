@@ -80,7 +80,7 @@ pub fn write_animation(plan: &Plan, picks: &[FramePick]) -> Result<(), RunError>
         err: None,
     };
     match plan.animation {
-        Animation::Apng | Animation::Gif => report::write_apng(
+        Animation::Apng => report::write_apng(
             out.join("animation.png"),
             w,
             h,

@@ -66,11 +66,7 @@ pub fn encode_table(table: &RayTable, hits: &[Hit], key: &[u8; 32]) -> Vec<u8> {
     for hit in hits {
         b.extend_from_slice(&hit.t.to_le_bytes());
         b.extend_from_slice(&hit.surface.to_le_bytes());
-        b.push(match hit.class {
-            SurfaceClass::Wall => 0,
-            SurfaceClass::Obstruction => 1,
-            SurfaceClass::Opening => 2,
-        });
+        b.push(hit.class.code());
         for c in hit.normal {
             b.extend_from_slice(&c.to_le_bytes());
         }

@@ -406,6 +406,13 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     }
     let (w, h) = (plan.camera.width(), plan.camera.height());
     report::write_png_rgb8(plan.out_dir.join("clear.png"), w as u32, h as u32, &first.clear.colour)?;
+    if plan.arrays {
+        // Where each line of sight ends (m) and what it ends at: 0 wall, 1 obstruction, 2 opening.
+        let distance: Vec<f32> = first.hits.iter().map(|h| h.t as f32).collect();
+        let class: Vec<f32> = first.hits.iter().map(|h| f32::from(h.class.code())).collect();
+        report::write_npy_f32(plan.out_dir.join("hit_distance_m.npy"), h, w, &distance)?;
+        report::write_npy_f32(plan.out_dir.join("hit_class.npy"), h, w, &class)?;
+    }
 
     // Frames stream in batches of about two per thread: memory stays bounded.
     let batch = 2 * rayon::current_num_threads().max(1);

@@ -154,7 +154,7 @@ pub struct OutputSection {
     /// Per-frame `opacity_NNNN.png`, `smoke_NNNN.png` (mask) and `view_NNNN.png` (composited).
     #[serde(default = "yes")]
     pub images: bool,
-    /// Animation: `apng` (default), `gif`, or `none`. MP4 is added when ffmpeg is on PATH.
+    /// Animation: `apng` (default) or `none`. MP4 is added when ffmpeg is on PATH.
     #[serde(default = "default_animation")]
     pub animation: String,
     /// Frames per second of the animation.
@@ -291,10 +291,8 @@ pub enum SourceChoice {
 /// Animation format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Animation {
-    /// Animated PNG.
+    /// Animated PNG (plays in browsers; lossless).
     Apng,
-    /// GIF.
-    Gif,
     /// None.
     None,
 }
@@ -593,13 +591,12 @@ impl Plan {
         }
         let animation = match out.animation.as_str() {
             "apng" => Animation::Apng,
-            "gif" => Animation::Gif,
             "none" => Animation::None,
             other => {
                 return Err(bad(
                     path,
                     "output.animation",
-                    format!("unknown animation '{other}'; use apng, gif or none"),
+                    format!("unknown animation '{other}'; use apng or none"),
                 ))
             }
         };

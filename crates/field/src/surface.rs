@@ -16,6 +16,15 @@ pub enum SurfaceClass {
 }
 
 impl SurfaceClass {
+    /// Numeric code used in array outputs: 0 wall, 1 obstruction, 2 opening.
+    pub fn code(self) -> u8 {
+        match self {
+            SurfaceClass::Wall => 0,
+            SurfaceClass::Obstruction => 1,
+            SurfaceClass::Opening => 2,
+        }
+    }
+
     /// Lower-case name used in outputs (`wall`, `obstruction`, `opening`).
     pub fn name(self) -> &'static str {
         match self {
