@@ -11,6 +11,19 @@
 //!
 //! Formats: FDS (`.smv` with 3-D slices, SMOKE3D, Plot3D) in [`fds`], OpenFOAM cases in
 //! [`openfoam`], legacy and XML VTK in [`vtk`].
+//!
+//! ```
+//! use sightline_input::{openfoam, FieldOptions};
+//! use std::path::Path;
+//! // The shipped room fire: the paper's case study on a 1 m OpenFOAM mesh.
+//! let case_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/room_fire/data");
+//! let case = openfoam::open(&case_dir, &FieldOptions::default()).unwrap();
+//! assert_eq!(case.domain.cell_count(), 8910);
+//! let smoke = &case.sources[0];
+//! assert_eq!(smoke.info().times.len(), 61);
+//! let frame = smoke.read(36).unwrap(); // t = 180 s: ρ and Ysoot in every cell
+//! assert_eq!(frame.len(), 8910);
+//! ```
 #![deny(missing_docs)]
 
 mod error;
