@@ -1,43 +1,21 @@
 //! Linear interpolation in time between frames: with α(frame i) = 0.2·i (1/m) uniform in a
 //! 10 m box, a frame asked at t = 2.5 s (between frames 2 and 3, one per second) has α = 0.5
 //! and the axis ray τ = 0.5 × 10 m.
+mod common;
 use sightline::{render_case, Plan};
-use sightline_field::{Domain, Location, MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
-use sightline_input::{Case, FrameReader, InputError, SourceInfo, SourceKind};
-
-struct Ramp {
-    info: SourceInfo,
-    cells: usize,
-}
-impl FrameReader for Ramp {
-    fn info(&self) -> &SourceInfo {
-        &self.info
-    }
-    fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
-        Ok(SmokeFrame::Extinction(vec![0.2 * index as f32; self.cells]))
-    }
-}
+use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 
 #[test]
 fn interpolated_frames_blend_alpha_linearly() {
     let grid = RectGrid::uniform("box", [0.0; 3], [10.0, 2.0, 2.0], [10, 2, 2]).unwrap();
     let cells = grid.cell_count();
-    let info = SourceInfo {
-        label: "EXTINCTION COEFFICIENT".into(),
-        units: "1/m".into(),
-        quantity: SmokeQuantity::Extinction,
-        location: Location::Cell,
-        kind: SourceKind::FdsSlice3d,
-        times: (0..5).map(f64::from).collect(),
-        files: vec![],
-    };
-    let case = Case {
-        domain: Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap()),
-        sources: vec![Box::new(Ramp { info, cells })],
-        warnings: vec![],
-        format: "synthetic".into(),
-        solid_events: vec![],
-    };
+    let case = common::synthetic_case(
+        MultiMesh::new(vec![grid], vec![], vec![]).unwrap(),
+        SmokeQuantity::Extinction,
+        (0..5).map(f64::from).collect(),
+        vec![],
+        move |i| SmokeFrame::Extinction(vec![0.2 * i as f32; cells]),
+    );
     let dir = tempfile::tempdir().unwrap();
     let scene = format!(
         "[data]\npath = \"{d}/input/none.smv\"\n[camera]\neye = [0.0, 1.0, 1.0]\ndirection = [1.0, 0.0, 0.0]\nvertical_fov_deg = 1.0\nresolution = [1, 1]\n[frames]\ntimes_s = [2.5, 3.0]\ninterpolate = true\n[output]\ndir = \"{d}/out\"\nanimation = \"none\"\n",

@@ -1,37 +1,24 @@
 //! Peak memory stays flat over a long synthetic series: frames stream through the ray table
 //! and only the frames in flight are held. Measured with the process's peak resident set
 //! (VmHWM, Linux); the test prints a reason and returns elsewhere.
+mod common;
 use sightline::{render_case, Plan};
-use sightline_field::{Domain, Location, MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
-use sightline_input::{Case, FrameReader, InputError, SourceInfo, SourceKind};
+use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 use std::path::Path;
 
-/// A rising smoke layer: soot density grows with time in the upper part of the box.
-struct Synthetic {
-    info: SourceInfo,
-    cells: [usize; 3],
-}
-
-impl FrameReader for Synthetic {
-    fn info(&self) -> &SourceInfo {
-        &self.info
+/// A rising smoke layer: soot density 1e-4 kg/m³ in the upper part of the box, thicker with time.
+fn layer(cells: [usize; 3], t: f64) -> SmokeFrame {
+    let [nx, ny, nz] = cells;
+    let mut v = Vec::with_capacity(nx * ny * nz);
+    for k in 0..nz {
+        let value = if (k as f64) > nz as f64 * (1.0 - t / 2000.0) {
+            1e-4
+        } else {
+            0.0
+        };
+        v.extend(std::iter::repeat_n(value as f32, nx * ny));
     }
-    fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
-        let [nx, ny, nz] = self.cells;
-        let t = self.info.times[index];
-        let mut v = Vec::with_capacity(nx * ny * nz);
-        for k in 0..nz {
-            let layer = if (k as f64) > nz as f64 * (1.0 - t / 2000.0) {
-                1e-4
-            } else {
-                0.0
-            };
-            for _ in 0..nx * ny {
-                v.push(layer as f32);
-            }
-        }
-        Ok(SmokeFrame::SootDensity(v))
-    }
+    SmokeFrame::SootDensity(v)
 }
 
 fn peak_rss_kib() -> Option<u64> {
@@ -44,23 +31,13 @@ fn run(dir: &Path, frames: usize) {
     // 100 × 100 × 50 cells: a frame is 2 MB of f32, so keeping 1000 of them would need 2 GB.
     let cells = [100, 100, 50];
     let grid = RectGrid::uniform("box", [0.0; 3], [20.0, 20.0, 10.0], cells).unwrap();
-    let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
-    let info = SourceInfo {
-        label: "SOOT DENSITY".into(),
-        units: "kg/m3".into(),
-        quantity: SmokeQuantity::SootDensity,
-        location: Location::Cell,
-        kind: SourceKind::FdsSlice3d,
-        times: (0..frames).map(|i| i as f64).collect(),
-        files: vec![],
-    };
-    let case = Case {
-        domain,
-        sources: vec![Box::new(Synthetic { info, cells })],
-        warnings: vec![],
-        format: "synthetic".into(),
-        solid_events: Vec::new(),
-    };
+    let case = common::synthetic_case(
+        MultiMesh::new(vec![grid], vec![], vec![]).unwrap(),
+        SmokeQuantity::SootDensity,
+        (0..frames).map(|i| i as f64).collect(),
+        vec![],
+        move |i| layer(cells, i as f64),
+    );
     let scene = format!(
         "[data]\npath = \"{}/input/none.smv\"\n[camera]\neye = [1.0, 10.0, 2.0]\nlook_at = [20.0, 10.0, 5.0]\nvertical_fov_deg = 60.0\nresolution = [64, 48]\n[output]\ndir = \"{}/out{frames}\"\narrays = false\nimages = false\nanimation = \"none\"\n",
         dir.display(),

@@ -1,31 +1,10 @@
 //! An obstruction removed during the run (FDS HIDE_OBST) stops blocking rays from that time on:
 //! before, the axis ray stops at the block (τ = α·5 m); after, it reaches the far wall
 //! (τ = α·10 m). Also the FDS reader's mapping of HIDE_OBST lines to solid events.
+mod common;
 use sightline::{render_case, Plan};
-use sightline_field::{Domain, Location, MultiMesh, RectGrid, SmokeFrame, SmokeQuantity, Surface, SurfaceClass};
-use sightline_input::{Case, FrameReader, InputError, SolidEvent, SourceInfo, SourceKind};
-
-struct Uniform {
-    info: SourceInfo,
-    cells: usize,
-}
-impl FrameReader for Uniform {
-    fn info(&self) -> &SourceInfo {
-        &self.info
-    }
-    fn read(&self, _: usize) -> Result<SmokeFrame, InputError> {
-        Ok(SmokeFrame::Extinction(vec![0.1; self.cells]))
-    }
-}
-
-fn npy_f32(path: &std::path::Path) -> Vec<f32> {
-    let b = std::fs::read(path).unwrap();
-    let n = u16::from_le_bytes([b[8], b[9]]) as usize;
-    b[10 + n..]
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
-        .collect()
-}
+use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity, Surface, SurfaceClass};
+use sightline_input::SolidEvent;
 
 #[test]
 fn a_hidden_obstruction_stops_blocking_from_its_time_on() {
@@ -38,26 +17,17 @@ fn a_hidden_obstruction_stops_blocking_from_its_time_on() {
         vec![],
     )
     .unwrap();
-    let info = SourceInfo {
-        label: "EXTINCTION COEFFICIENT".into(),
-        units: "1/m".into(),
-        quantity: SmokeQuantity::Extinction,
-        location: Location::Cell,
-        kind: SourceKind::FdsSlice3d,
-        times: vec![0.0, 1.0, 2.0, 3.0],
-        files: vec![],
-    };
-    let case = Case {
-        domain: Domain::Rectilinear(mm),
-        sources: vec![Box::new(Uniform { info, cells })],
-        warnings: vec![],
-        format: "synthetic".into(),
-        solid_events: vec![SolidEvent {
+    let case = common::synthetic_case(
+        mm,
+        SmokeQuantity::Extinction,
+        vec![0.0, 1.0, 2.0, 3.0],
+        vec![SolidEvent {
             time_s: 2.0,
             surface: 0,
             present: false,
         }],
-    };
+        move |_| SmokeFrame::Extinction(vec![0.1; cells]),
+    );
     assert_eq!(case.removed_solids_at(1.9), Vec::<u32>::new());
     assert_eq!(case.removed_solids_at(2.0), vec![0]);
     let dir = tempfile::tempdir().unwrap();
@@ -73,7 +43,7 @@ fn a_hidden_obstruction_stops_blocking_from_its_time_on() {
         summary.warnings
     );
     for (frame, want) in [(0, 0.5), (1, 0.5), (2, 1.0), (3, 1.0)] {
-        let tau = npy_f32(&dir.path().join(format!("out/optical_depth_{frame:04}.npy")))[0] as f64;
+        let tau = common::npy_f32(&dir.path().join(format!("out/optical_depth_{frame:04}.npy")))[0] as f64;
         assert!((tau - want).abs() < 1e-6, "frame {frame}: τ = {tau}, want {want}");
     }
 }

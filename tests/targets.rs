@@ -1,45 +1,22 @@
 //! Targets against an analytic answer: in a box of uniform extinction α, a sign on the far
 //! wall at distance L along the view axis has τ = α·L/cos θ per pixel; it is visible while the
 //! mean τ ≤ C (S = C/K with C = 8 for a light-emitting sign).
+mod common;
 use sightline::{render_case, Plan};
-use sightline_field::{Domain, Location, MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
-use sightline_input::{Case, FrameReader, InputError, SourceInfo, SourceKind};
-
-struct Uniform {
-    info: SourceInfo,
-    cells: usize,
-}
-impl FrameReader for Uniform {
-    fn info(&self) -> &SourceInfo {
-        &self.info
-    }
-    fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
-        // α = 0.2 · frame (1/m).
-        Ok(SmokeFrame::Extinction(vec![0.2 * index as f32; self.cells]))
-    }
-}
+use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 
 #[test]
 fn a_sign_at_ten_metres_disappears_when_alpha_l_exceeds_eight() {
     let grid = RectGrid::uniform("room", [0.0; 3], [10.0, 4.0, 3.0], [20, 8, 6]).unwrap();
     let cells = grid.cell_count();
-    let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
-    let info = SourceInfo {
-        label: "EXTINCTION COEFFICIENT".into(),
-        units: "1/m".into(),
-        quantity: SmokeQuantity::Extinction,
-        location: Location::Cell,
-        kind: SourceKind::FdsSlice3d,
-        times: (0..8).map(|i| i as f64).collect(),
-        files: vec![],
-    };
-    let case = Case {
-        domain,
-        sources: vec![Box::new(Uniform { info, cells })],
-        warnings: vec![],
-        format: "synthetic".into(),
-        solid_events: Vec::new(),
-    };
+    // α = 0.2 · frame (1/m).
+    let case = common::synthetic_case(
+        MultiMesh::new(vec![grid], vec![], vec![]).unwrap(),
+        SmokeQuantity::Extinction,
+        (0..8).map(f64::from).collect(),
+        vec![],
+        move |i| SmokeFrame::Extinction(vec![0.2 * i as f32; cells]),
+    );
     let dir = tempfile::tempdir().unwrap();
     let scene = format!(
         r#"[data]

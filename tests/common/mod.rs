@@ -64,3 +64,57 @@ pub fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v.sort();
     v
 }
+
+use sightline_field::{Domain, Location, MultiMesh, SmokeFrame, SmokeQuantity};
+use sightline_input::{Case, FrameReader, InputError, SolidEvent, SourceInfo, SourceKind};
+
+/// A smoke source whose frame `i` is `f(i)`.
+pub struct FnReader<F> {
+    info: SourceInfo,
+    f: F,
+}
+
+impl<F: Fn(usize) -> SmokeFrame + Send + Sync> FrameReader for FnReader<F> {
+    fn info(&self) -> &SourceInfo {
+        &self.info
+    }
+    fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
+        Ok((self.f)(index))
+    }
+}
+
+/// An in-memory case on `mesh` with cell data of `quantity` at `times`, frame `i` being `f(i)`.
+pub fn synthetic_case(
+    mesh: MultiMesh,
+    quantity: SmokeQuantity,
+    times: Vec<f64>,
+    solid_events: Vec<SolidEvent>,
+    f: impl Fn(usize) -> SmokeFrame + Send + Sync + 'static,
+) -> Case {
+    let info = SourceInfo {
+        label: quantity.name().to_uppercase(),
+        units: String::new(),
+        quantity,
+        location: Location::Cell,
+        kind: SourceKind::FdsSlice3d,
+        times,
+        files: vec![],
+    };
+    Case {
+        domain: Domain::Rectilinear(mesh),
+        sources: vec![Box::new(FnReader { info, f })],
+        warnings: vec![],
+        format: "synthetic".into(),
+        solid_events,
+    }
+}
+
+/// Values of a float32 NPY file.
+pub fn npy_f32(path: &Path) -> Vec<f32> {
+    let b = std::fs::read(path).unwrap();
+    let n = u16::from_le_bytes([b[8], b[9]]) as usize;
+    b[10 + n..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect()
+}

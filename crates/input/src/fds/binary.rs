@@ -106,6 +106,24 @@ impl BinFile {
         })
     }
 
+    /// The byte order of a Fortran record file whose first record marker must be `expected`
+    /// (every FDS binary starts with a record of known size); an error naming `kind` (e.g. "an
+    /// FDS slice file") and `what_record` (what that first record holds) otherwise.
+    pub fn detect_endian(&mut self, expected: i32, kind: &str, what_record: &str) -> Result<Endian, InputError> {
+        let mut first = [0u8; 4];
+        self.read_at(0, &mut first, &format!("the header of {kind}"))?;
+        Endian::detect(first, expected).ok_or_else(|| {
+            InputError::malformed(
+                &self.path,
+                Place::Offset(0),
+                format!(
+                    "not {kind}: the first record marker is {}, expected {expected} ({what_record})",
+                    i32::from_le_bytes(first)
+                ),
+            )
+        })
+    }
+
     /// Reads `buf.len()` bytes at `offset`; a range past the end is a truncation error naming
     /// `what`.
     pub fn read_at(&mut self, offset: u64, buf: &mut [u8], what: &str) -> Result<(), InputError> {

@@ -34,18 +34,7 @@ impl Plot3dFile {
     /// Reads and checks the header (the data record must hold 5 quantities).
     pub fn open(path: &Path, named_by: Option<&NamedBy>, limits: &Limits) -> Result<Plot3dFile, InputError> {
         let mut f = BinFile::open(path, named_by)?;
-        let mut first = [0u8; 4];
-        f.read_at(0, &mut first, "the Plot3D header")?;
-        let endian = Endian::detect(first, 12).ok_or_else(|| {
-            InputError::malformed(
-                path,
-                Place::Offset(0),
-                format!(
-                    "not a Plot3D file: the first record marker is {}, expected 12 (3 integers)",
-                    i32::from_le_bytes(first)
-                ),
-            )
-        })?;
+        let endian = f.detect_endian(12, "a Plot3D file", "3 integers")?;
         let mut buf = Vec::new();
         let off = f.record(endian, 0, Some(12), "the grid size record", &mut buf)?;
         let mut nodes = [0usize; 3];

@@ -57,18 +57,7 @@ impl SliceFile {
     /// Reads the header and the time of every complete frame.
     pub fn open(path: &Path, named_by: Option<&NamedBy>, limits: &Limits) -> Result<SliceFile, InputError> {
         let mut f = BinFile::open(path, named_by)?;
-        let mut first = [0u8; 4];
-        f.read_at(0, &mut first, "the slice header")?;
-        let endian = Endian::detect(first, 30).ok_or_else(|| {
-            InputError::malformed(
-                path,
-                Place::Offset(0),
-                format!(
-                    "not an FDS slice file: the first record marker is {}, expected 30 (a 30-character label)",
-                    i32::from_le_bytes(first)
-                ),
-            )
-        })?;
+        let endian = f.detect_endian(30, "an FDS slice file", "a 30-character label")?;
         let mut buf = Vec::new();
         let mut off = 0u64;
         let mut texts = Vec::new();

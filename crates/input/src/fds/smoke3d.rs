@@ -78,18 +78,7 @@ impl Smoke3dFile {
     /// Reads the header and scans every frame's record markers.
     pub fn open(path: &Path, named_by: Option<&NamedBy>, limits: &Limits) -> Result<Smoke3dFile, InputError> {
         let mut f = BinFile::open(path, named_by)?;
-        let mut first = [0u8; 4];
-        f.read_at(0, &mut first, "the SMOKE3D header")?;
-        let endian = Endian::detect(first, 32).ok_or_else(|| {
-            InputError::malformed(
-                path,
-                Place::Offset(0),
-                format!(
-                    "not an FDS SMOKE3D file: the first record marker is {}, expected 32 (8 integers)",
-                    i32::from_le_bytes(first)
-                ),
-            )
-        })?;
+        let endian = f.detect_endian(32, "an FDS SMOKE3D file", "8 integers")?;
         let mut buf = Vec::new();
         let mut off = f.record(endian, 0, Some(32), "the SMOKE3D header record", &mut buf)?;
         let w: Vec<i32> = (0..8).map(|k| word_i32(endian, &buf, k)).collect();
