@@ -377,6 +377,7 @@ pub fn summary_json(
         "data": {
             "format": case.format,
             "source": info.label,
+            "source_kind": info.kind.describe(),
             "units": info.units,
             "quantity": info.quantity.name(),
             "location": info.location.name(),

@@ -75,7 +75,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             if !quiet {
                 eprintln!(
-                    "rendered {} frame(s) from '{}' into {}{}",
+                    "rendered {} frame(s) from {} into {}{}",
                     summary.frames,
                     summary.source,
                     summary.out_dir.display(),

@@ -474,7 +474,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         stages,
         out_dir: plan.out_dir.clone(),
         frames: rows.len(),
-        source: info.label.clone(),
+        source: format!("'{}' [{}], {}", info.label, info.units, info.kind.describe()),
         warnings,
         table_reused,
         table_entries: first.table.entry_count(),

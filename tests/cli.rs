@@ -322,3 +322,39 @@ fn renders_a_legacy_vtk_unstructured_grid() {
     let want = 10_000.0 * 1.2 * 1e-5 * 3.5;
     assert!((tau - want).abs() < 1e-5 * want, "τ = {tau}, want {want}");
 }
+
+#[test]
+fn patch_classes_can_be_overridden_in_the_scene() {
+    let hits = |patches: &str| -> (Option<i32>, serde_json::Value) {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = room_fire_scene(dir.path(), "out", "times_s = [60.0]", "animation = \"none\"");
+        let text = std::fs::read_to_string(&scene)
+            .unwrap()
+            .replace("[optics]", &format!("{patches}\n[optics]"));
+        std::fs::write(&scene, text).unwrap();
+        let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
+        if !o.status.success() {
+            return (
+                o.status.code(),
+                serde_json::Value::String(String::from_utf8_lossy(&o.stderr).to_string()),
+            );
+        }
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap()).unwrap();
+        (Some(0), v["hits"].clone())
+    };
+    let (_, default) = hits("");
+    assert!(
+        default["opening"].as_u64().unwrap() > 0,
+        "the windows are openings by default: {default}"
+    );
+    let (_, walled) = hits("[data.patches]\nwindows = \"wall\"");
+    assert!(walled.get("opening").is_none(), "windows made walls: {walled}");
+    assert_eq!(
+        walled["wall"].as_u64().unwrap(),
+        default["wall"].as_u64().unwrap() + default["opening"].as_u64().unwrap()
+    );
+    let (code, err) = hits("[data.patches]\nskylight = \"opening\"");
+    assert_eq!(code, Some(2));
+    assert!(err.as_str().unwrap().contains("skylight"), "{err}");
+}

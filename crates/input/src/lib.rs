@@ -82,6 +82,20 @@ pub enum SourceKind {
     Vtk,
 }
 
+impl SourceKind {
+    /// A short description for messages, e.g. `FDS 3-D slice (.sf)`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            SourceKind::FdsSlice3d => "FDS 3-D slice (.sf)",
+            SourceKind::FdsSmoke3dDensity => "FDS SMOKE3D density (.s3dd)",
+            SourceKind::FdsSmoke3d => "FDS SMOKE3D opacity bytes (.s3d)",
+            SourceKind::FdsPlot3d => "FDS Plot3D (.q)",
+            SourceKind::OpenFoam => "OpenFOAM fields",
+            SourceKind::Vtk => "VTK arrays",
+        }
+    }
+}
+
 /// Description of one smoke source: what it holds and when.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SourceInfo {
