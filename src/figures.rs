@@ -293,6 +293,10 @@ pub fn write_contours(
         let p = &picks[nearest(&times, t)];
         let frame = reader.read(p.index)?;
         let (label, values) = display_field(&frame);
+        let expected = domain.sample_count(info.location).unwrap_or(0);
+        if values.len() != expected {
+            return Err(sightline_render::table::TableError::FrameSize { found: values.len(), expected }.into());
+        }
         let (nx, ny, img, xe, ye) = sample_plane(domain, info.location, values, axis, coord)?;
         fields.push((p.time_s, label, nx, ny, img, xe, ye));
     }
