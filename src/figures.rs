@@ -295,7 +295,11 @@ pub fn write_contours(
         let (label, values) = display_field(&frame);
         let expected = domain.sample_count(info.location).unwrap_or(0);
         if values.len() != expected {
-            return Err(sightline_render::table::TableError::FrameSize { found: values.len(), expected }.into());
+            return Err(sightline_render::table::TableError::FrameSize {
+                found: values.len(),
+                expected,
+            }
+            .into());
         }
         let (nx, ny, img, xe, ye) = sample_plane(domain, info.location, values, axis, coord)?;
         fields.push((p.time_s, label, nx, ny, img, xe, ye));

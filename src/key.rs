@@ -13,7 +13,7 @@ use sightline_render::Hit;
 /// SHA-256 of the table's inputs.
 pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &Domain) -> [u8; 32] {
     let mut h = Sha256::new();
-    h.update(b"sightline ray table v1\n");
+    h.update(b"sightline ray table v2\n");
     h.update(camera.fingerprint().as_bytes());
     h.update(format!("{method:?}{location:?}").as_bytes());
     match domain {

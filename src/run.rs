@@ -423,6 +423,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     };
     let mut rows = Vec::with_capacity(picks.len());
     let mut target_rows = Vec::with_capacity(picks.len());
+    let mut visibility_rows = Vec::with_capacity(picks.len());
     for (chunk, chunk_states) in picks.chunks(batch).zip(pick_state.chunks(batch)) {
         let results: Vec<Result<FrameResult, RunError>> = chunk
             .par_iter()
@@ -432,6 +433,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         for r in results {
             let r = r?;
             target_rows.push(r.targets);
+            visibility_rows.push(r.visibility);
             rows.push(r.row);
             bar.inc(1);
         }
@@ -442,6 +444,11 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
     if !plan.targets.is_empty() {
         write_targets_csv(plan, &rows, &target_rows)?;
+    }
+    if visibility_rows.iter().any(Option::is_some) {
+        write_visibility_csv(plan, &rows, &visibility_rows)?;
+    } else {
+        warnings.push("line-of-sight visibility distances need cell data; this source holds node data, so visibility.csv is not written".into());
     }
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
@@ -485,6 +492,26 @@ struct FrameResult {
     row: report::FrameRow,
     /// Per target: the pixels that see it and their mean optical depth (NaN when none does).
     targets: Vec<(usize, f64)>,
+    /// Mean line-of-sight visibility distance (m) and the fraction of pixels it limits; `None`
+    /// for node data, whose table rows are not in traversal order.
+    visibility: Option<(f64, f64)>,
+}
+
+/// `visibility.csv`: per frame, the mean over pixels of the distance at which τ reaches C (or the
+/// surface where it never does), and the fraction of pixels whose line of sight the smoke cuts
+/// short.
+fn write_visibility_csv(plan: &Plan, rows: &[report::FrameRow], vis: &[Option<(f64, f64)>]) -> Result<(), RunError> {
+    let mut text = String::from("frame,time_s,mean_visibility_distance_m,limited_fraction,visibility_factor\n");
+    for (row, v) in rows.iter().zip(vis) {
+        if let Some((mean, limited)) = v {
+            text += &format!(
+                "{},{:.6},{:.6},{:.6},{}\n",
+                row.frame, row.time_s, mean, limited, plan.visibility_factor
+            );
+        }
+    }
+    report::atomic_write(plan.out_dir.join("visibility.csv"), |w| w.write_all(text.as_bytes()))?;
+    Ok(())
 }
 
 /// `targets.csv`: per frame and target, the mean optical depth τ over the target's pixels, the
@@ -538,6 +565,23 @@ fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &Frame
         report::write_npy_f32(out.join(format!("optical_depth_{stem}.npy")), h, w, &tau32)?;
         report::write_npy_f32(out.join(format!("opacity_{stem}.npy")), h, w, &op32)?;
     }
+    // Line-of-sight visibility: where τ reaches C, or the surface when it never does.
+    let visibility = if view.table.is_ordered() {
+        let reach = view.table.distance_to_optical_depth(&alpha, plan.visibility_factor)?;
+        let limited = reach.iter().filter(|d| d.is_some()).count();
+        let dist: Vec<f32> = reach
+            .iter()
+            .zip(&view.hits)
+            .map(|(d, hit)| d.unwrap_or(hit.t) as f32)
+            .collect();
+        if plan.arrays {
+            report::write_npy_f32(out.join(format!("visibility_distance_{stem}.npy")), h, w, &dist)?;
+        }
+        let mean = dist.iter().map(|&d| f64::from(d)).sum::<f64>() / dist.len().max(1) as f64;
+        Some((mean, limited as f64 / dist.len().max(1) as f64))
+    } else {
+        None
+    };
     let op32: Vec<f32> = op.iter().map(|&o| o as f32).collect();
     if plan.images || plan.animation != Animation::None || !plan.grid_times_s.is_empty() {
         report::write_opacity_png(out.join(format!("opacity_{stem}.png")), w as u32, h as u32, &op32)?;
@@ -569,6 +613,7 @@ fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &Frame
         })
         .collect();
     Ok(FrameResult {
+        visibility,
         targets,
         row: report::FrameRow {
             frame: pick.ordinal,

@@ -163,6 +163,14 @@ pub struct OutputSection {
     /// Save the ray table and reuse it when camera, mesh and method are unchanged.
     #[serde(default = "yes")]
     pub reuse_table: bool,
+    /// C of the line-of-sight visibility: `visibility_distance_NNNN.npy` gives, per pixel, the
+    /// distance at which τ reaches C (3 for light-reflecting, 8 for light-emitting objects).
+    #[serde(default = "default_visibility_factor")]
+    pub visibility_factor: f64,
+}
+
+fn default_visibility_factor() -> f64 {
+    3.0
 }
 
 fn default_out() -> PathBuf {
@@ -191,6 +199,7 @@ impl Default for OutputSection {
             animation: default_animation(),
             fps: default_fps(),
             reuse_table: true,
+            visibility_factor: default_visibility_factor(),
         }
     }
 }
@@ -336,6 +345,8 @@ pub struct Plan {
     pub fps: u32,
     /// Reuse a saved ray table.
     pub reuse_table: bool,
+    /// C of the line-of-sight visibility distance.
+    pub visibility_factor: f64,
     /// Clear-scene colours.
     pub palette: Palette,
     /// Per-surface colour names, resolved against the domain later.
@@ -600,6 +611,13 @@ impl Plan {
                 ))
             }
         };
+        if !(out.visibility_factor.is_finite() && out.visibility_factor > 0.0) {
+            return Err(bad(
+                path,
+                "output.visibility_factor",
+                format!("must be positive, got {}", out.visibility_factor),
+            ));
+        }
         if out.fps == 0 || out.fps > 120 {
             return Err(bad(path, "output.fps", "must be 1..120"));
         }
@@ -712,6 +730,7 @@ impl Plan {
             animation,
             fps: out.fps,
             reuse_table: out.reuse_table,
+            visibility_factor: out.visibility_factor,
             palette,
             surface_colours,
             signs,

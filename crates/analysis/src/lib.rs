@@ -2,8 +2,9 @@
 //!
 //! Statistics of opacity images and of their time series: the paper's image standard deviation
 //! λ (section "Quantification of Visibility"), the mean opacity, the obscured fraction, the
-//! points A (global maximum of λ) and B (the minimum that follows it), and visibility distance
-//! along lines of sight.
+//! points A (global maximum of λ) and B (the minimum that follows it). (Distances along lines of
+//! sight need the ray table's ordered rows: `RayTable::distance_to_optical_depth` in
+//! `sightline-render`.)
 //!
 //! Units: opacities are dimensionless in 0..1; times in s; distances in m.
 //!
@@ -91,24 +92,6 @@ pub fn peak_and_dip(times: &[f64], values: &[f64]) -> Option<(Mark, Option<Mark>
     Some((mark(a), b.map(mark)))
 }
 
-/// Distance along a line of sight at which the optical depth reaches `tau_limit`, given the
-/// ray's cumulative optical depth at segment ends `(t, τ(t))` in increasing t (τ linear within a
-/// segment). `None` if it is never reached before the ray stops. With `tau_limit = ln(1/0.5)`
-/// this is the distance at which half the light is lost.
-pub fn distance_to_optical_depth(cumulative: &[(f64, f64)], tau_limit: f64) -> Option<f64> {
-    let mut prev = (0.0, 0.0);
-    for &(t, tau) in cumulative {
-        if tau >= tau_limit {
-            if tau == prev.1 {
-                return Some(prev.0);
-            }
-            return Some(prev.0 + (tau_limit - prev.1) / (tau - prev.1) * (t - prev.0));
-        }
-        prev = (t, tau);
-    }
-    None
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,13 +118,6 @@ mod tests {
         assert_eq!(a.index, 1);
         assert!(b.is_none());
         assert!(peak_and_dip(&[], &[]).is_none());
-    }
-
-    #[test]
-    fn visibility_distance_interpolates() {
-        let c = [(1.0, 0.1), (3.0, 0.5), (4.0, 2.0)];
-        assert!((distance_to_optical_depth(&c, 0.3).unwrap() - 2.0).abs() < 1e-12);
-        assert_eq!(distance_to_optical_depth(&c, 5.0), None);
     }
 
     proptest! {

@@ -1,10 +1,11 @@
 //! The ray table: every ray's list of (sample id, weight), built once per camera and geometry,
 //! so that each time step is one sparse product τ = A·α (the paper's "index table").
 //!
-//! Invariants: rows are rays in pixel order; within a row, ids are strictly increasing (weights
-//! of one sample are summed). Weights are in m: for cell data, the length of the ray in the
-//! cell; for node data, the exact integral over the ray of the node's trilinear basis function
-//! (so τ = Σ w·α integrates the trilinear interpolant of α exactly). Storage is CSR with `u32`
+//! Invariants: rows are rays in pixel order. For cell data a row lists the ray's segments in
+//! the order the ray crosses them, each weight the segment's length (m), so the running sum of
+//! weights is the distance along the ray; for node data ids are strictly increasing (the
+//! weights of one node summed), each weight the exact integral over the ray of the node's
+//! trilinear basis function (so τ = Σ w·α integrates the trilinear interpolant exactly). Storage is CSR with `u32`
 //! ids and `f32` weights; products accumulate in f64.
 use crate::camera::Camera;
 use crate::ray::{Hit, Ray, Segment};
@@ -151,7 +152,10 @@ fn trace_pixel(
     for s in segs.iter() {
         segment_weights(tracer.domain(), location, &ray, s, pairs)?;
     }
-    merge_ids(pairs);
+    // Cell rows keep traversal order (for distances along the ray); node rows are merged.
+    if location == Location::Node {
+        merge_ids(pairs);
+    }
     Ok(hit)
 }
 
@@ -251,6 +255,48 @@ impl RayTable {
                 }
             });
         Ok(tau)
+    }
+
+    /// Whether each row lists segments in traversal order (cell data), so that distances along
+    /// the ray can be read from it.
+    pub fn is_ordered(&self) -> bool {
+        self.location == Location::Cell
+    }
+
+    /// For every ray, the distance (m) along it at which the optical depth reaches `tau_limit`,
+    /// τ being linear within each cell; `None` for rays that stop at a surface first. For cell
+    /// data only (see [`RayTable::is_ordered`]); `None` everywhere otherwise.
+    ///
+    /// With `tau_limit` = C this is the line-of-sight form of FDS's visibility S = C/K: how far
+    /// along this line of sight a sign (C = 8, light-emitting) or a surface (C = 3, reflecting)
+    /// would still be seen, with the actual K along the path instead of one local value.
+    pub fn distance_to_optical_depth(&self, alpha: &[f32], tau_limit: f64) -> Result<Vec<Option<f64>>, TableError> {
+        if alpha.len() != self.samples {
+            return Err(TableError::FrameSize {
+                found: alpha.len(),
+                expected: self.samples,
+            });
+        }
+        if !self.is_ordered() {
+            return Ok(vec![None; self.ray_count()]);
+        }
+        Ok((0..self.ray_count())
+            .into_par_iter()
+            .with_min_len(RAYS_PER_CHUNK)
+            .map(|r| {
+                let (ids, ws) = self.row(r);
+                let (mut tau, mut dist) = (0.0f64, 0.0f64);
+                for (&id, &w) in ids.iter().zip(ws) {
+                    let (a, w) = (f64::from(alpha[id as usize]), f64::from(w));
+                    if tau + a * w >= tau_limit && a > 0.0 {
+                        return Some(dist + (tau_limit - tau) / a);
+                    }
+                    tau += a * w;
+                    dist += w;
+                }
+                None
+            })
+            .collect())
     }
 
     /// Serialises the table with a caller-given key (a hash of what it was built from).
