@@ -13,6 +13,7 @@ pub mod figures;
 pub mod frames;
 pub mod inspect;
 pub mod key;
+pub mod maps;
 pub mod run;
 pub mod scene;
 

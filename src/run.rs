@@ -286,6 +286,7 @@ struct View {
     hits: Vec<Hit>,
     clear: ClearScene,
     target_pixels: Vec<Vec<usize>>,
+    maps: Vec<crate::maps::MapView>,
 }
 
 /// Runs a plan. `quiet` hides the progress bar even on a terminal.
@@ -381,11 +382,13 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
             .iter()
             .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
             .collect();
+        let maps = crate::maps::prepare(plan, d, info.location)?;
         views.push(View {
             table,
             hits,
             clear,
             target_pixels,
+            maps,
         });
     }
     if states.len() > 1 {
@@ -424,6 +427,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     let mut rows = Vec::with_capacity(picks.len());
     let mut target_rows = Vec::with_capacity(picks.len());
     let mut visibility_rows = Vec::with_capacity(picks.len());
+    let mut map_rows = Vec::with_capacity(picks.len());
     for (chunk, chunk_states) in picks.chunks(batch).zip(pick_state.chunks(batch)) {
         let results: Vec<Result<FrameResult, RunError>> = chunk
             .par_iter()
@@ -434,6 +438,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
             let r = r?;
             target_rows.push(r.targets);
             visibility_rows.push(r.visibility);
+            map_rows.push(r.maps);
             rows.push(r.row);
             bar.inc(1);
         }
@@ -444,6 +449,9 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
     if !plan.targets.is_empty() {
         write_targets_csv(plan, &rows, &target_rows)?;
+    }
+    if !plan.maps.is_empty() {
+        write_maps_csv(plan, &rows, &map_rows)?;
     }
     if visibility_rows.iter().any(Option::is_some) {
         write_visibility_csv(plan, &rows, &visibility_rows)?;
@@ -495,6 +503,39 @@ struct FrameResult {
     /// Mean line-of-sight visibility distance (m) and the fraction of pixels it limits; `None`
     /// for node data, whose table rows are not in traversal order.
     visibility: Option<(f64, f64)>,
+    /// Per map: points with data, fraction that see the target, fraction blocked.
+    maps: Vec<(usize, f64, f64)>,
+}
+
+/// A CSV field: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\"")).into()
+    } else {
+        s.into()
+    }
+}
+
+/// `maps.csv`: per frame and map, the observer points with data, the fraction of them that see
+/// the target (τ ≤ C) and the fraction whose line of sight a surface blocks.
+fn write_maps_csv(plan: &Plan, rows: &[report::FrameRow], maps: &[Vec<(usize, f64, f64)>]) -> Result<(), RunError> {
+    let mut text = String::from("frame,time_s,map,target,points,visible_fraction,blocked_fraction\n");
+    for (row, per_map) in rows.iter().zip(maps) {
+        for (spec, (points, seen, blocked)) in plan.maps.iter().zip(per_map) {
+            text += &format!(
+                "{},{:.6},{},{},{},{:.6},{:.6}\n",
+                row.frame,
+                row.time_s,
+                csv_field(&spec.name),
+                csv_field(&spec.target),
+                points,
+                seen,
+                blocked
+            );
+        }
+    }
+    report::atomic_write(plan.out_dir.join("maps.csv"), |w| w.write_all(text.as_bytes()))?;
+    Ok(())
 }
 
 /// `visibility.csv`: per frame, the mean over pixels of the distance at which τ reaches C (or the
@@ -533,7 +574,7 @@ fn write_targets_csv(plan: &Plan, rows: &[report::FrameRow], targets: &[Vec<(usi
                 "{},{:.6},{},{},{:.6},{:.6},{},{}\n",
                 row.frame,
                 row.time_s,
-                rect.name,
+                csv_field(&rect.name),
                 px,
                 t,
                 (-t).exp(),
@@ -612,7 +653,9 @@ fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &Frame
             )
         })
         .collect();
+    let maps = crate::maps::render(plan, &view.maps, &alpha, &stem)?;
     Ok(FrameResult {
+        maps,
         visibility,
         targets,
         row: report::FrameRow {

@@ -45,6 +45,44 @@ pub struct SceneFile {
     /// Figures for reports.
     #[serde(default)]
     pub figures: FiguresSection,
+    /// Floor maps: from where can a target be seen?
+    #[serde(default)]
+    pub map: Vec<MapSection>,
+}
+
+/// `[[map]]`: a horizontal grid of observer points looking at one target.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSection {
+    /// Name (file names use it).
+    pub name: String,
+    /// Name of a `[[sign]]` or `[[target]]`.
+    pub target: String,
+    /// Eye height of the observers (m, absolute z).
+    pub z_m: f64,
+    /// Point spacing (m).
+    pub spacing_m: Option<f64>,
+    /// Lower corner of the mapped area `[x, y]` (m); default the domain's.
+    pub min_xy: Option<[f64; 2]>,
+    /// Upper corner `[x, y]` (m); default the domain's.
+    pub max_xy: Option<[f64; 2]>,
+}
+
+/// A validated map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSpec {
+    /// Name.
+    pub name: String,
+    /// Target name.
+    pub target: String,
+    /// Eye height (m).
+    pub z_m: f64,
+    /// Spacing (m).
+    pub spacing_m: f64,
+    /// Lower corner (m).
+    pub min_xy: Option<[f64; 2]>,
+    /// Upper corner (m).
+    pub max_xy: Option<[f64; 2]>,
 }
 
 /// `[data]`
@@ -363,6 +401,8 @@ pub struct Plan {
     pub contour_plane: Option<(usize, f64)>,
     /// Folder receiving copies of the figures.
     pub gallery_dir: Option<PathBuf>,
+    /// Floor maps.
+    pub maps: Vec<MapSpec>,
 }
 
 /// Field names used by unstructured readers.
@@ -711,7 +751,43 @@ impl Plan {
                 Some((a, *coord))
             }
         };
+        // [[map]]
+        let mut maps = Vec::new();
+        for (i, m) in file.map.iter().enumerate() {
+            let key = format!("map[{i}] ({})", m.name);
+            let spacing_m = m.spacing_m.unwrap_or(0.5);
+            if !(spacing_m.is_finite() && spacing_m > 0.0) || !m.z_m.is_finite() {
+                return Err(bad(path, &key, "spacing_m must be positive and z_m finite"));
+            }
+            if let (Some(a), Some(b)) = (m.min_xy, m.max_xy) {
+                if !(a[0] < b[0] && a[1] < b[1]) {
+                    return Err(bad(path, &key, "min_xy must be below max_xy in x and y"));
+                }
+            }
+            if !targets.iter().any(|(t, _): &(Sign, f64)| t.name == m.target) {
+                return Err(bad(
+                    path,
+                    &key,
+                    format!("target '{}' is not a [[sign]] or [[target]] of the scene", m.target),
+                ));
+            }
+            if maps
+                .iter()
+                .any(|o: &MapSpec| crate::maps::slug(&o.name) == crate::maps::slug(&m.name))
+            {
+                return Err(bad(path, &key, "two maps with the same name"));
+            }
+            maps.push(MapSpec {
+                name: m.name.clone(),
+                target: m.target.clone(),
+                z_m: m.z_m,
+                spacing_m,
+                min_xy: m.min_xy,
+                max_xy: m.max_xy,
+            });
+        }
         Ok(Plan {
+            maps,
             scene_path: path.to_path_buf(),
             data_path: resolve(&file.data.path),
             quantity: file.data.quantity.clone(),

@@ -131,7 +131,7 @@ fn merge_ids(pairs: &mut Vec<(u32, f64)>) {
 }
 
 /// The rows of one chunk of rays: row lengths, ids, weights, hits.
-type ChunkRows = (Vec<u32>, Vec<u32>, Vec<f32>, Vec<Hit>);
+type ChunkRows = (Vec<u32>, Vec<u32>, Vec<f32>, Vec<Option<Hit>>);
 
 /// One traced ray: where it stopped and its weights.
 fn trace_pixel(
@@ -163,18 +163,71 @@ impl RayTable {
     /// Traces every pixel of `camera` and stores its weights for data at `location`. Returns the
     /// table and each pixel's hit. Deterministic whatever the thread count.
     pub fn build(tracer: &Tracer, camera: &Camera, location: Location) -> Result<(RayTable, Vec<Hit>), TableError> {
+        let (table, hits) = Self::build_with(tracer, location, camera.pixel_count(), |p, segs, pairs| {
+            trace_pixel(tracer, camera, location, p, segs, pairs).map(Some)
+        })?;
+        Ok((table, hits.into_iter().flatten().collect()))
+    }
+
+    /// A table of arbitrary rays, each cut at its own distance `max_t[i]` (m): for lines of
+    /// sight between two points (maps of whether a sign can be seen from each point of a floor).
+    /// A ray that cannot start (its origin is outside the domain or inside a solid) gets an
+    /// empty row and `None` for its hit; otherwise its hit is the surface it stops at, which may
+    /// lie beyond `max_t`.
+    pub fn build_rays(
+        tracer: &Tracer,
+        rays: &[Ray],
+        max_t: &[f64],
+        location: Location,
+    ) -> Result<(RayTable, Vec<Option<Hit>>), TableError> {
+        Self::build_with(tracer, location, rays.len().min(max_t.len()), |i, segs, pairs| {
+            let ray = &rays[i];
+            let hit = match tracer.trace(ray, segs) {
+                Ok(hit) => hit,
+                Err(TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) => {
+                    pairs.clear();
+                    return Ok(None);
+                }
+                Err(source) => return Err(TableError::Trace { col: i, row: 0, source }),
+            };
+            let limit = max_t[i];
+            segs.retain_mut(|s| {
+                s.t1 = s.t1.min(limit);
+                s.t0 < limit
+            });
+            pairs.clear();
+            for s in segs.iter() {
+                segment_weights(tracer.domain(), location, ray, s, pairs)?;
+            }
+            if location == Location::Node {
+                merge_ids(pairs);
+            }
+            Ok(Some(hit))
+        })
+    }
+
+    /// Builds rows `0..n` in parallel chunks, row `i` from `row(i, segments, pairs)`, which
+    /// leaves the row's (id, weight) pairs in `pairs`. Deterministic whatever the thread count.
+    fn build_with<F>(
+        tracer: &Tracer,
+        location: Location,
+        n: usize,
+        row: F,
+    ) -> Result<(RayTable, Vec<Option<Hit>>), TableError>
+    where
+        F: Fn(usize, &mut Vec<Segment>, &mut Vec<(u32, f64)>) -> Result<Option<Hit>, TableError> + Sync,
+    {
         let samples = tracer
             .domain()
             .sample_count(location)
             .ok_or(TableError::NodesOnPolyhedral)?;
-        let n = camera.pixel_count();
         let chunks: Vec<Result<ChunkRows, TableError>> = (0..n.div_ceil(RAYS_PER_CHUNK))
             .into_par_iter()
             .map(|c| {
                 let (mut segs, mut pairs) = (Vec::new(), Vec::new());
                 let (mut lens, mut ids, mut ws, mut hits) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 for p in c * RAYS_PER_CHUNK..((c + 1) * RAYS_PER_CHUNK).min(n) {
-                    hits.push(trace_pixel(tracer, camera, location, p, &mut segs, &mut pairs)?);
+                    hits.push(row(p, &mut segs, &mut pairs)?);
                     lens.push(pairs.len() as u32);
                     ids.extend(pairs.iter().map(|q| q.0));
                     ws.extend(pairs.iter().map(|q| q.1 as f32));
