@@ -756,7 +756,7 @@ impl Plan {
         for (i, m) in file.map.iter().enumerate() {
             let key = format!("map[{i}] ({})", m.name);
             let spacing_m = m.spacing_m.unwrap_or(0.5);
-            if !(spacing_m.is_finite() && spacing_m > 0.0) || !m.z_m.is_finite() {
+            if !(spacing_m.is_finite() && spacing_m > 0.0 && m.z_m.is_finite()) {
                 return Err(bad(path, &key, "spacing_m must be positive and z_m finite"));
             }
             if let (Some(a), Some(b)) = (m.min_xy, m.max_xy) {
