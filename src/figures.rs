@@ -415,8 +415,10 @@ pub fn summary_json(
     })
 }
 
-/// Copies the figures of a finished run into the plan's gallery folder, atomically each.
-pub fn publish_gallery(plan: &Plan) -> Result<(), RunError> {
+/// Copies the figures of a finished run into the plan's gallery folder, atomically each: the
+/// clear scene, grid, plots, contours, and the maps of the last frame.
+pub fn publish_gallery(plan: &Plan, frames: usize) -> Result<(), RunError> {
+    let last_map = format!("_{}.png", frame_stem(frames.saturating_sub(1)));
     let Some(dir) = &plan.gallery_dir else { return Ok(()) };
     std::fs::create_dir_all(dir).map_err(|e| RunError::Output {
         path: dir.clone(),
@@ -441,7 +443,8 @@ pub fn publish_gallery(plan: &Plan) -> Result<(), RunError> {
             "opacity_series.svg",
         ]
         .contains(&name.as_str())
-            || (name.starts_with("contour_") && name.ends_with(".png"));
+            || (name.starts_with("contour_") && name.ends_with(".png"))
+            || (name.starts_with("map_") && name.ends_with(&last_map));
         if figure {
             let bytes = std::fs::read(plan.out_dir.join(&name)).map_err(|e| RunError::Output {
                 path: plan.out_dir.join(&name),

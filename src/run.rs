@@ -330,7 +330,7 @@ pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, R
             })?;
         }
         summary.out_dir = normalize(&plan.out_dir);
-        figures::publish_gallery(plan)?;
+        figures::publish_gallery(plan, summary.frames)?;
         Ok(summary)
     });
     let _ = std::fs::remove_dir_all(&staging);
