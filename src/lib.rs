@@ -14,8 +14,10 @@ pub mod frames;
 pub mod inspect;
 pub mod key;
 pub mod maps;
+mod output;
 pub mod run;
 pub mod scene;
+mod tables;
 
 pub use error::{RunError, SceneError};
 pub use run::{render, render_case, RunSummary};

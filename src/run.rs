@@ -7,11 +7,11 @@
 use crate::error::{RunError, SceneError};
 use crate::frames::{select_frames, FramePick};
 use crate::scene::{Animation, Plan, SourceChoice};
-use crate::{figures, key};
+use crate::{figures, key, output, tables};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use sightline_analysis::{peak_and_dip, ImageStats};
-use sightline_field::{Domain, Location, SmokeFrame, SurfaceClass};
+use sightline_field::{Domain, Location, SmokeFrame};
 use sightline_input::{Case, FrameReader, SourceKind};
 use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene};
 use sightline_render::optics::opacity;
@@ -130,65 +130,6 @@ pub fn select_source<'c>(plan: &Plan, case: &'c Case) -> Result<&'c dyn FrameRea
     }
 }
 
-/// An absolute path with `.` and `..` resolved, following symbolic links of the part that
-/// exists (so two spellings of one folder compare equal even before it is created).
-fn normalize(p: &Path) -> PathBuf {
-    let abs = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir().unwrap_or_default().join(p)
-    };
-    let mut out = PathBuf::new();
-    for c in abs.components() {
-        match c {
-            std::path::Component::ParentDir => {
-                out.pop();
-            }
-            std::path::Component::CurDir => {}
-            other => out.push(other),
-        }
-    }
-    // Resolve links on the longest existing ancestor.
-    let mut head = out.clone();
-    let mut tail = Vec::new();
-    while !head.exists() {
-        match head.file_name() {
-            Some(n) => tail.push(n.to_os_string()),
-            None => break,
-        }
-        head.pop();
-    }
-    let mut res = std::fs::canonicalize(&head).unwrap_or(head);
-    for n in tail.into_iter().rev() {
-        res.push(n);
-    }
-    res
-}
-
-/// Outputs never go into input folders: the output folder must not be the input folder (the
-/// OpenFOAM case, or the folder of the `.smv` or VTK file) or lie inside it. Creates it.
-fn check_out_dir(plan: &Plan, final_dir: &Path) -> Result<(), RunError> {
-    let input_root = if plan.data_path.is_dir() {
-        plan.data_path.clone()
-    } else {
-        plan.data_path.parent().map(Path::to_path_buf).unwrap_or_default()
-    };
-    let (out, input) = (normalize(final_dir), normalize(&input_root));
-    if out.starts_with(&input) {
-        return Err(RunError::Output {
-            path: final_dir.to_path_buf(),
-            message: format!(
-                "is inside the input folder {}; choose an output.dir outside it",
-                input.display()
-            ),
-        });
-    }
-    std::fs::create_dir_all(&plan.out_dir).map_err(|e| RunError::Output {
-        path: plan.out_dir.clone(),
-        message: e.to_string(),
-    })
-}
-
 fn camera_error(plan: &Plan, e: TraceError) -> RunError {
     SceneError::Value {
         path: plan.scene_path.clone(),
@@ -251,7 +192,7 @@ fn table_for(
                     && table.sample_count() == domain.sample_count(location).unwrap_or(0)
                 {
                     // Same camera, geometry and method: the eye was valid when it was built.
-                    check_out_dir(plan, previous)?;
+                    output::check_out_dir(plan, previous)?;
                     return Ok((table, hits, true));
                 }
             }
@@ -271,7 +212,7 @@ fn table_for(
         }
         other => other.into(),
     })?;
-    check_out_dir(plan, previous)?;
+    output::check_out_dir(plan, previous)?;
     if plan.reuse_table && save {
         let bytes = key::encode_table(&table, &hits, &key);
         report::atomic_write(plan.out_dir.join("ray_table.bin"), |w| w.write_all(&bytes))?;
@@ -329,7 +270,7 @@ pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, R
                 message: e.to_string(),
             })?;
         }
-        summary.out_dir = normalize(&plan.out_dir);
+        summary.out_dir = output::normalize(&plan.out_dir);
         figures::publish_gallery(plan, summary.frames)?;
         Ok(summary)
     });
@@ -448,13 +389,13 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
 
     report::write_frames_csv(plan.out_dir.join("frames.csv"), &rows)?;
     if !plan.targets.is_empty() {
-        write_targets_csv(plan, &rows, &target_rows)?;
+        tables::write_targets_csv(plan, &rows, &target_rows)?;
     }
     if !plan.maps.is_empty() {
-        write_maps_csv(plan, &rows, &map_rows)?;
+        tables::write_maps_csv(plan, &rows, &map_rows)?;
     }
     if visibility_rows.iter().any(Option::is_some) {
-        write_visibility_csv(plan, &rows, &visibility_rows)?;
+        tables::write_visibility_csv(plan, &rows, &visibility_rows)?;
     } else {
         warnings.push("line-of-sight visibility distances need cell data; this source holds node data, so visibility.csv is not written".into());
     }
@@ -505,86 +446,6 @@ struct FrameResult {
     visibility: Option<(f64, f64)>,
     /// Per map: points with data, fraction that see the target, fraction blocked.
     maps: Vec<(usize, f64, f64)>,
-}
-
-/// A CSV field: quoted (RFC 4180) when it holds a comma, a quote or a line break.
-fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\"")).into()
-    } else {
-        s.into()
-    }
-}
-
-/// `maps.csv`: per frame and map, the observer points with data, the fraction of them that see
-/// the target (τ ≤ C) and the fraction whose line of sight a surface blocks.
-fn write_maps_csv(plan: &Plan, rows: &[report::FrameRow], maps: &[Vec<(usize, f64, f64)>]) -> Result<(), RunError> {
-    let mut text = String::from("frame,time_s,map,target,points,visible_fraction,blocked_fraction\n");
-    for (row, per_map) in rows.iter().zip(maps) {
-        for (spec, (points, seen, blocked)) in plan.maps.iter().zip(per_map) {
-            text += &format!(
-                "{},{:.6},{},{},{},{:.6},{:.6}\n",
-                row.frame,
-                row.time_s,
-                csv_field(&spec.name),
-                csv_field(&spec.target),
-                points,
-                seen,
-                blocked
-            );
-        }
-    }
-    report::atomic_write(plan.out_dir.join("maps.csv"), |w| w.write_all(text.as_bytes()))?;
-    Ok(())
-}
-
-/// `visibility.csv`: per frame, the mean over pixels of the distance at which τ reaches C (or the
-/// surface where it never does), and the fraction of pixels whose line of sight the smoke cuts
-/// short.
-fn write_visibility_csv(plan: &Plan, rows: &[report::FrameRow], vis: &[Option<(f64, f64)>]) -> Result<(), RunError> {
-    let mut text = String::from("frame,time_s,mean_visibility_distance_m,limited_fraction,visibility_factor\n");
-    for (row, v) in rows.iter().zip(vis) {
-        if let Some((mean, limited)) = v {
-            text += &format!(
-                "{},{:.6},{:.6},{:.6},{}\n",
-                row.frame, row.time_s, mean, limited, plan.visibility_factor
-            );
-        }
-    }
-    report::atomic_write(plan.out_dir.join("visibility.csv"), |w| w.write_all(text.as_bytes()))?;
-    Ok(())
-}
-
-/// `targets.csv`: per frame and target, the mean optical depth τ over the target's pixels, the
-/// transmission exp(−τ) and whether it is visible, τ ≤ C (the visibility constant of
-/// S = C/K: 8 for light-emitting signs, 3 for light-reflecting surfaces).
-fn write_targets_csv(plan: &Plan, rows: &[report::FrameRow], targets: &[Vec<(usize, f64)>]) -> Result<(), RunError> {
-    let mut text =
-        String::from("frame,time_s,target,pixels,mean_optical_depth,transmission,visibility_factor,visible\n");
-    for (row, per_target) in rows.iter().zip(targets) {
-        for ((rect, c), &(px, t)) in plan.targets.iter().zip(per_target) {
-            let visible = if px == 0 {
-                ""
-            } else if t <= *c {
-                "1"
-            } else {
-                "0"
-            };
-            text += &format!(
-                "{},{:.6},{},{},{:.6},{:.6},{},{}\n",
-                row.frame,
-                row.time_s,
-                csv_field(&rect.name),
-                px,
-                t,
-                (-t).exp(),
-                c,
-                visible
-            );
-        }
-    }
-    report::atomic_write(plan.out_dir.join("targets.csv"), |w| w.write_all(text.as_bytes()))?;
-    Ok(())
 }
 
 /// File stem of frame `n` of the run: `NNNN`.
@@ -666,9 +527,4 @@ fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &Frame
             obscured_fraction: stats.obscured_fraction,
         },
     })
-}
-
-/// Surface classes, for summaries.
-pub fn class_name(c: SurfaceClass) -> &'static str {
-    c.name()
 }
