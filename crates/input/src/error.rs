@@ -126,6 +126,13 @@ impl InputError {
             message: message.into(),
         }
     }
+    /// The error for asking a source of `frames` frames for frame `index`.
+    pub fn no_frame(source: &str, index: usize, frames: usize) -> Self {
+        InputError::Request {
+            message: format!("{source}: frame {index} requested but there are {frames}"),
+        }
+    }
+
     /// Shorthand for [`InputError::Io`].
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         InputError::Io {

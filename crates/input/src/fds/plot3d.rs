@@ -299,13 +299,10 @@ impl FrameReader for Plot3dReader {
     }
 
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
-        let d = self.dumps.get(index).ok_or_else(|| InputError::Request {
-            message: format!(
-                "Plot3D '{}': frame {index} requested but there are {}",
-                self.info.label,
-                self.dumps.len()
-            ),
-        })?;
+        let d = self
+            .dumps
+            .get(index)
+            .ok_or_else(|| InputError::no_frame(&format!("Plot3D '{}'", self.info.label), index, self.dumps.len()))?;
         let mut out = vec![0f32; self.total];
         for (mesh, file) in &d.files {
             let v = file.read_quantity(self.quantity_index)?;

@@ -504,12 +504,11 @@ impl FrameReader for Slice3dReader {
 
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
         if index >= self.frames {
-            return Err(InputError::Request {
-                message: format!(
-                    "3-D slice '{}': frame {index} requested but there are {}",
-                    self.info.label, self.frames
-                ),
-            });
+            return Err(InputError::no_frame(
+                &format!("3-D slice '{}'", self.info.label),
+                index,
+                self.frames,
+            ));
         }
         let mut a = vec![0f32; self.total];
         for p in &self.first {

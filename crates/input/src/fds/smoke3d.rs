@@ -554,12 +554,11 @@ impl FrameReader for Smoke3dReader {
 
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
         if index >= self.frames {
-            return Err(InputError::Request {
-                message: format!(
-                    "SMOKE3D '{}': frame {index} requested but there are {}",
-                    self.info.label, self.frames
-                ),
-            });
+            return Err(InputError::no_frame(
+                &format!("SMOKE3D '{}'", self.info.label),
+                index,
+                self.frames,
+            ));
         }
         let mut out = vec![0f32; self.total];
         for p in &self.pieces {

@@ -270,12 +270,10 @@ impl FrameReader for FoamSource {
     }
 
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
-        let files = self.frames.get(index).ok_or_else(|| InputError::Request {
-            message: format!(
-                "frame {index} asked for, but the source has {} frames",
-                self.frames.len()
-            ),
-        })?;
+        let files = self
+            .frames
+            .get(index)
+            .ok_or_else(|| InputError::no_frame(&self.info.label, index, self.frames.len()))?;
         let mut vals = Vec::with_capacity(files.len());
         for f in files {
             vals.push(self.read_scalar(f)?);

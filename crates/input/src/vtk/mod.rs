@@ -479,12 +479,10 @@ impl FrameReader for VtkSource {
         &self.info
     }
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError> {
-        let path = self.files.get(index).ok_or_else(|| InputError::Request {
-            message: format!(
-                "frame {index} asked for, but the source has {} frames",
-                self.files.len()
-            ),
-        })?;
+        let path = self
+            .files
+            .get(index)
+            .ok_or_else(|| InputError::no_frame(&self.info.label, index, self.files.len()))?;
         let ds = parse_file(path, &self.limits)?;
         let first = self.array(&ds, path, &self.arrays[0])?;
         Ok(match self.kind {
