@@ -553,8 +553,19 @@ impl Plan {
                 "give viewport_distance_m, viewport_width_m and viewport_height_m together, or vertical_fov_deg alone",
             )),
         };
-        let camera = Camera::new(c.eye, aim, c.up.unwrap_or([0.0, 0.0, 1.0]), viewport, c.resolution)
-            .map_err(|e| bad(path, "camera", e.to_string()))?;
+        let camera = Camera::new(c.eye, aim, c.up.unwrap_or([0.0, 0.0, 1.0]), viewport, c.resolution).map_err(|e| {
+            use sightline_render::camera::CameraError as E;
+            let key = match &e {
+                E::NotFinite("eye") => "camera.eye".to_string(),
+                E::NotFinite("look_at") => "camera.look_at".to_string(),
+                E::NotFinite("direction") => "camera.direction".to_string(),
+                E::NotFinite("up") | E::BadUp => "camera.up".to_string(),
+                E::NoDirection => "camera.look_at".to_string(),
+                E::BadResolution { .. } => "camera.resolution".to_string(),
+                E::NotFinite(_) | E::BadViewport(_) => "camera viewport".to_string(),
+            };
+            bad(path, &key, e.to_string())
+        })?;
 
         // [trace]
         let method = match file.trace.method.as_deref().unwrap_or("exact") {
