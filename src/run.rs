@@ -224,6 +224,8 @@ fn table_for(
 /// of each target.
 struct View {
     table: RayTable,
+    /// For node data: the same rays as a cell table, in traversal order (for distances).
+    distance_table: Option<RayTable>,
     hits: Vec<Hit>,
     clear: ClearScene,
     target_pixels: Vec<Vec<usize>>,
@@ -324,7 +326,18 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
             .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
             .collect();
         let maps = crate::maps::prepare(plan, d, info.location)?;
+        // Node data: distances along the rays need rows in traversal order, which the node
+        // table (merged per node) does not keep; a cell table of the same rays gives them, with
+        // each cell's mean of its 8 node values.
+        let distance_table = match (info.location, d) {
+            (Location::Node, Domain::Rectilinear(_)) => {
+                let tracer = Tracer::new(d, plan.method).map_err(|e| camera_error(plan, e))?;
+                Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0)
+            }
+            _ => None,
+        };
         views.push(View {
+            distance_table,
             table,
             hits,
             clear,
@@ -373,7 +386,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         let results: Vec<Result<FrameResult, RunError>> = chunk
             .par_iter()
             .zip(chunk_states)
-            .map(|(pick, &v)| render_frame(plan, reader, &views[v], pick))
+            .map(|(pick, &v)| render_frame(plan, reader, domain, &views[v], pick))
             .collect();
         for r in results {
             let r = r?;
@@ -396,8 +409,6 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
     }
     if visibility_rows.iter().any(Option::is_some) {
         tables::write_visibility_csv(plan, &rows, &visibility_rows)?;
-    } else {
-        warnings.push("line-of-sight visibility distances need cell data; this source holds node data, so visibility.csv is not written".into());
     }
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let lambda: Vec<f64> = rows.iter().map(|r| r.std_opacity).collect();
@@ -441,8 +452,7 @@ struct FrameResult {
     row: report::FrameRow,
     /// Per target: the pixels that see it and their mean optical depth (NaN when none does).
     targets: Vec<(usize, f64)>,
-    /// Mean line-of-sight visibility distance (m) and the fraction of pixels it limits; `None`
-    /// for node data, whose table rows are not in traversal order.
+    /// Mean line-of-sight visibility distance (m) and the fraction of pixels it limits.
     visibility: Option<(f64, f64)>,
     /// Per map: points with data, fraction that see the target, fraction blocked.
     maps: Vec<(usize, f64, f64)>,
@@ -453,7 +463,13 @@ pub fn frame_stem(n: usize) -> String {
     format!("{n:04}")
 }
 
-fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &FramePick) -> Result<FrameResult, RunError> {
+fn render_frame(
+    plan: &Plan,
+    reader: &dyn FrameReader,
+    domain: &Domain,
+    view: &View,
+    pick: &FramePick,
+) -> Result<FrameResult, RunError> {
     let (alpha, _frame) = alpha_of(plan, reader, pick)?;
     let tau = view.table.optical_depth(&alpha)?;
     let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
@@ -468,8 +484,15 @@ fn render_frame(plan: &Plan, reader: &dyn FrameReader, view: &View, pick: &Frame
         report::write_npy_f32(out.join(format!("opacity_{stem}.npy")), h, w, &op32)?;
     }
     // Line-of-sight visibility: where τ reaches C, or the surface when it never does.
-    let visibility = if view.table.is_ordered() {
-        let reach = view.table.distance_to_optical_depth(&alpha, plan.visibility_factor)?;
+    // Line-of-sight visibility needs rows in traversal order: the table itself for cell data,
+    // the cell table of the same rays with cell means of the node values for node data.
+    let ordered = match (&view.distance_table, domain) {
+        (Some(t), Domain::Rectilinear(mm)) => mm.node_to_cell_mean(&alpha).map(|a| (t, std::borrow::Cow::Owned(a))),
+        _ if view.table.is_ordered() => Some((&view.table, std::borrow::Cow::Borrowed(alpha.as_slice()))),
+        _ => None,
+    };
+    let visibility = if let Some((table, alpha)) = &ordered {
+        let reach = table.distance_to_optical_depth(alpha, plan.visibility_factor)?;
         let limited = reach.iter().filter(|d| d.is_some()).count();
         let dist: Vec<f32> = reach
             .iter()

@@ -65,3 +65,44 @@ fn two_layers_along_a_tilted_ray() {
     let d = common::npy_f32(&dir.path().join("out/visibility_distance_0000.npy"))[0] as f64;
     assert!((d - want).abs() < 1e-4 * want, "{d} vs {want}");
 }
+
+/// Node data (FDS SLCF, SMOKE3D): distances come from a cell table of the same rays with each
+/// cell's mean of its 8 nodes. Uniform α gives C/α exactly; a field rising linearly in x gives
+/// the analytic distance to within one cell.
+#[test]
+fn node_data_visibility_distance() {
+    let grid = RectGrid::uniform("room", [0.0; 3], [20.0, 4.0, 3.0], [40, 8, 6]).unwrap();
+    let nodes = grid.node_count();
+    let xs: Vec<f64> = (0..nodes).map(|n| grid.nodes(0)[n % 41]).collect();
+    let mesh = MultiMesh::new(vec![grid], vec![], vec![]).unwrap();
+    // Frame 0: α = 0.5 everywhere (S = 6 m); frame 1: α = 0.05·x, so τ(L) = 0.025 L² = 3 at
+    // L = √120 ≈ 10.95 m.
+    let case = common::synthetic_case_at(
+        mesh,
+        sightline_field::Location::Node,
+        SmokeQuantity::Extinction,
+        vec![0.0, 1.0],
+        vec![],
+        move |i| {
+            SmokeFrame::Extinction(if i == 0 {
+                vec![0.5; nodes]
+            } else {
+                xs.iter().map(|&x| (0.05 * x) as f32).collect()
+            })
+        },
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "[data]\npath = \"{d}/input/none.smv\"\n[camera]\neye = [0.0, 2.0, 1.5]\ndirection = [1.0, 0.0, 0.0]\nvertical_fov_deg = 0.01\nresolution = [1, 1]\n[output]\ndir = \"{d}/out\"\nanimation = \"none\"\n",
+        d = dir.path().display()
+    );
+    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    render_case(&plan, case, true).unwrap();
+    let d0 = common::npy_f32(&dir.path().join("out/visibility_distance_0000.npy"))[0] as f64;
+    let d1 = common::npy_f32(&dir.path().join("out/visibility_distance_0001.npy"))[0] as f64;
+    assert!((d0 - 6.0).abs() < 1e-5, "{d0}");
+    assert!((d1 - 120f64.sqrt()).abs() < 0.5, "{d1} vs {}", 120f64.sqrt());
+    // τ itself is the exact trilinear integral: 0.025 · 20² = 10 over the whole 20 m.
+    let tau1 = common::npy_f32(&dir.path().join("out/optical_depth_0001.npy"))[0] as f64;
+    assert!((tau1 - 10.0).abs() < 1e-4, "{tau1}");
+}

@@ -91,11 +91,23 @@ pub fn synthetic_case(
     solid_events: Vec<SolidEvent>,
     f: impl Fn(usize) -> SmokeFrame + Send + Sync + 'static,
 ) -> Case {
+    synthetic_case_at(mesh, Location::Cell, quantity, times, solid_events, f)
+}
+
+/// [`synthetic_case`] with the data at `location` (cells or nodes).
+pub fn synthetic_case_at(
+    mesh: MultiMesh,
+    location: Location,
+    quantity: SmokeQuantity,
+    times: Vec<f64>,
+    solid_events: Vec<SolidEvent>,
+    f: impl Fn(usize) -> SmokeFrame + Send + Sync + 'static,
+) -> Case {
     let info = SourceInfo {
         label: quantity.name().to_uppercase(),
         units: String::new(),
         quantity,
-        location: Location::Cell,
+        location,
         kind: SourceKind::FdsSlice3d,
         times,
         files: vec![],

@@ -382,6 +382,33 @@ impl MultiMesh {
         out
     }
 
+    /// Cell values from node values: each cell gets the mean of its 8 corner nodes, which is
+    /// the mean of the trilinear interpolant over the cell. `None` if `nodes` has the wrong
+    /// length.
+    pub fn node_to_cell_mean(&self, nodes: &[f32]) -> Option<Vec<f32>> {
+        if nodes.len() != self.node_count() {
+            return None;
+        }
+        let mut out = Vec::with_capacity(self.cell_count());
+        for (m, g) in self.meshes.iter().enumerate() {
+            let base = self.node_offsets[m] as usize;
+            let [nx, ny, nz] = g.cells();
+            for k in 0..nz {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let mut sum = 0.0f64;
+                        for c in 0..8 {
+                            let n = g.node_index(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+                            sum += f64::from(nodes[base + n]);
+                        }
+                        out.push((sum / 8.0) as f32);
+                    }
+                }
+            }
+        }
+        Some(out)
+    }
+
     /// The opening whose rectangle holds boundary point `p` (tolerance `tol` m), if any.
     pub fn opening_at(&self, p: [f64; 3], tol: f64) -> Option<&Opening> {
         self.openings.iter().find(|o| o.contains(p, tol))
