@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use sightline_analysis::{peak_and_dip, ImageStats};
 use sightline_field::{Domain, Location, SmokeFrame};
 use sightline_input::{Case, FrameReader, SourceKind};
-use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene};
+use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene, Palette};
 use sightline_render::optics::opacity;
 use sightline_render::table::RayTable;
 use sightline_render::traverse::{TraceError, Tracer};
@@ -232,6 +232,47 @@ struct View {
     maps: Vec<crate::maps::MapView>,
 }
 
+/// Everything the camera needs for one geometry state. The table is built (or reused) before the
+/// output folder is touched, so an impossible camera leaves nothing behind.
+fn build_view(
+    plan: &Plan,
+    previous: &Path,
+    d: &Domain,
+    location: Location,
+    palette: &Palette,
+    save: bool,
+) -> Result<(View, bool), RunError> {
+    let (table, hits, reused) = table_for(plan, previous, d, location, save)?;
+    let clear = clear_scene(&plan.camera, &hits, d.surfaces(), palette, &plan.signs);
+    let target_pixels = plan
+        .targets
+        .iter()
+        .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
+        .collect();
+    let maps = crate::maps::prepare(plan, d, location)?;
+    // Node data: distances along the rays need rows in traversal order, which the node table
+    // (merged per node) does not keep; a cell table of the same rays gives them, fed with each
+    // cell's mean of its 8 node values.
+    let distance_table = match (location, d) {
+        (Location::Node, Domain::Rectilinear(_)) => {
+            let tracer = Tracer::new(d, plan.method).map_err(|e| camera_error(plan, e))?;
+            Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0)
+        }
+        _ => None,
+    };
+    Ok((
+        View {
+            table,
+            distance_table,
+            hits,
+            clear,
+            target_pixels,
+            maps,
+        },
+        reused,
+    ))
+}
+
 /// Runs a plan. `quiet` hides the progress bar even on a terminal.
 pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
     let clock = std::time::Instant::now();
@@ -315,35 +356,10 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
             _ => None,
         };
         let d = changed.as_ref().unwrap_or(domain);
-        // The table is built before the output folder is touched, so an impossible camera
-        // leaves nothing behind; only the first state's table is saved for reuse.
-        let (table, hits, reused) = table_for(plan, previous, d, info.location, i == 0)?;
-        table_reused |= reused && i == 0;
-        let clear = clear_scene(&plan.camera, &hits, d.surfaces(), &palette, &plan.signs);
-        let target_pixels: Vec<Vec<usize>> = plan
-            .targets
-            .iter()
-            .map(|(rect, _)| pixels_seeing(&plan.camera, &hits, rect))
-            .collect();
-        let maps = crate::maps::prepare(plan, d, info.location)?;
-        // Node data: distances along the rays need rows in traversal order, which the node
-        // table (merged per node) does not keep; a cell table of the same rays gives them, with
-        // each cell's mean of its 8 node values.
-        let distance_table = match (info.location, d) {
-            (Location::Node, Domain::Rectilinear(_)) => {
-                let tracer = Tracer::new(d, plan.method).map_err(|e| camera_error(plan, e))?;
-                Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0)
-            }
-            _ => None,
-        };
-        views.push(View {
-            distance_table,
-            table,
-            hits,
-            clear,
-            target_pixels,
-            maps,
-        });
+        // Only the first state's table is saved for reuse.
+        let (view, reused) = build_view(plan, previous, d, info.location, &palette, i == 0)?;
+        table_reused |= reused;
+        views.push(view);
     }
     if states.len() > 1 {
         warnings.push(format!(
