@@ -487,7 +487,29 @@ fn render_frame(
     pick: &FramePick,
 ) -> Result<FrameResult, RunError> {
     let (alpha, _frame) = alpha_of(plan, reader, pick)?;
-    let tau = view.table.optical_depth(&alpha)?;
+    // τ per pixel, and where along each line of sight τ reaches C (line-of-sight visibility):
+    // one pass for cell data, whose rows are in traversal order; for node data the distances
+    // come from the cell table of the same rays, fed each cell's mean of its 8 node values.
+    let (tau, reach) = match (&view.distance_table, domain) {
+        (Some(cells), Domain::Rectilinear(mm)) => {
+            let tau = view.table.optical_depth(&alpha)?;
+            let means = mm
+                .node_to_cell_mean(&alpha)
+                .ok_or(sightline_render::table::TableError::FrameSize {
+                    found: alpha.len(),
+                    expected: mm.node_count(),
+                })?;
+            (
+                tau,
+                Some(cells.distance_to_optical_depth(&means, plan.visibility_factor)?),
+            )
+        }
+        _ if view.table.is_ordered() => {
+            let (tau, reach) = view.table.optical_depth_and_distance(&alpha, plan.visibility_factor)?;
+            (tau, Some(reach))
+        }
+        _ => (view.table.optical_depth(&alpha)?, None),
+    };
     let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
     let stats = ImageStats::of(&op, plan.obscured_threshold);
     let (w, h) = (plan.camera.width(), plan.camera.height());
@@ -500,15 +522,7 @@ fn render_frame(
         report::write_npy_f32(out.join(format!("opacity_{stem}.npy")), h, w, &op32)?;
     }
     // Line-of-sight visibility: where τ reaches C, or the surface when it never does.
-    // Line-of-sight visibility needs rows in traversal order: the table itself for cell data,
-    // the cell table of the same rays with cell means of the node values for node data.
-    let ordered = match (&view.distance_table, domain) {
-        (Some(t), Domain::Rectilinear(mm)) => mm.node_to_cell_mean(&alpha).map(|a| (t, std::borrow::Cow::Owned(a))),
-        _ if view.table.is_ordered() => Some((&view.table, std::borrow::Cow::Borrowed(alpha.as_slice()))),
-        _ => None,
-    };
-    let visibility = if let Some((table, alpha)) = &ordered {
-        let reach = table.distance_to_optical_depth(alpha, plan.visibility_factor)?;
+    let visibility = if let Some(reach) = &reach {
         let limited = reach.iter().filter(|d| d.is_some()).count();
         let dist: Vec<f32> = reach
             .iter()

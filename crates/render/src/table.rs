@@ -324,32 +324,43 @@ impl RayTable {
     /// along this line of sight a sign (C = 8, light-emitting) or a surface (C = 3, reflecting)
     /// would still be seen, with the actual K along the path instead of one local value.
     pub fn distance_to_optical_depth(&self, alpha: &[f32], tau_limit: f64) -> Result<Vec<Option<f64>>, TableError> {
+        Ok(self.optical_depth_and_distance(alpha, tau_limit)?.1)
+    }
+
+    /// [`RayTable::optical_depth`] and [`RayTable::distance_to_optical_depth`] in one pass over
+    /// the rows (the product is bound by memory bandwidth, so the second costs almost nothing).
+    pub fn optical_depth_and_distance(
+        &self,
+        alpha: &[f32],
+        tau_limit: f64,
+    ) -> Result<(Vec<f64>, Vec<Option<f64>>), TableError> {
         if alpha.len() != self.samples {
             return Err(TableError::FrameSize {
                 found: alpha.len(),
                 expected: self.samples,
             });
         }
-        if !self.is_ordered() {
-            return Ok(vec![None; self.ray_count()]);
-        }
-        Ok((0..self.ray_count())
+        let ordered = self.is_ordered();
+        let per_ray: Vec<(f64, Option<f64>)> = (0..self.ray_count())
             .into_par_iter()
             .with_min_len(RAYS_PER_CHUNK)
             .map(|r| {
                 let (ids, ws) = self.row(r);
                 let (mut tau, mut dist) = (0.0f64, 0.0f64);
+                let mut reach = None;
                 for (&id, &w) in ids.iter().zip(ws) {
                     let (a, w) = (f64::from(alpha[id as usize]), f64::from(w));
-                    if tau + a * w >= tau_limit && a > 0.0 {
-                        return Some(dist + (tau_limit - tau) / a);
+                    let next = tau + w * a;
+                    if reach.is_none() && ordered && next >= tau_limit && a > 0.0 {
+                        reach = Some(dist + (tau_limit - tau) / a);
                     }
-                    tau += a * w;
+                    tau = next;
                     dist += w;
                 }
-                None
+                (tau, reach)
             })
-            .collect())
+            .collect();
+        Ok(per_ray.into_iter().unzip())
     }
 
     /// Serialises the table with a caller-given key (a hash of what it was built from).
