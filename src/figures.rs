@@ -18,29 +18,38 @@ use sightline_render::{Hit, Ray};
 use sightline_report as report;
 use std::path::Path;
 
-/// Per-surface colours from the scene, by surface name. An unknown name is an error.
-pub fn surface_colours(plan: &Plan, domain: &Domain) -> Result<Vec<Option<Rgb>>, RunError> {
-    let surfaces = domain.surfaces();
-    let mut out = vec![None; surfaces.len()];
+/// Per-surface and per-vent colours from the scene, by name (patch, obstruction or vent). A
+/// name that matches nothing is an error listing the names that exist.
+#[allow(clippy::type_complexity)]
+pub fn surface_colours(plan: &Plan, domain: &Domain) -> Result<(Vec<Option<Rgb>>, Vec<Option<Rgb>>), RunError> {
+    let (surfaces, vents) = (domain.surfaces(), domain.vents());
+    let mut per_surface = vec![None; surfaces.len()];
+    let mut per_vent = vec![None; vents.len()];
     for (name, colour) in &plan.surface_colours {
         let mut found = false;
-        for (i, s) in surfaces.iter().enumerate() {
-            if &s.name == name {
-                out[i] = Some(*colour);
-                found = true;
-            }
+        for (i, _) in surfaces.iter().enumerate().filter(|(_, s)| &s.name == name) {
+            per_surface[i] = Some(*colour);
+            found = true;
+        }
+        for (i, _) in vents.iter().enumerate().filter(|(_, v)| &v.name == name) {
+            per_vent[i] = Some(*colour);
+            found = true;
         }
         if !found {
-            let known: Vec<&str> = surfaces.iter().map(|s| s.name.as_str()).collect();
+            let known: Vec<&str> = surfaces
+                .iter()
+                .map(|s| s.name.as_str())
+                .chain(vents.iter().map(|v| v.name.as_str()))
+                .collect();
             return Err(SceneError::Value {
                 path: plan.scene_path.clone(),
                 key: format!("scene.colours.{name}"),
-                message: format!("no surface is named '{name}'; known: {}", known.join(", ")),
+                message: format!("no surface or vent is named '{name}'; known: {}", known.join(", ")),
             }
             .into());
         }
     }
-    Ok(out)
+    Ok((per_surface, per_vent))
 }
 
 /// λ(t) and the opacity series, PNG and SVG.

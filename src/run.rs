@@ -243,7 +243,7 @@ fn build_view(
     save: bool,
 ) -> Result<(View, bool), RunError> {
     let (table, hits, reused) = table_for(plan, previous, d, location, save)?;
-    let clear = clear_scene(&plan.camera, &hits, d.surfaces(), palette, &plan.signs);
+    let clear = clear_scene(&plan.camera, &hits, d.surfaces(), d.vents(), palette, &plan.signs);
     let target_pixels = plan
         .targets
         .iter()
@@ -347,7 +347,7 @@ fn render_staged(plan: &Plan, previous: &Path, mut case: Case, quiet: bool) -> R
         pick_state.push(i);
     }
     let mut palette = plan.palette.clone();
-    palette.per_surface = figures::surface_colours(plan, domain)?;
+    (palette.per_surface, palette.per_vent) = figures::surface_colours(plan, domain)?;
     let mut views = Vec::with_capacity(states.len());
     let mut table_reused = false;
     for (i, removed) in states.iter().enumerate() {

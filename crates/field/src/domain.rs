@@ -60,6 +60,15 @@ impl Domain {
         }
     }
 
+    /// Coloured vents drawn on surfaces (rectilinear domains; none for polyhedral ones, whose
+    /// patches are surfaces themselves).
+    pub fn vents(&self) -> &[crate::Vent] {
+        match self {
+            Domain::Rectilinear(m) => m.vents(),
+            Domain::Polyhedral(_) => &[],
+        }
+    }
+
     /// Bounding box (m).
     pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         match self {

@@ -30,5 +30,5 @@ pub use domain::{Domain, Location};
 pub use error::FieldError;
 pub use frame::{SmokeFrame, SmokeQuantity};
 pub use poly::{Patch, PolyMesh};
-pub use rect::{MultiMesh, Opening, RectGrid, GAS};
+pub use rect::{MultiMesh, Opening, RectGrid, Vent, GAS};
 pub use surface::{Surface, SurfaceClass};

@@ -227,6 +227,27 @@ impl Opening {
     }
 }
 
+/// A coloured rectangle lying on a surface (an FDS vent that is not an opening: a burner, a
+/// supply grille, a door drawn on a wall). Rays are not affected; the clear scene paints it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vent {
+    /// Name, for scene colours (`VENT 1.3 (BURNER)`).
+    pub name: String,
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m); one extent equals the lower one (the vent is planar).
+    pub max: [f64; 3],
+    /// Colour from the input, linear RGB 0..1, if any.
+    pub colour: Option<[f32; 3]>,
+}
+
+impl Vent {
+    /// True when `p` lies on the rectangle, widened by `tol` m on every side.
+    pub fn contains(&self, p: [f64; 3], tol: f64) -> bool {
+        (0..3).all(|a| p[a] >= self.min[a] - tol && p[a] <= self.max[a] + tol)
+    }
+}
+
 /// Several rectilinear grids forming one domain, with the surfaces their solids refer to and
 /// the openings on the outer boundary.
 #[derive(Debug, Clone, PartialEq)]
@@ -237,6 +258,7 @@ pub struct MultiMesh {
     surfaces: Vec<Surface>,
     openings: Vec<Opening>,
     boundary_surface: u32,
+    vents: Vec<Vent>,
 }
 
 impl MultiMesh {
@@ -291,6 +313,7 @@ impl MultiMesh {
             surfaces,
             openings,
             boundary_surface,
+            vents: Vec::new(),
         })
     }
 
@@ -333,6 +356,16 @@ impl MultiMesh {
     /// Openings on the outer boundary.
     pub fn openings(&self) -> &[Opening] {
         &self.openings
+    }
+
+    /// Coloured vents drawn on surfaces (they do not change what rays do).
+    pub fn vents(&self) -> &[Vent] {
+        &self.vents
+    }
+
+    /// Sets the coloured vents.
+    pub fn set_vents(&mut self, vents: Vec<Vent>) {
+        self.vents = vents;
     }
 
     /// Surface index recorded when a ray leaves the domain not through an opening.

@@ -9,7 +9,7 @@
 use crate::camera::Camera;
 use crate::ray::Hit;
 use sightline_field::vec3::{cross, dot};
-use sightline_field::{Surface, SurfaceClass};
+use sightline_field::{Surface, SurfaceClass, Vent};
 
 /// Linear RGB colour.
 pub type Rgb = [f32; 3];
@@ -51,6 +51,8 @@ pub struct Palette {
     pub edges: Option<Rgb>,
     /// Per-surface colours, indexed like the domain's surfaces; `None` keeps the class colour.
     pub per_surface: Vec<Option<Rgb>>,
+    /// Per-vent colours, indexed like the domain's vents; `None` keeps the vent's own colour.
+    pub per_vent: Vec<Option<Rgb>>,
 }
 
 impl Default for Palette {
@@ -64,6 +66,7 @@ impl Default for Palette {
             smoke: [0.05, 0.05, 0.05],
             edges: Some([0.10, 0.10, 0.10]),
             per_surface: Vec::new(),
+            per_vent: Vec::new(),
         }
     }
 }
@@ -148,11 +151,16 @@ pub struct ClearScene {
 /// How far in front of a wall a sign may be and still count as mounted on it (m).
 const SIGN_MOUNT_TOL: f64 = 0.05;
 
-/// Paints the clear scene for `hits` (one per pixel of `camera`).
+/// How far from a vent's plane a hit point may be and still lie on the vent (m).
+const VENT_TOL: f64 = 1e-4;
+
+/// Paints the clear scene for `hits` (one per pixel of `camera`). Vents (coloured rectangles on
+/// surfaces) are painted over the surface they lie on.
 pub fn clear_scene(
     camera: &Camera,
     hits: &[Hit],
     surfaces: &[Surface],
+    vents: &[Vent],
     palette: &Palette,
     signs: &[Sign],
 ) -> ClearScene {
@@ -180,6 +188,19 @@ pub fn clear_scene(
             continue;
         }
         let cat = category(hit);
+        let point = ray.at(hit.t);
+        let tol = VENT_TOL + 1e-9 * hit.t;
+        let vent = vents
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.contains(point, tol))
+            .and_then(|(i, v)| palette.per_vent.get(i).copied().flatten().or(v.colour).map(|c| (i, c)));
+        if let Some((i, c)) = vent {
+            colour.push(c);
+            cats.push(cat);
+            ids.push((1u64 << 62) | i as u64);
+            continue;
+        }
         let own = palette
             .per_surface
             .get(hit.surface as usize)

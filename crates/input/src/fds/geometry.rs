@@ -19,7 +19,7 @@
 //!   class Opening. Other vents do not change the traversal and are not turned into surfaces.
 use super::smv::{Smv, SmvVent};
 use crate::error::InputError;
-use sightline_field::{MultiMesh, Opening, RectGrid, Surface, SurfaceClass};
+use sightline_field::{MultiMesh, Opening, RectGrid, Surface, SurfaceClass, Vent};
 
 /// Counts of what the domain builder did, for summaries.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -161,9 +161,36 @@ pub fn build_domain(smv: &Smv, warnings: &mut Vec<String>) -> Result<(MultiMesh,
             stats.openings += 1;
         }
     }
-    let mm = MultiMesh::new(grids, surfaces, openings).map_err(|e| InputError::Mesh {
+    // Other planar vents (burners, grilles, doors drawn on walls) are painted in the clear
+    // scene; FDS's own exterior patches and hidden vents are left out.
+    let mut vents = Vec::new();
+    for (mi, m) in smv.meshes.iter().enumerate() {
+        for (vi, v) in m.vents.iter().enumerate() {
+            if v.dummy || v.vent_type == -2 || is_open_vent(smv, v) {
+                continue;
+            }
+            let lo = [v.xb[0], v.xb[2], v.xb[4]];
+            let hi = [v.xb[1], v.xb[3], v.xb[5]];
+            if (0..3).filter(|&a| (hi[a] - lo[a]).abs() < 1e-9).count() != 1 {
+                continue;
+            }
+            let surf = usize::try_from(v.surface).ok().and_then(|k| smv.surfaces.get(k));
+            let name = match surf {
+                Some(sf) => format!("VENT {}.{} ({})", mi + 1, vi + 1, sf.name),
+                None => format!("VENT {}.{}", mi + 1, vi + 1),
+            };
+            vents.push(Vent {
+                name,
+                min: lo,
+                max: hi,
+                colour: surf.and_then(|sf| sf.rgb),
+            });
+        }
+    }
+    let mut mm = MultiMesh::new(grids, surfaces, openings).map_err(|e| InputError::Mesh {
         path: smv.path.clone(),
         source: e,
     })?;
+    mm.set_vents(vents);
     Ok((mm, stats))
 }
