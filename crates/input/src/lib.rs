@@ -52,6 +52,91 @@ pub struct FieldOptions {
     pub limits: Limits,
 }
 
+/// One smoke source a cell-data reader should look for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WantedSource {
+    /// What it holds.
+    pub quantity: SmokeQuantity,
+    /// The field names it needs, in the order of [`SmokeFrame`]'s arrays.
+    pub fields: Vec<String>,
+    /// True when the user asked for it: missing fields are then an error, not a skip.
+    pub required: bool,
+}
+
+impl WantedSource {
+    /// Label of the source: the field name, or `density*mass_fraction`.
+    pub fn label(&self) -> String {
+        self.fields.join("*")
+    }
+
+    /// Units of its arrays, SI.
+    pub fn units(&self) -> &'static str {
+        match self.quantity {
+            SmokeQuantity::Extinction => "1/m",
+            SmokeQuantity::DensityAndMassFraction => "kg/m3, kg/kg",
+            SmokeQuantity::SootDensity | SmokeQuantity::FuelConcentration => "kg/m3",
+        }
+    }
+}
+
+impl FieldOptions {
+    /// The sources to look for, best first: an extinction field, a soot density field (each
+    /// only if named), then density × soot mass fraction (Eq. 7), required when its names were
+    /// changed from the defaults or nothing else was asked for.
+    pub fn wanted(&self) -> Vec<WantedSource> {
+        let defaults = FieldOptions::default();
+        let mut wanted = Vec::new();
+        if let Some(e) = &self.extinction {
+            wanted.push(WantedSource {
+                quantity: SmokeQuantity::Extinction,
+                fields: vec![e.clone()],
+                required: true,
+            });
+        }
+        if let Some(s) = &self.soot_density {
+            wanted.push(WantedSource {
+                quantity: SmokeQuantity::SootDensity,
+                fields: vec![s.clone()],
+                required: true,
+            });
+        }
+        let named = self.density != defaults.density || self.soot_mass_fraction != defaults.soot_mass_fraction;
+        let required = named || wanted.is_empty();
+        wanted.push(WantedSource {
+            quantity: SmokeQuantity::DensityAndMassFraction,
+            fields: vec![self.density.clone(), self.soot_mass_fraction.clone()],
+            required,
+        });
+        wanted
+    }
+}
+
+/// A frame of a cell-data quantity from its arrays read in the order of
+/// [`WantedSource::fields`]; `None` for a quantity these readers do not produce.
+pub fn frame_from_arrays(quantity: SmokeQuantity, mut arrays: Vec<Vec<f32>>) -> Option<SmokeFrame> {
+    let first = if arrays.is_empty() {
+        return None;
+    } else {
+        arrays.remove(0)
+    };
+    match quantity {
+        SmokeQuantity::Extinction => Some(SmokeFrame::Extinction(first)),
+        SmokeQuantity::SootDensity => Some(SmokeFrame::SootDensity(first)),
+        SmokeQuantity::DensityAndMassFraction => {
+            let mass_fraction = if arrays.is_empty() {
+                return None;
+            } else {
+                arrays.remove(0)
+            };
+            Some(SmokeFrame::DensityAndMassFraction {
+                density: first,
+                mass_fraction,
+            })
+        }
+        SmokeQuantity::FuelConcentration => None,
+    }
+}
+
 impl Default for FieldOptions {
     fn default() -> Self {
         FieldOptions {

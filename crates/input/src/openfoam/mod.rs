@@ -15,7 +15,7 @@
 //! file are read (the plain one wins when both exist), ASCII or binary with any
 //! `arch "LSB;label=32|64;scalar=32|64"` (MSB too). Decomposed cases (`processor*`) are not read.
 use crate::{Case, FrameReader, InputError, Limits, Place, SourceInfo, SourceKind};
-use sightline_field::{Domain, Location, Patch, PolyMesh, SmokeFrame, SmokeQuantity, Surface, SurfaceClass};
+use sightline_field::{Domain, Location, Patch, PolyMesh, SmokeFrame, Surface, SurfaceClass};
 use std::path::{Path, PathBuf};
 
 mod field;
@@ -227,17 +227,9 @@ pub fn time_dirs(case_dir: &Path) -> Result<Vec<(f64, PathBuf)>, InputError> {
     Ok(out)
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Kind {
-    Extinction,
-    SootDensity,
-    DensityAndMassFraction,
-}
-
 /// One smoke source of an OpenFOAM case: one or two fields per time directory.
 struct FoamSource {
     info: SourceInfo,
-    kind: Kind,
     /// Per frame: the files to read (one, or density then mass fraction).
     frames: Vec<Vec<PathBuf>>,
     n_cells: usize,
@@ -278,15 +270,8 @@ impl FrameReader for FoamSource {
         for f in files {
             vals.push(self.read_scalar(f)?);
         }
-        let mut it = vals.into_iter();
-        let first = it.next().unwrap_or_default();
-        Ok(match self.kind {
-            Kind::Extinction => SmokeFrame::Extinction(first),
-            Kind::SootDensity => SmokeFrame::SootDensity(first),
-            Kind::DensityAndMassFraction => SmokeFrame::DensityAndMassFraction {
-                density: first,
-                mass_fraction: it.next().unwrap_or_default(),
-            },
+        crate::frame_from_arrays(self.info.quantity, vals).ok_or_else(|| InputError::Request {
+            message: format!("{}: too few fields for {}", self.info.label, self.info.quantity.name()),
         })
     }
 }
@@ -301,22 +286,9 @@ pub fn open(case_dir: &Path, options: &FoamOptions) -> Result<Case, InputError> 
     let (poly, mut warnings) = read_mesh(case_dir, &options.patch_classes, &options.limits)?;
     let n_cells = poly.cell_count();
     let times = time_dirs(case_dir)?;
-    let defaults = FoamOptions::default();
-    let mut wanted: Vec<(Kind, Vec<String>, bool)> = Vec::new();
-    if let Some(e) = &options.extinction {
-        wanted.push((Kind::Extinction, vec![e.clone()], true));
-    }
-    if let Some(s) = &options.soot_density {
-        wanted.push((Kind::SootDensity, vec![s.clone()], true));
-    }
-    let named = options.density != defaults.density || options.soot_mass_fraction != defaults.soot_mass_fraction;
-    wanted.push((
-        Kind::DensityAndMassFraction,
-        vec![options.density.clone(), options.soot_mass_fraction.clone()],
-        named || wanted.is_empty(),
-    ));
     let mut sources: Vec<Box<dyn FrameReader>> = Vec::new();
-    for (kind, fields, required) in wanted {
+    for want in options.wanted() {
+        let (fields, required) = (want.fields.clone(), want.required);
         let mut frames = Vec::new();
         let mut ts = Vec::new();
         let mut skipped = Vec::new();
@@ -363,27 +335,18 @@ pub fn open(case_dir: &Path, options: &FoamOptions) -> Result<Case, InputError> 
                 fields.join(" or ")
             ));
         }
-        let (quantity, label, units) = match kind {
-            Kind::Extinction => (SmokeQuantity::Extinction, fields[0].clone(), "1/m".to_string()),
-            Kind::SootDensity => (SmokeQuantity::SootDensity, fields[0].clone(), "kg/m3".to_string()),
-            Kind::DensityAndMassFraction => (
-                SmokeQuantity::DensityAndMassFraction,
-                format!("{}*{}", fields[0], fields[1]),
-                "kg/m3, kg/kg".to_string(),
-            ),
-        };
+        let (quantity, label, units) = (want.quantity, want.label(), want.units());
         let files = frames.iter().flatten().cloned().collect();
         sources.push(Box::new(FoamSource {
             info: SourceInfo {
                 label,
-                units,
+                units: units.into(),
                 quantity,
                 location: Location::Cell,
                 kind: SourceKind::OpenFoam,
                 times: ts,
                 files,
             },
-            kind,
             frames,
             n_cells,
             limits: options.limits,

@@ -13,7 +13,7 @@
 //! data on a polyhedral mesh is averaged to cells (with a warning). Units: as in the file
 //! (m, kg/m³, kg/kg, 1/m), times in s.
 use crate::{Case, FrameReader, InputError, Limits, Place, SourceInfo, SourceKind};
-use sightline_field::{Domain, Location, MultiMesh, PolyMesh, RectGrid, SmokeFrame, SmokeQuantity, SurfaceClass};
+use sightline_field::{Domain, Location, MultiMesh, PolyMesh, RectGrid, SmokeFrame, SurfaceClass};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -387,16 +387,8 @@ fn rect_domain(path: &Path, coords: [Vec<f64>; 3]) -> Result<Domain, InputError>
     Ok(Domain::Rectilinear(m))
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Kind {
-    Extinction,
-    SootDensity,
-    DensityAndMassFraction,
-}
-
 struct VtkSource {
     info: SourceInfo,
-    kind: Kind,
     arrays: Vec<String>,
     files: Vec<PathBuf>,
     location_in_file: Location,
@@ -484,14 +476,13 @@ impl FrameReader for VtkSource {
             .get(index)
             .ok_or_else(|| InputError::no_frame(&self.info.label, index, self.files.len()))?;
         let ds = parse_file(path, &self.limits)?;
-        let first = self.array(&ds, path, &self.arrays[0])?;
-        Ok(match self.kind {
-            Kind::Extinction => SmokeFrame::Extinction(first),
-            Kind::SootDensity => SmokeFrame::SootDensity(first),
-            Kind::DensityAndMassFraction => SmokeFrame::DensityAndMassFraction {
-                density: first,
-                mass_fraction: self.array(&ds, path, &self.arrays[1])?,
-            },
+        let arrays = self
+            .arrays
+            .iter()
+            .map(|a| self.array(&ds, path, a))
+            .collect::<Result<Vec<_>, _>>()?;
+        crate::frame_from_arrays(self.info.quantity, arrays).ok_or_else(|| InputError::Request {
+            message: format!("{}: too few arrays for {}", self.info.label, self.info.quantity.name()),
         })
     }
 }
@@ -524,23 +515,10 @@ pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
         ));
     }
     let files: Vec<PathBuf> = list.iter().map(|(_, p)| p.clone()).collect();
-    let defaults = VtkOptions::default();
-    let mut wanted: Vec<(Kind, Vec<String>, bool)> = Vec::new();
-    if let Some(e) = &options.extinction {
-        wanted.push((Kind::Extinction, vec![e.clone()], true));
-    }
-    if let Some(s) = &options.soot_density {
-        wanted.push((Kind::SootDensity, vec![s.clone()], true));
-    }
-    let named = options.density != defaults.density || options.soot_mass_fraction != defaults.soot_mass_fraction;
-    wanted.push((
-        Kind::DensityAndMassFraction,
-        vec![options.density.clone(), options.soot_mass_fraction.clone()],
-        named || wanted.is_empty(),
-    ));
     let has = |list: &[Array], n: &str| list.iter().any(|a| a.name == n);
     let mut sources: Vec<Box<dyn FrameReader>> = Vec::new();
-    for (kind, arrays, required) in wanted {
+    for want in options.wanted() {
+        let (arrays, required) = (want.fields.clone(), want.required);
         let loc = if arrays.iter().all(|a| has(&ds.cell_data, a)) {
             Location::Cell
         } else if arrays.iter().all(|a| has(&ds.point_data, a)) {
@@ -576,15 +554,7 @@ pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
             let n = domain.sample_count(loc).unwrap_or(0);
             (loc, n)
         };
-        let (quantity, label, units) = match kind {
-            Kind::Extinction => (SmokeQuantity::Extinction, arrays[0].clone(), "1/m"),
-            Kind::SootDensity => (SmokeQuantity::SootDensity, arrays[0].clone(), "kg/m3"),
-            Kind::DensityAndMassFraction => (
-                SmokeQuantity::DensityAndMassFraction,
-                format!("{}*{}", arrays[0], arrays[1]),
-                "kg/m3, kg/kg",
-            ),
-        };
+        let (quantity, label, units) = (want.quantity, want.label(), want.units());
         sources.push(Box::new(VtkSource {
             info: SourceInfo {
                 label,
@@ -595,7 +565,6 @@ pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
                 times: times.clone(),
                 files: files.clone(),
             },
-            kind,
             arrays,
             files: files.clone(),
             location_in_file: loc,
