@@ -68,6 +68,11 @@ fn outputs_are_identical_with_one_and_two_threads() {
         "times_s = [60.0, 180.0, 300.0]",
         "animation = \"apng\"",
     );
+    // Every kind of output: a sign (targets.csv), a floor map, visibility distances.
+    let mut text = std::fs::read_to_string(&scene).unwrap();
+    text += "[[sign]]\nname = \"exit\"\ncentre = [15.0, 0.0, 2.5]\nwidth_m = 1.2\nheight_m = 0.4\nwidth_direction = [1.0, 0.0, 0.0]\n";
+    text += "[[map]]\nname = \"exit\"\ntarget = \"exit\"\nz_m = 1.8\nspacing_m = 1.0\n";
+    std::fs::write(&scene, text).unwrap();
     let o = sightline(&["render", "-q", "--threads", "1", scene.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let scene2 = std::fs::read_to_string(&scene).unwrap().replace("out1", "out2");
@@ -75,6 +80,15 @@ fn outputs_are_identical_with_one_and_two_threads() {
     let o = sightline(&["render", "-q", "--threads", "2", scene.to_str().unwrap()]);
     assert!(o.status.success());
     let (a, b) = (files(&dir.path().join("out1")), files(&dir.path().join("out2")));
+    for f in [
+        "targets.csv",
+        "maps.csv",
+        "visibility.csv",
+        "map_exit_0002.npy",
+        "visibility_distance_0002.npy",
+    ] {
+        assert!(a.iter().any(|(n, _)| n == f), "missing {f}");
+    }
     assert_eq!(
         a.iter().map(|f| &f.0).collect::<Vec<_>>(),
         b.iter().map(|f| &f.0).collect::<Vec<_>>()
