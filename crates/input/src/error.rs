@@ -133,6 +133,39 @@ impl InputError {
         }
     }
 
+    /// Checks a count a header claims, before anything is allocated: at most `limit`, and `n`
+    /// items of at least `min_bytes` each must fit in the `left` bytes that remain after
+    /// `place`. Returns the count as `usize`.
+    pub fn check_claim(
+        path: &std::path::Path,
+        place: Place,
+        n: u64,
+        min_bytes: u64,
+        left: u64,
+        limit: u64,
+        what: &str,
+    ) -> Result<usize, InputError> {
+        if n > limit {
+            return Err(InputError::Limit {
+                path: path.to_path_buf(),
+                place,
+                message: format!("the file claims {n} {what}"),
+                limit,
+            });
+        }
+        if n.saturating_mul(min_bytes) > left {
+            return Err(InputError::malformed(
+                path,
+                place,
+                format!(
+                    "the file claims {n} {what} ({} bytes at least) but only {left} bytes are left: the file is truncated or its count is wrong",
+                    n.saturating_mul(min_bytes)
+                ),
+            ));
+        }
+        usize::try_from(n).map_err(|_| InputError::malformed(path, place, format!("{n} {what} do not fit in memory")))
+    }
+
     /// Shorthand for [`InputError::Io`].
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         InputError::Io {

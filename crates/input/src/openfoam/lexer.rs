@@ -287,23 +287,8 @@ impl<'a> Lexer<'a> {
     /// Checks a claimed item count against `limit` and against the bytes left (each item
     /// needs at least `min_bytes`), before anything is allocated.
     pub fn check_count(&self, n: u64, min_bytes: u64, limit: u64, what: &str) -> Result<usize, InputError> {
-        if n > limit {
-            return Err(InputError::Limit {
-                path: self.path.to_path_buf(),
-                place: self.place(self.pos),
-                message: format!("the file claims {n} {what}"),
-                limit,
-            });
-        }
         let left = (self.data.len() - self.pos.min(self.data.len())) as u64;
-        if n.saturating_mul(min_bytes) > left {
-            return Err(self.err(format!(
-                "the file claims {n} {what} ({} bytes at least) but only {left} bytes are left: the file is \
-                 truncated or its count is wrong",
-                n.saturating_mul(min_bytes)
-            )));
-        }
-        usize::try_from(n).map_err(|_| self.err(format!("{n} {what} do not fit in memory")))
+        InputError::check_claim(self.path, self.place(self.pos), n, min_bytes, left, limit, what)
     }
 
     /// Takes `len` raw bytes (a binary block).

@@ -112,22 +112,8 @@ impl<'a> Cur<'a> {
     }
     /// Checks `n` items of at least `min` bytes each against what is left and `limit`.
     fn check(&self, n: u64, min: u64, limit: u64, what: &str) -> Result<usize, InputError> {
-        if n > limit {
-            return Err(InputError::Limit {
-                path: self.path.to_path_buf(),
-                place: self.place(self.pos),
-                message: format!("the file claims {n} {what}"),
-                limit,
-            });
-        }
         let left = (self.d.len() - self.pos.min(self.d.len())) as u64;
-        if n.saturating_mul(min) > left {
-            return Err(self.err(format!(
-                "{n} {what} need at least {} bytes but only {left} are left: the file is truncated or the count is wrong",
-                n.saturating_mul(min)
-            )));
-        }
-        usize::try_from(n).map_err(|_| self.err("count too large"))
+        InputError::check_claim(self.path, self.place(self.pos), n, min, left, limit, what)
     }
     /// Reads `n` values of type `t` (after the header line).
     fn values(&mut self, n: u64, t: &str, what: &str) -> Result<Vec<f64>, InputError> {
