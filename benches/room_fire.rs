@@ -5,8 +5,8 @@
 //! Run: `cargo bench --bench room_fire`. Prints the whole render's wall time by stage, with the
 //! ray table built and reused, with and without per-frame images, and the per-frame table
 //! product against the memory-bandwidth bound of the bytes it streams (measured with a copy).
-use sightline::run::{open_case, select_source};
-use sightline::Plan;
+use sightline_job::{open, select_source, Plan};
+
 use sightline_render::table::RayTable;
 use sightline_render::traverse::Tracer;
 use std::path::Path;
@@ -27,7 +27,7 @@ fn scene(data: &Path, out: &Path, per_frame_outputs: bool) -> Plan {
             .replace("grid_times_s", "# grid_times_s")
             .replace("contour_times_s", "# contour_times_s");
     }
-    Plan::from_str(&text, &root.join("examples/room_fire/scene.toml")).unwrap()
+    sightline::scene::plan_from_str(&text, &root.join("examples/room_fire/scene.toml")).unwrap()
 }
 
 fn report(label: &str, plan: &Plan) {
@@ -67,14 +67,10 @@ fn copy_bandwidth() -> f64 {
 }
 
 fn main() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/room_fire/openfoam_0.5m");
-    if !data.is_dir() {
-        println!(
-            "room_fire bench skipped: {} is absent (the 0.5 m reference data lives beside the repository)",
-            data.display()
-        );
+    // The 0.5 m reference data lives beside the repository; skipped (fails under CI=true) when absent.
+    let Some(data) = sightline_testkit::shared_data("room_fire/openfoam_0.5m") else {
         return;
-    }
+    };
     let out = tempfile::tempdir().unwrap();
     println!("threads: {}", rayon::current_num_threads());
     let full = scene(&data, &out.path().join("full"), true);
@@ -85,8 +81,8 @@ fn main() {
     report("numbers only, table reused", &lean);
 
     // Per-frame table product against the bandwidth bound.
-    let case = open_case(&lean).unwrap();
-    let reader = select_source(&lean, &case).unwrap();
+    let case = open(&lean.data, None).unwrap();
+    let reader = select_source(&lean.data, None, &case).unwrap();
     let tracer = Tracer::new(&case.domain, lean.method).unwrap();
     let (table, _) = RayTable::build(&tracer, &lean.camera, reader.info().location).unwrap();
     let alpha = lean.optics.alpha(&reader.read(48).unwrap()).unwrap();

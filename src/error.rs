@@ -1,4 +1,5 @@
-//! Errors of a sightline run, by stage; the CLI prints the chain and exits with code 2.
+//! Errors of the front-end: the scene file, then whatever the job says; the CLI prints the chain
+//! and exits with code 2.
 use std::path::PathBuf;
 use thiserror::Error;
 
@@ -34,38 +35,13 @@ pub enum SceneError {
     },
 }
 
-/// Why a run failed.
+/// Why a command failed.
 #[derive(Debug, Error)]
 pub enum RunError {
     /// The scene file.
     #[error(transparent)]
     Scene(#[from] SceneError),
-    /// Reading the CFD data.
+    /// The job: settings the case cannot satisfy, the data, the ray table, a sink.
     #[error(transparent)]
-    Input(#[from] sightline_input::InputError),
-    /// Building or applying the ray table.
-    #[error(transparent)]
-    Table(#[from] sightline_render::table::TableError),
-    /// Optics on a frame.
-    #[error("{file}: frame at t = {time_s} s: {source}")]
-    Optics {
-        /// Source files.
-        file: String,
-        /// Frame time.
-        time_s: f64,
-        /// Why.
-        #[source]
-        source: sightline_render::optics::OpticsError,
-    },
-    /// Writing outputs.
-    #[error(transparent)]
-    Report(#[from] sightline_report::ReportError),
-    /// Output folder problems (not inside an input folder, cannot be created).
-    #[error("{path}: {message}")]
-    Output {
-        /// The folder.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
+    Job(#[from] sightline_job::JobError),
 }

@@ -1,11 +1,12 @@
 //! # sightline — what can a person standing here see through the smoke?
 //!
-//! The library behind the `sightline` command: a scene file ([`scene`]) is validated once into
-//! a [`scene::Plan`], and a job ([`run`]) opens the CFD case, builds the ray table once for the
-//! fixed camera and streams every selected frame through it, writing images, arrays, per-frame
-//! numbers, plots and a summary. The physics lives in the workspace crates: `sightline-field`
-//! (mesh model), `sightline-input` (readers), `sightline-render` (optics, camera, traversal,
-//! ray table, compositing), `sightline-analysis` (statistics), `sightline-report` (writers).
+//! The front-ends of the `sightline` command over the in-memory job of `sightline-job`: a
+//! scene file ([`scene`]) fills a [`Plan`]; [`render`] opens the case, runs the job and writes
+//! the run as a folder of files (`sightline-report`'s `FolderSink`). The physics lives in the
+//! workspace crates: `sightline-field` (mesh model), `sightline-input` (readers),
+//! `sightline-render` (optics, camera, traversal, ray table, compositing), `sightline-analysis`
+//! (statistics, targets, visibility distance, maps), `sightline-job` (the job), and
+//! `sightline-report` (writers and the folder sink).
 //!
 //! ```
 //! use std::path::Path;
@@ -17,7 +18,7 @@
 //!      [frames]\ntimes_s = [240.0]\n[output]\ndir = {:?}\nanimation = \"none\"\n",
 //!     data, out
 //! );
-//! let plan = sightline::Plan::from_str(&scene, Path::new("scene.toml")).unwrap();
+//! let plan = sightline::scene::plan_from_str(&scene, Path::new("scene.toml")).unwrap();
 //! let summary = sightline::render(&plan, true).unwrap();
 //! assert_eq!(summary.frames, 1);
 //! let csv = std::fs::read_to_string(out.join("frames.csv")).unwrap();
@@ -27,16 +28,9 @@
 #![deny(missing_docs)]
 
 pub mod error;
-pub mod figures;
-pub mod frames;
-pub mod inspect;
-pub mod key;
-pub mod maps;
-mod output;
 pub mod run;
 pub mod scene;
-mod tables;
 
 pub use error::{RunError, SceneError};
 pub use run::{render, render_case, RunSummary};
-pub use scene::Plan;
+pub use sightline_job::Plan;

@@ -68,7 +68,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
             }
-            let plan = sightline::Plan::from_file(&scene)?;
+            let plan = sightline::scene::plan_from_file(&scene)?;
             let summary = sightline::render(&plan, quiet)?;
             for w in &summary.warnings {
                 eprintln!("warning: {w}");
@@ -97,8 +97,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Inspect { path, json } => {
-            let text = sightline::inspect::inspect(&path, json)?;
-            println!("{text}");
+            let report = sightline_job::inspect(&path)?;
+            if json {
+                println!("{}", report.to_json());
+            } else {
+                print!("{report}");
+            }
             Ok(())
         }
     }

@@ -252,7 +252,8 @@ fn inspect_describes_the_room_fire() {
     );
     let o = sightline(&["inspect", "--json", data.to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["mesh"]["cells"], 8910);
+    assert_eq!(v["cells"], 8910);
+    assert_eq!(v["polyhedral"]["cells"], 8910);
 }
 
 #[test]

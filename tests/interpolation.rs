@@ -2,7 +2,7 @@
 //! 10 m box, a frame asked at t = 2.5 s (between frames 2 and 3, one per second) has α = 0.5
 //! and the axis ray τ = 0.5 × 10 m.
 mod common;
-use sightline::{render_case, Plan};
+use sightline::render_case;
 use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 
 #[test]
@@ -21,7 +21,7 @@ fn interpolated_frames_blend_alpha_linearly() {
         "[data]\npath = \"{d}/input/none.smv\"\n[camera]\neye = [0.0, 1.0, 1.0]\ndirection = [1.0, 0.0, 0.0]\nvertical_fov_deg = 1.0\nresolution = [1, 1]\n[frames]\ntimes_s = [2.5, 3.0]\ninterpolate = true\n[output]\ndir = \"{d}/out\"\nanimation = \"none\"\n",
         d = dir.path().display()
     );
-    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.path().join("scene.toml")).unwrap();
     render_case(&plan, case, true).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("out/frames.csv")).unwrap();
     let rows: Vec<Vec<f64>> = csv

@@ -2,7 +2,7 @@
 //! sign sees it while α·(d − 0.05 m) ≤ 8 (the line of sight is cut 5 cm before the sign); a
 //! partition blocks the points behind it.
 mod common;
-use sightline::{render_case, Plan};
+use sightline::render_case;
 use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity, Surface, SurfaceClass};
 
 #[test]
@@ -46,7 +46,7 @@ spacing_m = 1.0
 "#,
         d = dir.path().display()
     );
-    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.path().join("scene.toml")).unwrap();
     render_case(&plan, case, true).unwrap();
     let tau = common::npy_f32(&dir.path().join("out/map_exit_sign__1_5_m_0000.npy"));
     assert_eq!(tau.len(), 20 * 4);

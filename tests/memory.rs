@@ -2,7 +2,7 @@
 //! and only the frames in flight are held. Measured with the process's peak resident set
 //! (VmHWM, Linux); the test prints a reason and returns elsewhere.
 mod common;
-use sightline::{render_case, Plan};
+use sightline::render_case;
 use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 use std::path::Path;
 
@@ -43,7 +43,7 @@ fn run(dir: &Path, frames: usize) {
         dir.display(),
         dir.display()
     );
-    let plan = Plan::from_str(&scene, &dir.join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.join("scene.toml")).unwrap();
     let summary = render_case(&plan, case, true).unwrap();
     assert_eq!(summary.frames, frames);
     let csv = std::fs::read_to_string(dir.join(format!("out{frames}/frames.csv"))).unwrap();

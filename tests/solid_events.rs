@@ -2,7 +2,7 @@
 //! before, the axis ray stops at the block (τ = α·5 m); after, it reaches the far wall
 //! (τ = α·10 m). Also the FDS reader's mapping of HIDE_OBST lines to solid events.
 mod common;
-use sightline::{render_case, Plan};
+use sightline::render_case;
 use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity, Surface, SurfaceClass};
 use sightline_input::SolidEvent;
 
@@ -35,7 +35,7 @@ fn a_hidden_obstruction_stops_blocking_from_its_time_on() {
         "[data]\npath = \"{d}/input/none.smv\"\n[camera]\neye = [0.0, 2.0, 1.5]\ndirection = [1.0, 0.0, 0.0]\nvertical_fov_deg = 10.0\nresolution = [1, 1]\n[output]\ndir = \"{d}/out\"\nanimation = \"none\"\n",
         d = dir.path().display()
     );
-    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.path().join("scene.toml")).unwrap();
     let summary = render_case(&plan, case, true).unwrap();
     assert!(
         summary.warnings.iter().any(|w| w.contains("2 geometry states")),

@@ -1,17 +1,17 @@
 //! The ray table equals direct traversal: τ from τ = A·α matches the per-ray f64 traversal to
 //! 1e-6 relative on every frame of the shipped room fire (polyhedral, cell data), and on the
 //! trimmed FDS fixture (rectilinear, node data from SMOKE3D), for both methods.
-use sightline::run::{open_case, select_source};
-use sightline::Plan;
+use sightline_job::{open, select_source};
+
 use sightline_render::table::{optical_depth_direct, RayTable};
 use sightline_render::traverse::{Method, Tracer};
 use std::path::Path;
 
 fn check(scene: &Path, method: Method, max_frames: usize) -> usize {
-    let mut plan = Plan::from_file(scene).unwrap();
+    let mut plan = sightline::scene::plan_from_file(scene).unwrap();
     plan.method = method;
-    let case = open_case(&plan).unwrap();
-    let reader = select_source(&plan, &case).unwrap();
+    let case = open(&plan.data, None).unwrap();
+    let reader = select_source(&plan.data, None, &case).unwrap();
     let info = reader.info().clone();
     let tracer = Tracer::new(&case.domain, plan.method).unwrap();
     let (table, _) = RayTable::build(&tracer, &plan.camera, info.location).unwrap();

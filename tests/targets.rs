@@ -2,7 +2,7 @@
 //! wall at distance L along the view axis has τ = α·L/cos θ per pixel; it is visible while the
 //! mean τ ≤ C (S = C/K with C = 8 for a light-emitting sign).
 mod common;
-use sightline::{render_case, Plan};
+use sightline::render_case;
 use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 
 #[test]
@@ -38,7 +38,7 @@ width_direction = [0.0, 1.0, 0.0]
 "#,
         d = dir.path().display()
     );
-    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.path().join("scene.toml")).unwrap();
     render_case(&plan, case, true).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("out/targets.csv")).unwrap();
     let mut lines = csv.lines();

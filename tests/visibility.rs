@@ -2,7 +2,7 @@
 //! distance at which τ reaches C is C/α (when that is short of the wall), and in a two-layer
 //! field it follows from the layer crossing.
 mod common;
-use sightline::{render_case, Plan};
+use sightline::render_case;
 use sightline_field::{MultiMesh, RectGrid, SmokeFrame, SmokeQuantity};
 
 fn run(frames: Vec<Vec<f32>>, grid: RectGrid, camera: &str) -> (tempfile::TempDir, String) {
@@ -16,7 +16,7 @@ fn run(frames: Vec<Vec<f32>>, grid: RectGrid, camera: &str) -> (tempfile::TempDi
         "[data]\npath = \"{d}/input/none.smv\"\n[camera]\n{camera}\n[output]\ndir = \"{d}/out\"\nanimation = \"none\"\nvisibility_factor = 3.0\n",
         d = dir.path().display()
     );
-    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.path().join("scene.toml")).unwrap();
     render_case(&plan, case, true).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("out/visibility.csv")).unwrap();
     (dir, csv)
@@ -96,7 +96,7 @@ fn node_data_visibility_distance() {
         "[data]\npath = \"{d}/input/none.smv\"\n[camera]\neye = [0.0, 2.0, 1.5]\ndirection = [1.0, 0.0, 0.0]\nvertical_fov_deg = 0.01\nresolution = [1, 1]\n[output]\ndir = \"{d}/out\"\nanimation = \"none\"\n",
         d = dir.path().display()
     );
-    let plan = Plan::from_str(&scene, &dir.path().join("scene.toml")).unwrap();
+    let plan = sightline::scene::plan_from_str(&scene, &dir.path().join("scene.toml")).unwrap();
     render_case(&plan, case, true).unwrap();
     let d0 = common::npy_f32(&dir.path().join("out/visibility_distance_0000.npy"))[0] as f64;
     let d1 = common::npy_f32(&dir.path().join("out/visibility_distance_0001.npy"))[0] as f64;

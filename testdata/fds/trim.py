@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
 """Trims real FDS cases (MIT-licensed sources only) into the small fixtures of this folder.
 
-Usage: python3 trim.py /work/shared/data/fds_real  (writes ./room_fire_2mesh, ./stretched_2mesh,
-./hfg_2mesh). Keeps chosen meshes (renumbered 1..n in the .smv) and chosen frames of their data
+Usage: python3 trim.py [FDS_REAL]  (writes room_fire_2mesh, stretched_2mesh, hfg_2mesh beside
+this script). FDS_REAL defaults to the shared data beside the repository,
+<repository>/../shared/data/fds_real, found from this script's own location. Keeps chosen meshes (renumbered 1..n in the .smv) and chosen frames of their data
 files; the records of every kept frame are copied byte for byte.
 """
 import os, struct, sys
 
-SRC = sys.argv[1] if len(sys.argv) > 1 else "/work/shared/data/fds_real"
 HERE = os.path.dirname(os.path.abspath(__file__))
+# testdata/fds/ -> repository root -> its sibling shared/data/fds_real.
+REPO = os.path.dirname(os.path.dirname(HERE))
+SRC = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(REPO), "shared", "data", "fds_real")
+if not os.path.isdir(SRC):
+    sys.exit(f"trim.py: {SRC} is absent; pass the fds_real folder of the shared data as the argument")
 
 
 def records(b, off=0):

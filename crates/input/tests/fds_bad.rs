@@ -8,9 +8,9 @@
 //! shared/formats/fds.md.
 mod fds_support;
 use fds_support::*;
-use sightline_input::fds::writer::{self, MeshSpec, ObstSpec, SmvWriter};
 use sightline_input::fds::{self, FdsOptions};
 use sightline_input::InputError;
+use sightline_testkit::fds_writer::{self, MeshSpec, ObstSpec, SmvWriter};
 use std::path::{Path, PathBuf};
 
 fn bad_root() -> PathBuf {
@@ -81,7 +81,7 @@ fn good_sf() -> Vec<u8> {
         .iter()
         .map(|&t| (t as f32, cell_slice_values(&m, full(&m), t, 0.0)))
         .collect();
-    writer::slice_file(LABEL, "ext", "1/m", full(&m), &frames)
+    fds_writer::slice_file(LABEL, "ext", "1/m", full(&m), &frames)
 }
 
 fn s3d_frames(n: usize) -> Vec<(f32, Vec<u8>, bool)> {
@@ -91,8 +91,8 @@ fn s3d_frames(n: usize) -> Vec<(f32, Vec<u8>, bool)> {
 }
 
 fn good_s3d() -> (Vec<u8>, String) {
-    let (b, sz) = writer::smoke3d_file([2, 3, 2], &s3d_frames(36), writer::EmptyFrame::EmptyRecord);
-    (b, writer::sz_file(&sz))
+    let (b, sz) = fds_writer::smoke3d_file([2, 3, 2], &s3d_frames(36), fds_writer::EmptyFrame::EmptyRecord);
+    (b, fds_writer::sz_file(&sz))
 }
 
 fn s3d_smv(w: &mut SmvWriter) {
@@ -531,7 +531,7 @@ fn regenerate_bad_cases() {
     // Header 40 bytes; frame: time 12, sizes 16, bytes record 8 + n_out.
     let st = base_text(s3d_smv);
     let rle36: Vec<u8> = {
-        let (b, _) = writer::smoke3d_file([2, 3, 2], &s3d_frames(36), writer::EmptyFrame::EmptyRecord);
+        let (b, _) = fds_writer::smoke3d_file([2, 3, 2], &s3d_frames(36), fds_writer::EmptyFrame::EmptyRecord);
         b
     };
     let n_out0 = i32::from_le_bytes(rle36[60..64].try_into().unwrap()) as usize;
@@ -539,22 +539,22 @@ fn regenerate_bad_cases() {
     // RLE that decodes to 35 values in frame 0: replace the frame's payload.
     let mk = |payload: Vec<u8>| {
         let mut frames_bytes = Vec::new();
-        writer::record(
+        fds_writer::record(
             &mut frames_bytes,
             &[1i32, 0, 0, 2, 0, 3, 0, 2]
                 .iter()
                 .flat_map(|x| x.to_le_bytes())
                 .collect::<Vec<_>>(),
         );
-        writer::record(&mut frames_bytes, &0f32.to_le_bytes());
-        writer::record(
+        fds_writer::record(&mut frames_bytes, &0f32.to_le_bytes());
+        fds_writer::record(
             &mut frames_bytes,
             &[36i32, payload.len() as i32]
                 .iter()
                 .flat_map(|x| x.to_le_bytes())
                 .collect::<Vec<_>>(),
         );
-        writer::record(&mut frames_bytes, &payload);
+        fds_writer::record(&mut frames_bytes, &payload);
         let sz = format!("0\n 0.0 36 {} 6.0\n", payload.len());
         (frames_bytes, sz)
     };
@@ -656,7 +656,7 @@ fn regenerate_bad_cases() {
         &[("s.s3d", b)],
         ("s.s3d", "byte offset 56", "n_in = 35"),
     );
-    let (other, _) = writer::smoke3d_file([3, 3, 2], &s3d_frames(48), writer::EmptyFrame::EmptyRecord);
+    let (other, _) = fds_writer::smoke3d_file([3, 3, 2], &s3d_frames(48), fds_writer::EmptyFrame::EmptyRecord);
     g.case(
         "s3d_grid_differs_from_mesh",
         |_| Some(st.clone()),
@@ -685,7 +685,7 @@ fn regenerate_bad_cases() {
     // --- Plot3D ---
     let qn = [3usize, 4, 3];
     let q: [Vec<f32>; 5] = std::array::from_fn(|k| vec![k as f32; 36]);
-    let qb = writer::plot3d_file(qn, &q);
+    let qb = fds_writer::plot3d_file(qn, &q);
     let qt = base_text(|w| {
         w.plot3d_entry(
             10.0,
@@ -706,7 +706,7 @@ fn regenerate_bad_cases() {
         &[("a.q", qb[..300].to_vec())],
         ("a.q", "byte offset 44", "only 300 bytes"),
     );
-    let wrong = writer::plot3d_file([4, 4, 3], &std::array::from_fn(|_| vec![0.0; 48]));
+    let wrong = fds_writer::plot3d_file([4, 4, 3], &std::array::from_fn(|_| vec![0.0; 48]));
     g.case(
         "q_grid_differs_from_mesh",
         |_| Some(qt.clone()),
@@ -743,7 +743,7 @@ fn truncation_at_every_length_never_panics() {
     let sf = good_sf();
     let (s3d, sz) = good_s3d();
     let q: [Vec<f32>; 5] = std::array::from_fn(|k| vec![k as f32 * 1e-6; 36]);
-    let qb = writer::plot3d_file([3, 4, 3], &q);
+    let qb = fds_writer::plot3d_file([3, 4, 3], &q);
     let mut w = SmvWriter::new("case");
     w.meshes = vec![m];
     base_smv(&mut w);

@@ -1,8 +1,9 @@
 //! Tests on the trimmed real fixtures in testdata/fds (2-mesh subsets of MIT-licensed FDS runs,
-//! made by testdata/fds/trim.py; they run without /work/shared).
+//! made by testdata/fds/trim.py; they run without the shared data).
 use sightline_field::{Domain, Location, SmokeFrame};
-use sightline_input::fds::{self, writer, FdsOptions, InspectOptions, SliceFile, Smoke3dFile};
+use sightline_input::fds::{self, FdsOptions, InspectOptions, SliceFile, Smoke3dFile};
 use sightline_input::{Limits, SourceKind};
+use sightline_testkit::fds_writer;
 use std::path::{Path, PathBuf};
 
 fn fixture(case: &str, smv: &str) -> PathBuf {
@@ -108,7 +109,7 @@ fn rle_and_s3d_writer_match_real_bytes() {
         let frames: Vec<(f32, Vec<u8>, bool)> = (0..s.frames.len())
             .map(|i| (s.frames[i].time as f32, s.frame_bytes(i).unwrap(), false))
             .collect();
-        let (bytes, sz) = writer::smoke3d_file(s.cells, &frames, writer::EmptyFrame::EmptyRecord);
+        let (bytes, sz) = fds_writer::smoke3d_file(s.cells, &frames, fds_writer::EmptyFrame::EmptyRecord);
         assert!(bytes == std::fs::read(&p).unwrap(), "{f}: writer bytes differ");
         // .sz: same n_out per frame.
         let real = fds::SzFile::open(&p.with_extension("s3d.sz")).unwrap();

@@ -4,13 +4,13 @@ mod fds_support;
 use fds_support::*;
 use proptest::prelude::*;
 use sightline_field::Domain;
-use sightline_input::fds::writer::{self, MeshSpec};
 use sightline_input::fds::{self, decode_rle, FdsOptions};
+use sightline_testkit::fds_writer::{self, MeshSpec};
 
 proptest! {
     #[test]
     fn rle_round_trip(data in proptest::collection::vec(prop_oneof![0u8..=254, Just(0u8), Just(254u8)], 0..3000)) {
-        let enc = writer::rle_encode(&data);
+        let enc = fds_writer::rle_encode(&data);
         prop_assert!(enc.len() <= data.len());
         prop_assert_eq!(decode_rle(&enc, data.len()).unwrap(), data);
     }
@@ -120,7 +120,7 @@ proptest! {
         for (i1, di, j1, dj, k1, dk) in boxes {
             let (i1, j1, k1) = (i1.min(c[0] - 1), j1.min(c[1] - 1), k1.min(c[2] - 1));
             let (i2, j2, k2) = ((i1 + di).min(c[0]), (j1 + dj).min(c[1]), (k1 + dk).min(c[2]));
-            mesh.obsts.push(writer::ObstSpec { ijk: [i1 as i64, i2 as i64, j1 as i64, j2 as i64, k1 as i64, k2 as i64], surface: 0, id: None });
+            mesh.obsts.push(fds_writer::ObstSpec { ijk: [i1 as i64, i2 as i64, j1 as i64, j2 as i64, k1 as i64, k2 as i64], surface: 0, id: None });
             real.push([mesh.nodes[0][i1], mesh.nodes[0][i2], mesh.nodes[1][j1], mesh.nodes[1][j2], mesh.nodes[2][k1], mesh.nodes[2][k2]]);
         }
         let smv = smv(&dir, vec![mesh], |_| {});

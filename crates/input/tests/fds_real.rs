@@ -1,22 +1,21 @@
-//! Tests on the real FDS output under /work/shared/data/fds_real (skipped when absent).
+//! Tests on the real FDS output in the shared data (`../shared/data/fds_real` beside the
+//! repository; skipped with a reason when absent, an error under CI). Tests that loop over
+//! cases, files or meshes assert how many ran, so a suite that silently shrinks fails.
 use sightline_input::fds::{self, InspectOptions};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
+/// The `.smv` of a real case. `None` (skip) only when the whole `fds_real` set is absent; a
+/// case missing from a present set, or one without exactly one `.smv`, is an error.
 fn real(case: &str) -> Option<PathBuf> {
-    let d = Path::new("/work/shared/data/fds_real").join(case);
-    if !d.exists() {
-        eprintln!(
-            "skipped: {} is absent (real data exists only on the development machines)",
-            d.display()
-        );
-        return None;
-    }
-    let smv = std::fs::read_dir(&d)
-        .ok()?
+    let d = sightline_testkit::shared_data("fds_real")?.join(case);
+    let smv: Vec<PathBuf> = std::fs::read_dir(&d)
+        .unwrap_or_else(|e| panic!("{}: {e} (the fds_real data set is incomplete)", d.display()))
         .filter_map(|e| e.ok())
         .map(|e| e.path())
-        .find(|p| p.extension().is_some_and(|x| x == "smv"))?;
-    Some(smv)
+        .filter(|p| p.extension().is_some_and(|x| x == "smv"))
+        .collect();
+    assert_eq!(smv.len(), 1, "{}: expected one .smv, found {smv:?}", d.display());
+    smv.into_iter().next()
 }
 
 const CASES: [&str; 6] = [
@@ -30,6 +29,7 @@ const CASES: [&str; 6] = [
 
 #[test]
 fn inspect_every_real_case() {
+    let mut ran = 0;
     for c in CASES {
         let Some(smv) = real(c) else { return };
         let ins = fds::inspect(&smv, &InspectOptions::default()).unwrap_or_else(|e| panic!("{c}: {e}"));
@@ -37,12 +37,16 @@ fn inspect_every_real_case() {
         assert!(!ins.meshes.is_empty());
         let json = ins.to_json();
         assert!(json.contains("\"meshes\""));
+        ran += 1;
     }
+    println!("{ran} real cases inspected");
+    assert_eq!(ran, 6);
 }
 
 use sightline_field::{Domain, Location, SmokeFrame};
-use sightline_input::fds::{writer, FdsOptions, SliceFile};
+use sightline_input::fds::{FdsOptions, SliceFile};
 use sightline_input::{InputError, Limits, SourceKind};
+use sightline_testkit::fds_writer;
 
 /// The mesh-6 SMOKE3D file of the room fire is absent: open fails naming it, unless the mesh
 /// may be read as clear, which then warns.
@@ -163,7 +167,7 @@ fn writer_reproduces_real_3d_slices() {
             .map(|f| (sf.times[f] as f32, sf.read_frame(f).unwrap()))
             .collect();
         let b = sf.bounds.map(|x| x as i32);
-        let bytes = writer::slice_file(&sf.label, &sf.short_label, &sf.units, b, &frames);
+        let bytes = fds_writer::slice_file(&sf.label, &sf.short_label, &sf.units, b, &frames);
         let real = std::fs::read(&p).unwrap();
         assert_eq!(bytes.len(), real.len(), "{}", p.display());
         assert!(bytes == real, "{} differs from the writer's bytes", p.display());
@@ -259,13 +263,14 @@ fn real_s3d_files_reencode_byte_for_byte() {
             let frames: Vec<(f32, Vec<u8>, bool)> = (0..s.frames.len())
                 .map(|i| (s.frames[i].time as f32, s.frame_bytes(i).unwrap(), false))
                 .collect();
-            let (bytes, _) = writer::smoke3d_file(s.cells, &frames, writer::EmptyFrame::EmptyRecord);
+            let (bytes, _) = fds_writer::smoke3d_file(s.cells, &frames, fds_writer::EmptyFrame::EmptyRecord);
             assert!(bytes == std::fs::read(&p).unwrap(), "{}", p.display());
             checked += 1;
         }
     }
     println!("{checked} real .s3d files re-encoded byte for byte");
-    assert!(checked >= 27);
+    // 7 (room fire; mesh 6's is absent) + 12 (hfg_slice) + 8 (smoke_sensor).
+    assert_eq!(checked, 27);
 }
 
 /// `open` on every real case with missing meshes read as clear: what it picks.
@@ -275,6 +280,7 @@ fn open_every_real_case() {
         missing_mesh_as_clear: true,
         ..FdsOptions::default()
     };
+    let mut ran = 0;
     for (c, expect) in [
         ("fdsvismap_room_fire", Some(SourceKind::FdsSmoke3d)),
         ("pyfdstools_hfg_slice", Some(SourceKind::FdsSmoke3d)),
@@ -289,6 +295,7 @@ fn open_every_real_case() {
             let f = s.read(s.info().times.len() - 1).unwrap();
             assert_eq!(Some(f.len()), case.domain.sample_count(s.info().location));
         }
+        ran += 1;
     }
     // No smoke data at all: the soot SMOKE3D files are not in these snapshots.
     for c in ["fds_toolbox_demohaus2", "fdsreader_vort3d_plot3d"] {
@@ -296,7 +303,10 @@ fn open_every_real_case() {
         let e = fds::open(&smv, &FdsOptions::default()).unwrap_err();
         assert!(matches!(e, InputError::Missing { .. }), "{c}: {e}");
         println!("{c}: {e}");
+        ran += 1;
     }
+    println!("{ran} real cases opened");
+    assert_eq!(ran, 6);
 }
 
 /// smoke_sensor (FDS 6.7.5): s3d-inverted K at the nodes of the SOOT EXTINCTION COEFFICIENT node
@@ -410,7 +420,7 @@ fn plot3d_ranges_match_q_bnd() {
 /// kept cells must match the file exactly, which checks the layer-dropping rule on real data.
 #[test]
 fn slice_ranges_match_sf_bnd() {
-    let mut checked = 0;
+    let (mut checked, mut files) = (0, 0);
     for (c, pattern, cell) in [
         ("fdsvismap_room_fire", "model_{}_3.sf", true),
         ("pyfdstools_stretched_mesh", "stretched_mesh_example_{}_1.sf", false),
@@ -422,6 +432,7 @@ fn slice_ranges_match_sf_bnd() {
                 continue;
             }
             let sf = SliceFile::open(&p, None, &Limits::default()).unwrap();
+            files += 1;
             let b = sf.bounds;
             let ext: Vec<usize> = (0..3).map(|a| (b[2 * a + 1] - b[2 * a] + 1) as usize).collect();
             let bnd = std::fs::read_to_string(format!("{}.bnd", p.display())).unwrap();
@@ -453,7 +464,10 @@ fn slice_ranges_match_sf_bnd() {
             }
         }
     }
-    println!("{checked} slice frames match their .sf.bnd");
+    println!("{checked} slice frames of {files} files match their .sf.bnd");
+    // 8 room-fire meshes of 151 frames and 14 stretched meshes of 3 frames.
+    assert_eq!(files, 22);
+    assert_eq!(checked, 8 * 151 + 14 * 3);
 }
 
 /// TRN node lists (printed with 5 decimals) against FDS's float32 `.xyz` grid files: every node
@@ -539,5 +553,6 @@ fn obstruction_cells_match_xyz_iblank() {
         }
     }
     println!("{meshes} meshes: {zero_nodes} interior nodes inside solids, all matching IBLK");
+    assert_eq!(meshes, 18);
     assert!(zero_nodes > 0);
 }

@@ -2,9 +2,9 @@
 mod fds_support;
 use fds_support::*;
 use sightline_field::{Domain, Location, MultiMesh, SmokeFrame, SmokeQuantity, SurfaceClass, GAS};
-use sightline_input::fds::writer::{self, ObstSpec, VentSpec};
 use sightline_input::fds::{self, FdsOptions};
 use sightline_input::{Case, InputError, Limits, SourceKind};
+use sightline_testkit::fds_writer::{self, ObstSpec, VentSpec};
 
 fn multimesh(case: &Case) -> &MultiMesh {
     match &case.domain {
@@ -421,11 +421,11 @@ fn obstructions_and_openings() {
 /// OBST `! ID`, HIDE_OBST/SHOW_OBST events, repeated mesh IDs, CRLF line ends.
 #[test]
 fn smv_forms() {
-    let mut w = writer::SmvWriter::new("forms");
+    let mut w = fds_writer::SmvWriter::new("forms");
     w.version = "FDS-6.9.1-0-g889da6a-release".into();
     w.meshes = vec![
-        writer::MeshSpec::uniform("M", [0.0; 3], [1.0; 3], [2, 2, 2]),
-        writer::MeshSpec::uniform("M", [1.0, 0.0, 0.0], [2.0, 1.0, 1.0], [2, 2, 2]),
+        fds_writer::MeshSpec::uniform("M", [0.0; 3], [1.0; 3], [2, 2, 2]),
+        fds_writer::MeshSpec::uniform("M", [1.0, 0.0, 0.0], [2.0, 1.0, 1.0], [2, 2, 2]),
     ];
     w.raw("SLCF     1 # STRUCTURED &     0     2     0     2     0     2\n a.sf\n SOOT DENSITY\n rho\n kg/m3\n");
     w.raw(
@@ -499,20 +499,20 @@ fn smoke3d_inversion_and_empty_frames() {
                     for i in 0..=c[0] {
                         let x = mesh.nodes[0][i];
                         let rho = if f == 2 && k == 0 { 1.0 } else { kfun(x) / km };
-                        b.push(writer::soot_byte(rho, km, dx));
+                        b.push(fds_writer::soot_byte(rho, km, dx));
                     }
                 }
             }
             frames.push((f as f32, b, f == 1));
         }
         let empty = if m == 0 {
-            writer::EmptyFrame::Omit
+            fds_writer::EmptyFrame::Omit
         } else {
-            writer::EmptyFrame::EmptyRecord
+            fds_writer::EmptyFrame::EmptyRecord
         };
-        let (bytes, sz) = writer::smoke3d_file(c, &frames, empty);
+        let (bytes, sz) = fds_writer::smoke3d_file(c, &frames, empty);
         dir.write(&format!("s_{m}.s3d"), bytes);
-        dir.write(&format!("s_{m}.s3d.sz"), writer::sz_file(&sz));
+        dir.write(&format!("s_{m}.s3d.sz"), fds_writer::sz_file(&sz));
     }
     let smv = smv(&dir, meshes.clone(), |w| {
         for m in 0..2 {
@@ -534,7 +534,7 @@ fn smoke3d_inversion_and_empty_frames() {
                     let want = kfun(g.nodes(0)[i]);
                     let got = v[mm.node_offset(m) as usize + g.node_index(i, j, k)] as f64;
                     // Half a byte step in K: dK = 0.5/254 / (1 − b/254) / dx.
-                    let b = writer::soot_byte(want / km, km, dx) as f64;
+                    let b = fds_writer::soot_byte(want / km, km, dx) as f64;
                     let tol = 0.5 / 254.0 / (1.0 - b / 254.0) / dx;
                     assert!(
                         (got - want).abs() <= tol * 1.01,
@@ -603,7 +603,7 @@ fn smoke3d_density_file() {
     let frames: Vec<(f32, Vec<u8>, bool)> = (0..2)
         .map(|f| (f as f32, (0..n).map(|i| (i % 255) as u8).collect(), false))
         .collect();
-    let (bytes, sz) = writer::smoke3d_file(c, &frames, writer::EmptyFrame::EmptyRecord);
+    let (bytes, sz) = fds_writer::smoke3d_file(c, &frames, fds_writer::EmptyFrame::EmptyRecord);
     dir.write("d.s3d", &bytes);
     dir.write("d.s3dd", &bytes);
     let mut szt = String::from("0\n");
@@ -634,7 +634,7 @@ fn plot3d_source() {
     let nodes = [c[0] + 1, c[1] + 1, c[2] + 1];
     let n = nodes.iter().product::<usize>();
     let q: [Vec<f32>; 5] = std::array::from_fn(|k| (0..n).map(|i| (k * 1000 + i) as f32).collect());
-    dir.write("a.q", writer::plot3d_file(nodes, &q));
+    dir.write("a.q", fds_writer::plot3d_file(nodes, &q));
     let smv = smv(&dir, meshes, |w| {
         w.plot3d_entry(
             10.06,

@@ -1,6 +1,7 @@
 //! The shipped example's trimmed room fire (examples/room_fire/data) opens with the OpenFOAM
-//! reader, has the 61 frames, and — where /work/shared holds the full run — agrees with it
-//! cell by cell to the 6 significant digits the trimming keeps.
+//! reader, has the 61 frames, and — where the shared data (`../shared/data` beside the
+//! repository) hold the full run — agrees with it cell by cell to the 6 significant digits the
+//! trimming keeps.
 use sightline_field::{Domain, SmokeFrame};
 use sightline_input::openfoam::{open, FoamOptions};
 use std::path::Path;
@@ -43,17 +44,16 @@ fn example_data_opens() {
 
 #[test]
 fn example_data_matches_the_full_run() {
-    let full = Path::new("/work/shared/data/room_fire/openfoam_1m");
-    if !full.join("constant").is_dir() {
-        println!("skipped: {} is absent", full.display());
+    let Some(full) = sightline_testkit::shared_data("room_fire/openfoam_1m") else {
         return;
-    }
+    };
     let a = open(&example(), &FoamOptions::default()).unwrap();
-    let b = open(full, &FoamOptions::default()).unwrap();
+    let b = open(&full, &FoamOptions::default()).unwrap();
     assert_eq!(a.domain, b.domain);
     let (sa, sb) = (&a.sources[0], &b.sources[0]);
     assert_eq!(sa.info().times, sb.info().times);
     let mut worst = 0.0f64;
+    let mut frames = 0;
     for i in 0..sa.info().times.len() {
         let (ra, ya) = split(sa.read(i).unwrap());
         let (rb, yb) = split(sb.read(i).unwrap());
@@ -67,6 +67,8 @@ fn example_data_matches_the_full_run() {
                 worst = worst.max((x - y).abs() / y.abs());
             }
         }
+        frames += 1;
     }
-    println!("largest relative difference, trimmed vs full, all 61 frames: {worst:.2e}");
+    println!("largest relative difference, trimmed vs full, all {frames} frames: {worst:.2e}");
+    assert_eq!(frames, 61);
 }

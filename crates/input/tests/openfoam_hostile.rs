@@ -195,11 +195,10 @@ fn truncated_gzip_is_an_error() {
 
 #[test]
 fn real_file_truncations() {
-    let p = Path::new("/work/shared/data/room_fire/openfoam_1m/constant/polyMesh/owner.gz");
-    if !p.is_file() {
-        println!("skipped: {} is absent", p.display());
+    let Some(p) = sightline_testkit::shared_data("room_fire/openfoam_1m/constant/polyMesh/owner.gz") else {
         return;
-    }
+    };
+    let p = p.as_path();
     let raw = std::fs::read(p).unwrap();
     let mut d = flate2::read::GzDecoder::new(&raw[..]);
     let mut data = Vec::new();

@@ -1,22 +1,14 @@
-//! The OpenFOAM reader on the real room-fire runs in /work/shared (skipped when absent), checked
-//! against numbers the solver itself reported (the case README) and the mesh's known geometry.
+//! The OpenFOAM reader on the real room-fire runs in the shared data (`../shared/data/room_fire`
+//! beside the repository; skipped with a reason when absent, an error under CI), checked against
+//! numbers the solver itself reported (the case README) and the mesh's known geometry.
 use sightline_field::{Domain, SmokeFrame, SurfaceClass};
 use sightline_input::openfoam::{open, FoamOptions};
-use std::path::Path;
 
-const SHARED: &str = "/work/shared/data/room_fire";
-
+/// The case folder `room_fire/<name>`; a present folder without `constant/` is an error.
 fn case(name: &str) -> Option<std::path::PathBuf> {
-    let p = Path::new(SHARED).join(name);
-    if p.join("constant").is_dir() {
-        Some(p)
-    } else {
-        println!(
-            "skipped: {} is absent (real data lives only on the project machines)",
-            p.display()
-        );
-        None
-    }
+    let p = sightline_testkit::shared_data(&format!("room_fire/{name}"))?;
+    assert!(p.join("constant").is_dir(), "{} has no constant/ folder", p.display());
+    Some(p)
 }
 
 /// Soot mass in the room, Σ ρ Y V (kg).

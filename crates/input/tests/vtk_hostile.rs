@@ -1,7 +1,8 @@
 //! Hostile VTK input (testdata/bad/vtk): each file must give a clear error of the expected
 //! kind naming the file (and, for malformed data, the place) — never a panic, never an
 //! allocation of what a header claims. Plus truncation loops over good legacy (ASCII, binary)
-//! and XML files, and over a real foamToVTK file when /work/shared is present.
+//! and XML files, and over a real foamToVTK file when the shared data (`../shared/data` beside
+//! the repository) are present.
 use sightline_input::vtk::{open, parse_bytes, VtkOptions};
 use sightline_input::{InputError, Limits};
 use std::path::{Path, PathBuf};
@@ -191,11 +192,10 @@ fn truncation_loop_never_panics() {
 
 #[test]
 fn real_file_truncations() {
-    let p = Path::new("/work/shared/data/room_fire/vtk_1m/roomfire_1m_boundary_doors_t000.vtk");
-    if !p.is_file() {
-        println!("skipped: {} is absent", p.display());
+    let Some(p) = sightline_testkit::shared_data("room_fire/vtk_1m/roomfire_1m_boundary_doors_t000.vtk") else {
         return;
-    }
+    };
+    let p = p.as_path();
     let data = std::fs::read(p).unwrap();
     let lim = Limits::default();
     parse_bytes(p, &data, &lim).unwrap();

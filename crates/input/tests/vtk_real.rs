@@ -1,12 +1,16 @@
 //! The same room-fire runs read in two forms — native OpenFOAM and foamToVTK legacy binary —
 //! must give the same mesh and the same cell values: an independent check of both readers (two
-//! formats, two parsers, one truth). Skipped when /work/shared is absent.
+//! formats, two parsers, one truth). Reads the shared data (`../shared/data/room_fire` beside
+//! the repository); skipped with a reason when absent, an error under CI.
 use sightline_field::{Domain, PolyMesh, SmokeFrame};
 use sightline_input::openfoam::{self, FoamOptions};
 use sightline_input::vtk::{self, VtkOptions};
-use std::path::Path;
+use std::path::PathBuf;
 
-const SHARED: &str = "/work/shared/data/room_fire";
+/// `room_fire/<rel>` of the shared data, `None` (skipped) when absent.
+fn shared(rel: &str) -> Option<PathBuf> {
+    sightline_testkit::shared_data(&format!("room_fire/{rel}"))
+}
 
 fn poly(d: &Domain) -> &PolyMesh {
     match d {
@@ -22,13 +26,17 @@ fn split(f: SmokeFrame) -> (Vec<f32>, Vec<f32>) {
     }
 }
 
-fn compare(foam: &str, series: &str) {
-    let fdir = Path::new(SHARED).join(foam);
-    let vpath = Path::new(SHARED).join(series);
-    if !fdir.is_dir() || !vpath.is_file() {
-        println!("skipped: {} or {} is absent", fdir.display(), vpath.display());
-        return;
-    }
+/// Compares the OpenFOAM case `foam` with the VTK series `series` frame by frame; returns the
+/// VTK series (`None`: skipped) after checking that `frames` frames were compared.
+fn compare(foam: &str, series: &str, frames: usize) -> Option<PathBuf> {
+    let fdir = shared(foam)?;
+    let vpath = shared(series)?;
+    assert!(
+        fdir.is_dir() && vpath.is_file(),
+        "{} / {}",
+        fdir.display(),
+        vpath.display()
+    );
     let a = openfoam::open(&fdir, &FoamOptions::default()).unwrap();
     let t = std::time::Instant::now();
     let b = vtk::open(&vpath, &VtkOptions::default()).unwrap();
@@ -51,7 +59,7 @@ fn compare(foam: &str, series: &str) {
     assert!(worst_v <= 1e-9, "cell volumes differ by {worst_v} (relative)");
     let (sa, sb) = (&a.sources[0], &b.sources[0]);
     let mut worst = 0.0f64;
-    let mut compared = 0;
+    let (mut compared, mut frames_compared) = (0, 0);
     for (j, &t) in sb.info().times.iter().enumerate() {
         let i = sa
             .info()
@@ -76,21 +84,23 @@ fn compare(foam: &str, series: &str) {
             compared += 1;
         }
         println!("{series}: t = {t} s, VTK frame read in {dt:?}");
+        frames_compared += 1;
     }
     println!(
         "{series}: {} cells, {compared} values compared, worst value difference {worst:.1e} (relative), \
          worst centre difference {worst_c:.1e} m, worst volume difference {worst_v:.1e}",
         pa.cell_count()
     );
+    assert_eq!(frames_compared, frames, "{series}: VTK frames compared");
+    assert_eq!(compared, 2 * frames * pa.cell_count(), "{series}: values compared");
+    Some(vpath)
 }
 
 #[test]
 fn coarse_openfoam_and_vtk_agree() {
-    compare("openfoam_1m", "vtk_1m/roomfire_1m.vtk.series");
-    let vpath = Path::new(SHARED).join("vtk_1m/roomfire_1m.vtk.series");
-    if !vpath.is_file() {
+    let Some(vpath) = compare("openfoam_1m", "vtk_1m/roomfire_1m.vtk.series", 6) else {
         return;
-    }
+    };
     // The per-patch POLYDATA files name the VTK patches with OpenFOAM's face counts.
     let b = vtk::open(&vpath, &VtkOptions::default()).unwrap();
     let p = poly(&b.domain);
@@ -109,11 +119,9 @@ fn coarse_openfoam_and_vtk_agree() {
 
 #[test]
 fn production_openfoam_and_vtk_agree() {
-    compare("openfoam_0.5m", "vtk_0.5m/roomfire.vtk.series");
-    let vpath = Path::new(SHARED).join("vtk_0.5m/roomfire.vtk.series");
-    if !vpath.is_file() {
+    let Some(vpath) = compare("openfoam_0.5m", "vtk_0.5m/roomfire.vtk.series", 3) else {
         return;
-    }
+    };
     // One unnamed all-patch boundary file: the boundary is one wall patch with OpenFOAM's
     // 12,708 boundary faces.
     let b = vtk::open(&vpath, &VtkOptions::default()).unwrap();

@@ -2,16 +2,16 @@
 //! shaped like the room-fire case: a 30 × 30 × 10 m box of 0.5 m cells (60 × 60 × 20 hexes, and
 //! the same box split into 6 tetrahedra per hex), a camera at (0.5, 15, 2) m looking +x with
 //! 240 × 160 rays over a 60° horizontal field of view; and the real 0.5 m room-fire OpenFOAM mesh
-//! (71,640 hexes) where /work/shared/data is present. One thread; prints segments per second.
+//! (71,640 hexes) where the shared data (`../shared/data` beside the repository) are present.
+//! One thread; prints segments per second.
 //!
 //! Run: `cargo bench -p sightline-render --bench cell_walk`.
 use sightline_field::PolyMesh;
 use sightline_input::{openfoam, Limits};
-use sightline_render::testmesh::{BoxSpec, CellShape};
 use sightline_render::traverse::cell_walk::CellWalker;
 use sightline_render::traverse::poly_march::PolyMarcher;
 use sightline_render::Ray;
-use std::path::Path;
+use sightline_testkit::testmesh::{BoxSpec, CellShape};
 use std::time::Instant;
 
 /// CPU time of this thread (s) from /proc (Linux; clock ticks of 1/100 s), so the figure is per
@@ -119,14 +119,12 @@ fn main() {
     // Interior nodes moved by up to 10 % of a cell: warped faces, the face-triangle path.
     bench_generated("generated hex 60x60x20 jittered", CellShape::Hex, 0.1, false);
     // The real 0.5 m room-fire mesh (OpenFOAM), where the shared data are present.
-    let real = Path::new("/work/shared/data/room_fire/openfoam_0.5m");
-    if real.join("constant/polyMesh").is_dir() {
+    // Absent: `shared_data` prints the reason (and panics under CI, which always has the data).
+    if let Some(real) = sightline_testkit::shared_data("room_fire/openfoam_0.5m") {
         let t = Instant::now();
-        match openfoam::read_mesh(real, &[], &Limits::default()) {
+        match openfoam::read_mesh(&real, &[], &Limits::default()) {
             Ok((mesh, _)) => bench("room_fire openfoam_0.5m", &mesh, t.elapsed().as_secs_f64(), true),
             Err(e) => println!("room_fire openfoam_0.5m: not read: {e}"),
         }
-    } else {
-        println!("room_fire openfoam_0.5m: skipped ({} is absent)", real.display());
     }
 }

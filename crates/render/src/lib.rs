@@ -29,8 +29,6 @@ pub mod compose;
 pub mod optics;
 pub mod ray;
 pub mod table;
-#[doc(hidden)]
-pub mod testmesh;
 pub mod traverse;
 
 pub use ray::{Hit, Ray, Segment};

@@ -84,35 +84,39 @@ pub fn segment_weights(
     }
 }
 
-fn node_weights(mm: &MultiMesh, ray: &Ray, seg: &Segment, out: &mut Vec<(u32, f64)>) {
-    let (m, local) = mm.mesh_of_cell(seg.cell);
+/// The eight trilinear basis functions of rectilinear cell `cell` at point `p` (m): global node
+/// id and weight per corner (x fastest). The weights sum to 1; `p` is expected inside the cell.
+pub fn trilinear_basis(mm: &MultiMesh, cell: u32, p: [f64; 3]) -> [(u32, f64); 8] {
+    let (m, local) = mm.mesh_of_cell(cell);
     let grid = &mm.meshes()[m];
     let [nx, ny, _] = grid.cells();
-    let (i, j, k) = (local % nx, (local / nx) % ny, local / (nx * ny));
-    let x = grid.nodes(0);
-    let y = grid.nodes(1);
-    let z = grid.nodes(2);
+    let idx = [local % nx, (local / nx) % ny, local / (nx * ny)];
+    let mut f = [0.0f64; 3];
+    for a in 0..3 {
+        let n = grid.nodes(a);
+        f[a] = (p[a] - n[idx[a]]) / (n[idx[a] + 1] - n[idx[a]]);
+    }
+    let base = mm.node_offset(m);
+    std::array::from_fn(|c| {
+        let fu = if c & 1 == 1 { f[0] } else { 1.0 - f[0] };
+        let fv = if c & 2 == 2 { f[1] } else { 1.0 - f[1] };
+        let fs = if c & 4 == 4 { f[2] } else { 1.0 - f[2] };
+        let node = grid.node_index(idx[0] + (c & 1), idx[1] + ((c >> 1) & 1), idx[2] + ((c >> 2) & 1));
+        (base + node as u32, fu * fv * fs)
+    })
+}
+
+fn node_weights(mm: &MultiMesh, ray: &Ray, seg: &Segment, out: &mut Vec<(u32, f64)>) {
     let h = seg.length();
     let mid = 0.5 * (seg.t0 + seg.t1);
     let off = 0.5 * h / 3f64.sqrt();
-    let base = mm.node_offset(m);
-    let mut w = [0.0f64; 8];
+    let mut w = [(0u32, 0.0f64); 8];
     for t in [mid - off, mid + off] {
-        let p = ray.at(t);
-        let u = (p[0] - x[i]) / (x[i + 1] - x[i]);
-        let v = (p[1] - y[j]) / (y[j + 1] - y[j]);
-        let s = (p[2] - z[k]) / (z[k + 1] - z[k]);
-        for (c, wc) in w.iter_mut().enumerate() {
-            let fu = if c & 1 == 1 { u } else { 1.0 - u };
-            let fv = if c & 2 == 2 { v } else { 1.0 - v };
-            let fs = if c & 4 == 4 { s } else { 1.0 - s };
-            *wc += 0.5 * h * fu * fv * fs;
+        for (acc, (node, b)) in w.iter_mut().zip(trilinear_basis(mm, seg.cell, ray.at(t))) {
+            *acc = (node, acc.1 + 0.5 * h * b);
         }
     }
-    for (c, &wc) in w.iter().enumerate() {
-        let node = grid.node_index(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
-        out.push((base + node as u32, wc));
-    }
+    out.extend_from_slice(&w);
 }
 
 /// Sorts `pairs` by id and sums the weights of equal ids, in place.

@@ -6,9 +6,9 @@
 //! cell (the union of the merged hexes, checked on the lattice).
 use proptest::prelude::*;
 use sightline_field::PolyMesh;
-use sightline_render::testmesh::{box_exit, merge_cells, slab_length, BoxSpec, CellShape};
 use sightline_render::traverse::cell_walk::CellWalker;
 use sightline_render::{Ray, Segment};
+use sightline_testkit::testmesh::{box_exit, merge_cells, slab_length, BoxSpec, CellShape};
 use std::sync::OnceLock;
 
 const LO: [f64; 3] = [0.0, 0.0, 0.0];

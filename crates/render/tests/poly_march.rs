@@ -6,11 +6,11 @@
 //! cells) the mean error against the walker shrinks at least by a factor 0.7 per halving of the
 //! step; on tetrahedra a linear field stays within gradient × cell diagonal × chord of the walker.
 use sightline_field::{Domain, PolyMesh, SurfaceClass};
-use sightline_render::testmesh::{box_exit, BoxSpec, CellShape};
 use sightline_render::traverse::cell_walk::CellWalker;
 use sightline_render::traverse::poly_march::PolyMarcher;
 use sightline_render::traverse::{Method, TraceError, Tracer};
 use sightline_render::{Ray, Segment};
+use sightline_testkit::testmesh::{box_exit, BoxSpec, CellShape};
 
 const LO: [f64; 3] = [0.0, 0.0, 0.0];
 const HI: [f64; 3] = [3.0, 2.5, 2.0];

@@ -6,9 +6,9 @@
 //! relative on τ and on the hit distance; away from edges and vertices the cell sequences match.
 use proptest::prelude::*;
 use sightline_field::{Domain, MultiMesh, RectGrid};
-use sightline_render::testmesh::{BoxSpec, CellShape};
 use sightline_render::traverse::{Method, Tracer};
 use sightline_render::{Ray, Segment};
+use sightline_testkit::testmesh::{BoxSpec, CellShape};
 use std::sync::OnceLock;
 
 /// Stretched axes (non-uniform spacing).

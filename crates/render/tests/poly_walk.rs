@@ -5,10 +5,10 @@
 //! in z, the box side a ray leaves by. Tolerance: 1e-9 relative (plus 1e-12 m absolute).
 use proptest::prelude::*;
 use sightline_field::{Domain, PolyMesh, SurfaceClass};
-use sightline_render::testmesh::{box_exit, slab_length, BoxSpec, CellShape};
 use sightline_render::traverse::cell_walk::CellWalker;
 use sightline_render::traverse::{Method, TraceError, Tracer};
 use sightline_render::{Hit, Ray, Segment};
+use sightline_testkit::testmesh::{box_exit, slab_length, BoxSpec, CellShape};
 use std::sync::OnceLock;
 
 const LO: [f64; 3] = [0.0, 0.0, 0.0];

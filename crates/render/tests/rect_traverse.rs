@@ -2,7 +2,7 @@
 //! (exact voxel stepping and the paper's fixed step) by one shared tester.
 use proptest::prelude::*;
 use sightline_field::{Domain, Location, MultiMesh, Opening, RectGrid, Surface, SurfaceClass};
-use sightline_render::optics::opacity;
+use sightline_render::optics::{opacity, transmission};
 use sightline_render::table::{optical_depth_direct, RayTable};
 use sightline_render::traverse::{Method, Tracer};
 use sightline_render::{camera, Ray, Segment};
@@ -305,7 +305,8 @@ fn grid_strategy() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>)> {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
-    /// Segments are contiguous, increasing, sum to the chord through the box, and 0 ≤ T ≤ 1.
+    /// Segments are contiguous, increasing, sum to the chord through the box, and in a uniform
+    /// medium the transmission from the segments is Bouguer's exp(−α·chord) of the analytic chord.
     #[test]
     fn segments_tile_the_chord((x, y, z) in grid_strategy(), o in prop::array::uniform3(0.0f64..1.0),
                                d in prop::array::uniform3(-1.0f64..1.0), snap in 0usize..4) {
@@ -328,8 +329,55 @@ proptest! {
         }).fold(f64::INFINITY, f64::min);
         prop_assert!((hit.t - chord).abs() <= 1e-9 * (1.0 + chord));
         check_segments(&segs, hit.t, true);
-        let t = segs.iter().map(|s| s.length() * 0.3).sum::<f64>();
-        let tr_ = (-t).exp();
-        prop_assert!((0.0..=1.0).contains(&tr_));
+        let alpha = 0.3;
+        let tau = segs.iter().map(|s| s.length() * alpha).sum::<f64>();
+        let want = (-alpha * chord).exp();
+        prop_assert!(
+            (transmission(tau) - want).abs() <= 1e-9 * want,
+            "T = {} from the segments, exp(-α·chord) = {want}", transmission(tau)
+        );
+    }
+
+    /// Issue 9: the transmission of a ray split at an interior point is the product of the
+    /// transmissions of its two parts, the second traced afresh from the split point, in a
+    /// medium whose α differs from cell to cell (a restart sees the same cells with the same
+    /// lengths as the continuing ray). Also τ₂ and the hit distance of the second part add up.
+    #[test]
+    fn issue_9_split_ray_transmission_is_the_product_of_its_parts(
+        (x, y, z) in grid_strategy(), o in prop::array::uniform3(0.0f64..1.0),
+        d in prop::array::uniform3(-1.0f64..1.0), frac in 0.05f64..0.95) {
+        prop_assume!(d.iter().map(|c| c * c).sum::<f64>() > 1e-6);
+        let g = RectGrid::new("p", x, y, z).unwrap();
+        let (lo, hi) = (g.min(), g.max());
+        let origin = [0, 1, 2].map(|a| lo[a] + o[a] * (hi[a] - lo[a]));
+        let dom = Domain::Rectilinear(MultiMesh::new(vec![g], vec![], vec![]).unwrap());
+        let tr = Tracer::new(&dom, Method::Exact).unwrap();
+        // α from 0.05 to 1.25 1/m, scrambled over the cell ids.
+        let alpha = |cell: u32| 0.05 + 0.1 * ((cell as u64 * 7919 + 3) % 13) as f64;
+        let ray = Ray::new(origin, d).unwrap();
+        let (mut full, mut rest) = (Vec::new(), Vec::new());
+        let hit = tr.trace(&ray, &mut full).unwrap();
+        // An origin on the boundary, leaving at once, has no interior point to split at.
+        prop_assume!(hit.t > 1e-6);
+        let s = frac * hit.t;
+        let tau_full: f64 = full.iter().map(|g| g.length() * alpha(g.cell)).sum();
+        // First part: the full ray's segments cut at s.
+        let tau_a: f64 = full
+            .iter()
+            .map(|g| (g.t1.min(s) - g.t0).max(0.0) * alpha(g.cell))
+            .sum();
+        // Second part: a new ray from the split point, same direction.
+        let second = Ray::new(ray.at(s), ray.dir).unwrap();
+        let hit_b = tr.trace(&second, &mut rest).unwrap();
+        check_segments(&rest, hit_b.t, true);
+        prop_assert!((s + hit_b.t - hit.t).abs() <= 1e-9 * (1.0 + hit.t), "{s} + {} vs {}", hit_b.t, hit.t);
+        let tau_b: f64 = rest.iter().map(|g| g.length() * alpha(g.cell)).sum();
+        prop_assert!(tau_b > 0.0 && tau_a > 0.0);
+        let (t_full, t_parts) = (transmission(tau_full), transmission(tau_a) * transmission(tau_b));
+        prop_assert!(
+            (t_full - t_parts).abs() <= 1e-9 * t_full,
+            "T = {t_full} whole, {t_parts} = {} · {} in parts (split at {s} of {})",
+            transmission(tau_a), transmission(tau_b), hit.t
+        );
     }
 }

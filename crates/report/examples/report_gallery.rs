@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         out.join("lambda.svg"),
         &times,
         &lambda,
-        LambdaMarks::find(&times, &lambda),
+        sightline_analysis::peak_and_dip(&times, &lambda),
     )?;
     plot_opacity_series(
         out.join("opacity.png"),

@@ -3,7 +3,8 @@
 //! Role: turn plain slices (images, per-frame numbers, mid-plane fields) into files: NumPy
 //! `.npy` arrays, PNG images, CSV and JSON tables, line plots (PNG + SVG, the paper's Fig. 6a),
 //! contour maps with a colour bar (Fig. 5), image grids (Fig. 4) and animations (APNG, MP4 via
-//! ffmpeg). It depends on no other sightline crate.
+//! ffmpeg). [`FolderSink`] is the job's sink that writes a whole run as a folder of these files
+//! (`sightline-job` gives it the results; this crate computes none).
 //!
 //! Invariants, for every writer:
 //! - **Atomic**: data goes to a temporary file in the output's directory, which is fsynced and
@@ -35,6 +36,7 @@ mod anim;
 mod atomic;
 mod contour;
 mod error;
+mod folder;
 mod font;
 mod grid;
 mod image;
@@ -47,6 +49,7 @@ pub use anim::{write_apng, write_mp4_if_ffmpeg, write_mp4_with};
 pub use atomic::{atomic_write, AtomicFile};
 pub use contour::{write_contour_png, Colormap, ContourPlot, NO_DATA_COLOR};
 pub use error::{ReportError, Result};
+pub use folder::{frame_stem, normalize, FolderError, FolderSink};
 pub use font::FONT_FAMILY;
 pub use grid::{write_image_grid_png, Tile};
 pub use image::{
@@ -55,8 +58,8 @@ pub use image::{
 };
 pub use npy::{write_npy_f32, write_npy_f32_nd, write_npy_f64_nd};
 pub use plot::{
-    plot_lambda, plot_opacity_series, write_line_plot_png, write_line_plot_svg, LambdaMarks, LinePlot, Mark, Series,
+    plot_lambda, plot_opacity_series, write_line_plot_png, write_line_plot_svg, LinePlot, Mark, Series,
     DEFAULT_PLOT_SIZE,
 };
 pub use read::read_png_rgb8;
-pub use table::{write_csv_columns, write_frames_csv, write_json, FrameRow, FRAMES_CSV_HEADER};
+pub use table::{csv_field, write_csv, write_csv_columns, write_frames_csv, write_json, FrameRow, FRAMES_CSV_HEADER};

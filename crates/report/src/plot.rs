@@ -6,6 +6,7 @@
 //! gives equal bytes. Times are in s on the x axis. Non-finite points are left out, breaking the
 //! line there. Axis ranges come from the finite data (or are given).
 
+use sightline_analysis::Mark as SeriesMark;
 use std::path::Path;
 
 use plotters::coord::Shift;
@@ -61,43 +62,6 @@ pub struct LinePlot<'a> {
 
 /// Default plot size, pixels.
 pub const DEFAULT_PLOT_SIZE: (u32, u32) = (800, 500);
-
-/// The points A (global maximum of λ) and B (minimum of λ after A) of the paper's Fig. 6a.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LambdaMarks {
-    /// (time s, λ) of the global maximum (first one if tied).
-    pub a: (f64, f64),
-    /// (time s, λ) of the smallest λ after A (first one if tied); `None` if A is the last point.
-    pub b: Option<(f64, f64)>,
-}
-
-impl LambdaMarks {
-    /// Finds A and B in a λ(t) series, ignoring non-finite values. B is the minimum over all
-    /// points after A (the paper's B at t = 200 s after A at t = 135 s, before λ climbs back).
-    /// Returns `None` if the lengths differ or no point is finite.
-    pub fn find(times: &[f64], lambda: &[f64]) -> Option<LambdaMarks> {
-        if times.len() != lambda.len() {
-            return None;
-        }
-        let finite = |i: &usize| times[*i].is_finite() && lambda[*i].is_finite();
-        let ia = (0..lambda.len())
-            .filter(finite)
-            .fold(None, |best: Option<usize>, i| match best {
-                Some(b) if lambda[b] >= lambda[i] => Some(b),
-                _ => Some(i),
-            })?;
-        let ib = (ia + 1..lambda.len())
-            .filter(finite)
-            .fold(None, |best: Option<usize>, i| match best {
-                Some(b) if lambda[b] <= lambda[i] => Some(b),
-                _ => Some(i),
-            });
-        Some(LambdaMarks {
-            a: (times[ia], lambda[ia]),
-            b: ib.map(|i| (times[i], lambda[i])),
-        })
-    }
-}
 
 fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     values.filter(|v| v.is_finite()).fold(None, |r, v| match r {
@@ -309,27 +273,25 @@ pub fn write_line_plot_svg(path: impl AsRef<Path>, plot: &LinePlot) -> Result<()
 }
 
 /// The paper's Fig. 6a: image standard deviation λ against time (s), with the global maximum A
-/// and the following minimum B marked and labelled ("A (t = 135 s)"). Writes both PNG and SVG.
+/// and the following minimum B (from `sightline_analysis::peak_and_dip`) marked and labelled
+/// ("A (t = 135 s)"). Writes both PNG and SVG.
 pub fn plot_lambda(
     path_png: impl AsRef<Path>,
     path_svg: impl AsRef<Path>,
     times: &[f64],
     lambda: &[f64],
-    marks: Option<LambdaMarks>,
+    marks: Option<(SeriesMark, Option<SeriesMark>)>,
 ) -> Result<()> {
     let mut m = Vec::new();
-    if let Some(lm) = marks {
-        m.push(Mark {
-            label: format!(" A (t = {} s)", fmt_time(lm.a.0)),
-            x: lm.a.0,
-            y: lm.a.1,
-        });
-        if let Some(b) = lm.b {
-            m.push(Mark {
-                label: format!(" B (t = {} s)", fmt_time(b.0)),
-                x: b.0,
-                y: b.1,
-            });
+    if let Some((a, b)) = marks {
+        for (name, mark) in [("A", Some(a)), ("B", b)] {
+            if let Some(mark) = mark {
+                m.push(Mark {
+                    label: format!(" {name} (t = {} s)", fmt_time(mark.time_s)),
+                    x: mark.time_s,
+                    y: mark.value,
+                });
+            }
         }
     }
     let plot = LinePlot {

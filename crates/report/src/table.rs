@@ -33,17 +33,20 @@ pub const FRAMES_CSV_HEADER: &str = "frame,time_s,mean_opacity,std_opacity,obscu
 /// Writes per-frame statistics: header [`FRAMES_CSV_HEADER`], then one line per row, every float
 /// with 6 decimals (`{:.6}`), e.g. `3,1.500000,0.250000,0.100000,0.125000`.
 pub fn write_frames_csv(path: impl AsRef<Path>, rows: &[FrameRow]) -> Result<()> {
-    atomic_write_as(path.as_ref(), "writing CSV", |w| {
-        writeln!(w, "{FRAMES_CSV_HEADER}")?;
-        for r in rows {
-            writeln!(
-                w,
-                "{},{:.6},{:.6},{:.6},{:.6}",
-                r.frame, r.time_s, r.mean_opacity, r.std_opacity, r.obscured_fraction
-            )?;
-        }
-        Ok(())
-    })
+    let header: Vec<&str> = FRAMES_CSV_HEADER.split(',').collect();
+    let rows: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.frame.to_string(),
+                format!("{:.6}", r.time_s),
+                format!("{:.6}", r.mean_opacity),
+                format!("{:.6}", r.std_opacity),
+                format!("{:.6}", r.obscured_fraction),
+            ]
+        })
+        .collect();
+    write_csv(path, &header, &rows)
 }
 
 /// Writes a table of equally long numeric columns: a header of the names, then one line per row,
@@ -68,20 +71,48 @@ pub fn write_csv_columns(path: impl AsRef<Path>, columns: &[(&str, &[f64])], dec
             ));
         }
     }
+    let names: Vec<&str> = columns.iter().map(|c| c.0).collect();
+    let rows: Vec<Vec<String>> = (0..rows)
+        .map(|i| {
+            columns
+                .iter()
+                .map(|(_, col)| format!("{:.decimals$}", col.get(i).copied().unwrap_or(f64::NAN)))
+                .collect()
+        })
+        .collect();
+    write_csv(path, &names, &rows)
+}
+
+/// A CSV field: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+pub fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\"")).into()
+    } else {
+        s.into()
+    }
+}
+
+/// Writes a CSV table: the header line, then one line per row. Fields are given as text (the
+/// caller fixes the number format, e.g. `{:.6}`) and quoted where they need it ([`csv_field`]);
+/// every row must have as many fields as the header.
+pub fn write_csv(path: impl AsRef<Path>, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
+    let path = path.as_ref();
+    if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != header.len()) {
+        return Err(ReportError::input(
+            path,
+            format!(
+                "CSV row {i} has {} fields, expected {} like the header",
+                r.len(),
+                header.len()
+            ),
+        ));
+    }
     atomic_write_as(path, "writing CSV", |w| {
-        let names: Vec<&str> = columns.iter().map(|c| c.0).collect();
-        writeln!(w, "{}", names.join(","))?;
-        let mut line = String::new();
-        for i in 0..rows {
-            line.clear();
-            for (k, (_, col)) in columns.iter().enumerate() {
-                if k > 0 {
-                    line.push(',');
-                }
-                let v = col.get(i).copied().unwrap_or(f64::NAN);
-                line.push_str(&format!("{v:.decimals$}"));
-            }
-            writeln!(w, "{line}")?;
+        let line =
+            |fields: &mut dyn Iterator<Item = &str>| -> String { fields.map(csv_field).collect::<Vec<_>>().join(",") };
+        writeln!(w, "{}", line(&mut header.iter().copied()))?;
+        for r in rows {
+            writeln!(w, "{}", line(&mut r.iter().map(String::as_str)))?;
         }
         Ok(())
     })

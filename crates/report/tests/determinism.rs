@@ -43,7 +43,7 @@ fn write_all(dir: &Path) {
         dir.join("lambda.svg"),
         &times,
         &lambda,
-        LambdaMarks::find(&times, &lambda),
+        sightline_analysis::peak_and_dip(&times, &lambda),
     )
     .unwrap();
     plot_opacity_series(dir.join("op.png"), dir.join("op.svg"), &times, &mean, &mean).unwrap();

@@ -20,7 +20,7 @@ fn line_plots_with_awkward_data() {
     for (k, (t, l)) in cases.iter().enumerate() {
         let png = dir.path().join(format!("l{k}.png"));
         let svg = dir.path().join(format!("l{k}.svg"));
-        let r = plot_lambda(&png, &svg, t, l, LambdaMarks::find(t, l));
+        let r = plot_lambda(&png, &svg, t, l, sightline_analysis::peak_and_dip(t, l));
         match r {
             Ok(()) => assert!(png.exists() && svg.exists(), "case {k}"),
             Err(e) => {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use common::{decode_png, png_chunks, scratch};
 use sightline_report::{
     plot_lambda, plot_opacity_series, write_contour_png, write_image_grid_png, write_line_plot_png, Colormap,
-    ContourPlot, LambdaMarks, LinePlot, ReportError, Series, Tile, DEFAULT_PLOT_SIZE,
+    ContourPlot, LinePlot, ReportError, Series, Tile, DEFAULT_PLOT_SIZE,
 };
 
 /// A λ(t) curve shaped like the paper's Fig. 6a: rise to a peak at 135 s, a dip to 200 s, slow
@@ -45,20 +45,13 @@ fn dark_pixels(rgb: &[u8]) -> usize {
 }
 
 #[test]
-fn lambda_marks_find_a_and_b() {
+fn lambda_marks_of_the_paper_like_curve() {
     let (t, l) = paper_like_lambda();
-    let m = LambdaMarks::find(&t, &l).unwrap();
-    assert_eq!(m.a, (135.0, 0.45));
-    let b = m.b.unwrap();
-    assert_eq!(b.0, 200.0);
-    assert!((b.1 - 0.30).abs() < 1e-12);
-    // Non-finite values are ignored; A as last point has no B; mismatched lengths give None.
-    assert_eq!(
-        LambdaMarks::find(&[0.0, 1.0, 2.0], &[f64::NAN, 0.1, 0.2]),
-        Some(LambdaMarks { a: (2.0, 0.2), b: None })
-    );
-    assert_eq!(LambdaMarks::find(&[0.0], &[]), None);
-    assert_eq!(LambdaMarks::find(&[0.0], &[f64::NAN]), None);
+    let (a, b) = sightline_analysis::peak_and_dip(&t, &l).unwrap();
+    assert_eq!((a.time_s, a.value), (135.0, 0.45));
+    let b = b.unwrap();
+    assert_eq!(b.time_s, 200.0);
+    assert!((b.value - 0.30).abs() < 1e-12);
 }
 
 #[test]
@@ -66,7 +59,7 @@ fn lambda_plot_png_and_svg() {
     let dir = scratch();
     let (t, l) = paper_like_lambda();
     let (png_path, svg_path) = (dir.path().join("lambda.png"), dir.path().join("lambda.svg"));
-    plot_lambda(&png_path, &svg_path, &t, &l, LambdaMarks::find(&t, &l)).unwrap();
+    plot_lambda(&png_path, &svg_path, &t, &l, sightline_analysis::peak_and_dip(&t, &l)).unwrap();
     keep(&png_path);
     keep(&svg_path);
     let (w, h, color, px) = decode_png(&png_path);
@@ -166,7 +159,7 @@ fn opacity_series_plot() {
 fn plots_are_deterministic() {
     let dir = scratch();
     let (t, l) = paper_like_lambda();
-    let m = LambdaMarks::find(&t, &l);
+    let m = sightline_analysis::peak_and_dip(&t, &l);
     let out = |n: &str| dir.path().join(n);
     plot_lambda(out("a.png"), out("a.svg"), &t, &l, m).unwrap();
     plot_lambda(out("b.png"), out("b.svg"), &t, &l, m).unwrap();

@@ -38,7 +38,6 @@ mod plot3d;
 mod slice;
 mod smoke3d;
 mod smv;
-pub mod writer;
 
 pub use binary::{Endian, NamedBy};
 pub use geometry::{build_domain, DomainStats};

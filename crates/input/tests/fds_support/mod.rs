@@ -1,7 +1,7 @@
 //! Shared helpers of the FDS tests: temporary case folders and synthetic cases written with
-//! `sightline_input::fds::writer` (layouts per shared/formats/fds.md).
+//! `sightline_testkit::fds_writer` (layouts per shared/formats/fds.md).
 #![allow(dead_code)]
-use sightline_input::fds::writer::{self, MeshSpec, SmvWriter};
+use sightline_testkit::fds_writer::{self, MeshSpec, SmvWriter};
 use std::path::{Path, PathBuf};
 
 /// A temporary folder removed on drop.
@@ -104,7 +104,7 @@ pub fn write_slice(dir: &Tmp, file: &str, m: &MeshSpec, b: [i32; 6], cell: bool,
             )
         })
         .collect();
-    dir.write(file, writer::slice_file(label, "short", units, b, &frames))
+    dir.write(file, fds_writer::slice_file(label, "short", units, b, &frames))
 }
 
 /// Full-mesh bounds.
@@ -128,9 +128,9 @@ pub fn write_s3d(dir: &Tmp, file: &str, m: &MeshSpec, nframes: usize, byte: impl
         }
         frames.push((f as f32 * 1.5, b, false));
     }
-    let (bytes, sz) = writer::smoke3d_file(c, &frames, writer::EmptyFrame::EmptyRecord);
+    let (bytes, sz) = fds_writer::smoke3d_file(c, &frames, fds_writer::EmptyFrame::EmptyRecord);
     dir.write(file, bytes);
-    dir.write(&format!("{file}.sz"), writer::sz_file(&sz));
+    dir.write(&format!("{file}.sz"), fds_writer::sz_file(&sz));
 }
 
 /// A `.smv` with the given meshes and entries.

@@ -1,5 +1,6 @@
 //! The saved ray table: a key that hashes everything the table depends on (camera, method,
-//! data location, mesh geometry and solids), and the file layout `ray_table.bin`.
+//! data location, mesh geometry and solids), the byte layout of `ray_table.bin`, and the
+//! [`TableCache`] a front-end offers the job to load a table saved by an earlier run.
 //!
 //! Layout: `u64` length of the table bytes, the table ([`RayTable::to_bytes`]), then per pixel
 //! its hit: `t` f64, surface u32, class u8, normal 3 × f64, little-endian.
@@ -53,6 +54,14 @@ pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &D
         h.update(format!("{}:{:?};", s.name, s.class).as_bytes());
     }
     h.finalize().into()
+}
+
+/// Where a job may find a ray table saved by an earlier run (the job itself reads and writes no
+/// files; a folder of files is one such cache).
+pub trait TableCache {
+    /// The bytes saved by an earlier run, if any ([`encode_table`]'s layout); the job checks
+    /// the key inside them.
+    fn load(&self) -> Option<Vec<u8>>;
 }
 
 const HIT_BYTES: usize = 8 + 4 + 1 + 24;

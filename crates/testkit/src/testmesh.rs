@@ -1,7 +1,7 @@
-//! Test support: generated polyhedral box meshes (hexahedra, wedges, tetrahedra) in
-//! OpenFOAM's face-based form, for tests and benches of the polyhedral traversals.
+//! Generated polyhedral box meshes (hexahedra, wedges, tetrahedra) in OpenFOAM's face-based
+//! form, for the tests and benches of the polyhedral traversals (`sightline-render`).
 //!
-//! Not part of the stable API (hidden from the docs). Invariants of every mesh made here: the
+//! Invariants of every mesh made here: the
 //! cells tile the axis-aligned box spanned by the node coordinates `xs × ys × zs` exactly
 //! (conforming: every internal face is shared by exactly two cells), internal faces come
 //! first, then six patches in the order `xmin, xmax, ymin, ymax, zmin, zmax`, patch `p` using

@@ -2,8 +2,8 @@
 //! the source (nearest frame, or linear interpolation between the two around a time).
 //!
 //! Units: s. Invariant: picks are in increasing output order; `ordinal` numbers the outputs.
-use crate::error::{RunError, SceneError};
-use crate::scene::{FrameSpec, Plan};
+use crate::error::JobError;
+use crate::plan::{FrameSpec, Plan};
 
 /// One output frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,19 +30,12 @@ pub fn nearest(times: &[f64], t: f64) -> usize {
 }
 
 /// The frames a plan asks for, given the source's frame times.
-pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, RunError> {
-    let err = |key: &str, message: String| -> RunError {
-        SceneError::Value {
-            path: plan.scene_path.clone(),
-            key: key.into(),
-            message,
-        }
-        .into()
-    };
+pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, JobError> {
+    let err = |key: &str, message: String| plan.bad(key, message);
     if times.is_empty() {
         return Err(err(
             "data",
-            format!("{}: the smoke source has no frames", plan.data_path.display()),
+            format!("{}: the smoke source has no frames", plan.data.path.display()),
         ));
     }
     let (first, last) = (times[0], times[times.len() - 1]);
@@ -119,38 +112,56 @@ pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, RunEr
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sightline_render::camera::{Aim, Camera, Viewport};
 
-    fn plan(frames: &str) -> Plan {
-        let text = format!(
-            "[data]\npath = \"case.smv\"\n[camera]\neye = [0.5, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nresolution = [4, 4]\n[frames]\n{frames}\n"
-        );
-        Plan::from_str(&text, Path::new("scene.toml")).unwrap()
+    fn plan(frames: FrameSpec) -> Plan {
+        let camera = Camera::new(
+            [0.5, 0.5, 0.5],
+            Aim::Direction([1.0, 0.0, 0.0]),
+            [0.0, 0.0, 1.0],
+            Viewport::VerticalFov { degrees: 60.0 },
+            [4, 4],
+        )
+        .unwrap();
+        let mut p = Plan::new("case.smv", camera);
+        p.frames = frames;
+        p
     }
-    use std::path::Path;
+
+    fn range(start_s: f64, end_s: f64, stride: usize) -> FrameSpec {
+        FrameSpec::Range { start_s, end_s, stride }
+    }
+
+    fn times(times_s: &[f64], interpolate: bool) -> FrameSpec {
+        FrameSpec::Times {
+            times_s: times_s.to_vec(),
+            interpolate,
+        }
+    }
 
     const TIMES: [f64; 6] = [0.0, 5.0, 10.0, 15.0, 20.0, 25.0];
 
     #[test]
     fn range_and_stride() {
-        let p = select_frames(&plan("start_s = 4.0\nend_s = 21.0\nstride = 2"), &TIMES).unwrap();
+        let p = select_frames(&plan(range(4.0, 21.0, 2)), &TIMES).unwrap();
         assert_eq!(
             p.iter().map(|p| (p.ordinal, p.index)).collect::<Vec<_>>(),
             vec![(0, 1), (1, 3)]
         );
-        assert_eq!(select_frames(&plan(""), &TIMES).unwrap().len(), 6);
-        assert!(select_frames(&plan("start_s = 30.0\nend_s = 40.0"), &TIMES).is_err());
+        assert_eq!(select_frames(&plan(FrameSpec::all()), &TIMES).unwrap().len(), 6);
+        assert!(select_frames(&plan(range(30.0, 40.0, 1)), &TIMES).is_err());
     }
 
     #[test]
     fn nearest_times_and_interpolation() {
-        let p = select_frames(&plan("times_s = [7.4, 7.6, 100.0]"), &TIMES).unwrap();
+        let p = select_frames(&plan(times(&[7.4, 7.6, 100.0], false)), &TIMES).unwrap();
         assert_eq!(p.iter().map(|p| p.index).collect::<Vec<_>>(), vec![1, 2, 5]);
         assert_eq!(p[0].time_s, 5.0);
-        let p = select_frames(&plan("times_s = [7.5, 10.0]\ninterpolate = true"), &TIMES).unwrap();
+        let p = select_frames(&plan(times(&[7.5, 10.0], true)), &TIMES).unwrap();
         assert_eq!((p[0].index, p[0].blend), (1, Some((2, 0.5))));
         assert_eq!(p[0].time_s, 7.5);
         assert_eq!((p[1].index, p[1].blend), (2, None));
-        assert!(select_frames(&plan("times_s = [30.0]\ninterpolate = true"), &TIMES).is_err());
+        assert!(select_frames(&plan(times(&[30.0], true)), &TIMES).is_err());
     }
 
     #[test]

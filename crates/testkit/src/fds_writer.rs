@@ -1,8 +1,9 @@
 //! Writers of FDS-format files, for tests, fixtures and fuzz seeds (FDS cannot run here).
+//! Used by the tests of `sightline-input` (`crates/input/tests/fds_*.rs`).
 //!
 //! Role: produce `.sf`, `.s3d`, `.s3d.sz`, `.q` bytes and `.smv` text laid out as FDS writes
 //! them (fds.md §2–§5; Fortran unformatted sequential records, little-endian). The slice writer
-//! reproduces real FDS 6.7.9 files byte for byte (checked in `tests/fds_real.rs`).
+//! reproduces real FDS 6.7.9 files byte for byte (checked in `crates/input/tests/fds_real.rs`).
 //!
 //! Invariants: output is deterministic; numbers are formatted with FDS's Fortran edit
 //! descriptors where the reader depends on them (F14.5 node coordinates, I5/I6 integers).

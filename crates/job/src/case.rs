@@ -1,0 +1,376 @@
+//! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file)
+//! and VTK (a file or series), for rendering and for inspection alike, and the choice of the
+//! smoke source a plan names.
+//!
+//! [`CaseReport`] is the one description of a case for every format: the common facts (format,
+//! bounds, meshes, patches, smoke sources with their frames, warnings) plus, for FDS, the
+//! detailed inspection of the `.smv` (every obstruction, vent, slice, SMOKE3D and Plot3D entry
+//! with ranges). Units: m, s.
+use crate::error::JobError;
+use crate::plan::{DataSpec, SourceChoice};
+use serde::Serialize;
+use sightline_field::Domain;
+use sightline_input::{fds, Case, FieldOptions, FrameReader, InputError, Limits, SourceKind};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The input format of a path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// An FDS `.smv`.
+    Fds,
+    /// An OpenFOAM case folder or `.foam` file.
+    OpenFoam,
+    /// A VTK file or series.
+    Vtk,
+}
+
+impl Format {
+    /// The format of `path`, from its extension or from being a folder.
+    pub fn of(path: &Path) -> Format {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        if ext == "smv" {
+            Format::Fds
+        } else if path.is_dir() || ext == "foam" {
+            Format::OpenFoam
+        } else {
+            Format::Vtk
+        }
+    }
+}
+
+/// Opens the case `data` names, whatever its format. `origin` names the settings' file in
+/// messages.
+pub fn open(data: &DataSpec, origin: Option<&Path>) -> Result<Case, JobError> {
+    let path = &data.path;
+    let limits = Limits::default();
+    if Format::of(path) == Format::Fds {
+        let prefer = data.source.map(|s| match s {
+            SourceChoice::Slice3d => SourceKind::FdsSlice3d,
+            SourceChoice::Smoke3dDensity => SourceKind::FdsSmoke3dDensity,
+            SourceChoice::Smoke3d => SourceKind::FdsSmoke3d,
+            SourceChoice::Plot3d => SourceKind::FdsPlot3d,
+        });
+        let options = fds::FdsOptions {
+            missing_mesh_as_clear: data.missing_mesh_as_clear,
+            limits,
+            prefer,
+        };
+        return Ok(fds::open(path, &options)?);
+    }
+    if data.source.is_some() {
+        return Err(JobError::setting(
+            origin,
+            "data.source",
+            "source kinds apply to FDS cases (.smv) only",
+        ));
+    }
+    let names = &data.field_names;
+    let options = FieldOptions {
+        density: names.density.clone(),
+        soot_mass_fraction: names.soot_mass_fraction.clone(),
+        extinction: names.extinction.clone(),
+        soot_density: names.soot_density.clone(),
+        patch_classes: data.patch_classes.clone(),
+        limits,
+    };
+    Ok(match Format::of(path) {
+        Format::OpenFoam => sightline_input::openfoam::open(path, &options)?,
+        _ => sightline_input::vtk::open(path, &options)?,
+    })
+}
+
+/// The smoke source `data.quantity` names (its label or the label's suffix, case-insensitive),
+/// else the first, best one. The error lists what exists.
+pub fn select_source<'c>(
+    data: &DataSpec,
+    origin: Option<&Path>,
+    case: &'c Case,
+) -> Result<&'c dyn FrameReader, JobError> {
+    if case.sources.is_empty() {
+        return Err(InputError::Request {
+            message: format!(
+                "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
+                data.path.display()
+            ),
+        }
+        .into());
+    }
+    let Some(q) = &data.quantity else {
+        return Ok(case.sources[0].as_ref());
+    };
+    let want = q.to_ascii_uppercase();
+    case.sources
+        .iter()
+        .find(|s| {
+            let label = s.info().label.to_ascii_uppercase();
+            label == want || label.ends_with(&want)
+        })
+        .map(|s| s.as_ref())
+        .ok_or_else(|| {
+            let available: Vec<String> = case.sources.iter().map(|s| format!("'{}'", s.info().label)).collect();
+            JobError::setting(
+                origin,
+                "data.quantity",
+                format!("no source holds '{q}'; available: {}", available.join(", ")),
+            )
+        })
+}
+
+/// What a case holds, for every format.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseReport {
+    /// The path inspected.
+    pub path: PathBuf,
+    /// Format and version, e.g. `FDS 6.7.9`, `OpenFOAM`.
+    pub format: String,
+    /// Domain bounds, lower and upper corner (m).
+    pub bounds_m: [[f64; 3]; 2],
+    /// Cells in all.
+    pub cells: usize,
+    /// Rectilinear meshes (FDS, VTK image and rectilinear data).
+    pub meshes: Vec<MeshReport>,
+    /// The polyhedral mesh (OpenFOAM, unstructured VTK).
+    pub polyhedral: Option<PolyReport>,
+    /// Smoke sources, best first.
+    pub sources: Vec<SourceReport>,
+    /// Things to know.
+    pub warnings: Vec<String>,
+    /// FDS only: the detailed inspection of the `.smv`.
+    pub fds: Option<fds::Inspection>,
+}
+
+/// One rectilinear mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshReport {
+    /// Name.
+    pub name: String,
+    /// Cells per axis.
+    pub cells: [usize; 3],
+    /// Lower corner (m).
+    pub min: [f64; 3],
+    /// Upper corner (m).
+    pub max: [f64; 3],
+    /// Unequal cell widths on some axis.
+    pub stretched: bool,
+}
+
+/// A polyhedral mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct PolyReport {
+    /// Cells.
+    pub cells: usize,
+    /// Faces.
+    pub faces: usize,
+    /// Points.
+    pub points: usize,
+    /// Boundary patches.
+    pub patches: Vec<PatchReport>,
+}
+
+/// A boundary patch and what rays do there.
+#[derive(Debug, Clone, Serialize)]
+pub struct PatchReport {
+    /// Name.
+    pub name: String,
+    /// Type as the input names it.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Faces.
+    pub faces: u32,
+    /// `wall`, `obstruction` or `opening`.
+    pub class: &'static str,
+}
+
+/// A smoke source.
+#[derive(Debug, Clone, Serialize)]
+pub struct SourceReport {
+    /// Label, e.g. `SOOT DENSITY`, `rho*Ysoot`.
+    pub label: String,
+    /// Units as the input states them.
+    pub units: Option<String>,
+    /// The quantity.
+    pub quantity: Option<&'static str>,
+    /// `cell` or `node`.
+    pub location: Option<&'static str>,
+    /// Where it comes from.
+    pub kind: Option<&'static str>,
+    /// Frame times (s).
+    pub times_s: Vec<f64>,
+}
+
+/// Describes the case at `path`. FDS cases are inspected without reading every data file, so
+/// a case with missing or damaged files can still be described.
+pub fn inspect(path: &Path) -> Result<CaseReport, JobError> {
+    if Format::of(path) == Format::Fds {
+        let ins = fds::inspect(path, &fds::InspectOptions::default())?;
+        return Ok(CaseReport {
+            path: path.to_path_buf(),
+            format: ins.format.clone(),
+            bounds_m: [ins.domain_min, ins.domain_max],
+            cells: ins.cells,
+            meshes: ins
+                .meshes
+                .iter()
+                .map(|m| MeshReport {
+                    name: m.id.clone(),
+                    cells: m.cells,
+                    min: m.min,
+                    max: m.max,
+                    stretched: m.stretched,
+                })
+                .collect(),
+            polyhedral: None,
+            sources: ins
+                .smoke_sources
+                .iter()
+                .map(|label| SourceReport {
+                    label: label.clone(),
+                    units: None,
+                    quantity: None,
+                    location: None,
+                    kind: None,
+                    times_s: Vec::new(),
+                })
+                .collect(),
+            warnings: ins.messages.clone(),
+            fds: Some(ins),
+        });
+    }
+    let data = DataSpec {
+        path: path.to_path_buf(),
+        quantity: None,
+        source: None,
+        missing_mesh_as_clear: false,
+        patch_classes: Vec::new(),
+        field_names: Default::default(),
+    };
+    let case = open(&data, None)?;
+    Ok(CaseReport::of_case(path, &case))
+}
+
+impl CaseReport {
+    /// The report of an opened case.
+    pub fn of_case(path: &Path, case: &Case) -> CaseReport {
+        let (lo, hi) = case.domain.bounds();
+        let (meshes, polyhedral) = match &case.domain {
+            Domain::Rectilinear(mm) => (
+                mm.meshes()
+                    .iter()
+                    .map(|g| MeshReport {
+                        name: g.name.clone(),
+                        cells: g.cells(),
+                        min: g.min(),
+                        max: g.max(),
+                        stretched: g.is_stretched(),
+                    })
+                    .collect(),
+                None,
+            ),
+            Domain::Polyhedral(p) => (
+                Vec::new(),
+                Some(PolyReport {
+                    cells: p.cell_count(),
+                    faces: p.face_count(),
+                    points: p.points().len(),
+                    patches: p
+                        .patches()
+                        .iter()
+                        .map(|pa| PatchReport {
+                            name: pa.name.clone(),
+                            kind: pa.kind.clone(),
+                            faces: pa.count,
+                            class: p.surfaces()[pa.surface as usize].class.name(),
+                        })
+                        .collect(),
+                }),
+            ),
+        };
+        CaseReport {
+            path: path.to_path_buf(),
+            format: case.format.clone(),
+            bounds_m: [lo, hi],
+            cells: case.domain.cell_count(),
+            meshes,
+            polyhedral,
+            sources: case
+                .sources
+                .iter()
+                .map(|s| {
+                    let i = s.info();
+                    SourceReport {
+                        label: i.label.clone(),
+                        units: Some(i.units.clone()),
+                        quantity: Some(i.quantity.name()),
+                        location: Some(i.location.name()),
+                        kind: Some(i.kind.describe()),
+                        times_s: i.times.clone(),
+                    }
+                })
+                .collect(),
+            warnings: case.warnings.clone(),
+            fds: None,
+        }
+    }
+
+    /// Pretty-printed JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+}
+
+impl fmt::Display for CaseReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(ins) = &self.fds {
+            return write!(f, "{ins}");
+        }
+        let [lo, hi] = self.bounds_m;
+        writeln!(f, "{} case: {}", self.format, self.path.display())?;
+        writeln!(
+            f,
+            "bounds: ({:.3}, {:.3}, {:.3}) .. ({:.3}, {:.3}, {:.3}) m",
+            lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+        )?;
+        for g in &self.meshes {
+            let c = g.cells;
+            let stretched = if g.stretched { ", stretched" } else { "" };
+            writeln!(f, "mesh '{}': {}x{}x{} cells{stretched}", g.name, c[0], c[1], c[2])?;
+        }
+        if let Some(p) = &self.polyhedral {
+            writeln!(
+                f,
+                "polyhedral mesh: {} cells, {} faces, {} points",
+                p.cells, p.faces, p.points
+            )?;
+            for pa in &p.patches {
+                writeln!(
+                    f,
+                    "  patch '{}' ({}): {} faces, rays: {}",
+                    pa.name, pa.kind, pa.faces, pa.class
+                )?;
+            }
+        }
+        for s in &self.sources {
+            let span = match (s.times_s.first(), s.times_s.last()) {
+                (Some(a), Some(b)) => format!("{} frames, {a} .. {b} s", s.times_s.len()),
+                _ => "no frames".into(),
+            };
+            writeln!(
+                f,
+                "source '{}' [{}] ({}, {} data): {span}",
+                s.label,
+                s.units.as_deref().unwrap_or("?"),
+                s.quantity.unwrap_or("?"),
+                s.location.unwrap_or("?")
+            )?;
+        }
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
+        }
+        Ok(())
+    }
+}

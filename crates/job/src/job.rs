@@ -1,0 +1,616 @@
+//! The job: a plan and an opened case, with the ray tables built once, yielding one
+//! [`FrameResult`] per requested frame, in memory.
+//!
+//! Invariants: tables are built once per geometry state (FDS `HIDE_OBST`/`SHOW_OBST` give more
+//! than one) and kept; a camera change rebuilds only the camera tables, never the maps'. Each
+//! frame is independent and each ray sums in a fixed order, so results do not depend on the
+//! thread count. Only the frames in flight are in memory (a batch of about two per thread).
+//! The job reads the case and writes nothing: results go to a [`Sink`].
+use crate::cache::{decode_table, encode_table, table_key, TableCache};
+use crate::error::JobError;
+use crate::frames::{nearest, select_frames, FramePick};
+use crate::plan::{Animation, Plan};
+use crate::report::RunReport;
+use crate::sink::{Contour, MapLayout, RunEnd, RunStart, Sink};
+use rayon::prelude::*;
+use sightline_analysis::maps::{slug, MapView};
+use sightline_analysis::plane::sample_plane;
+use sightline_analysis::{peak_and_dip, ImageStats, LineOfSight, MapFrame, TargetResult};
+use sightline_field::{Domain, Location, SmokeFrame};
+use sightline_input::{Case, FrameReader, SourceInfo};
+use sightline_render::camera::Camera;
+use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene, Palette, Rgb};
+use sightline_render::optics::opacity;
+use sightline_render::table::{RayTable, TableError};
+use sightline_render::traverse::{TraceError, Tracer};
+use sightline_render::Hit;
+
+/// What the camera sees of one geometry state.
+#[derive(Debug, Clone)]
+pub struct CameraView {
+    /// The camera's ray table.
+    pub table: RayTable,
+    /// Node data only: the same rays as a cell table in traversal order (for distances).
+    pub distance_table: Option<RayTable>,
+    /// Where each pixel's line of sight ends.
+    pub hits: Vec<Hit>,
+    /// The clear scene.
+    pub clear: ClearScene,
+    /// Per target of the plan, the pixels that see it.
+    pub target_pixels: Vec<Vec<usize>>,
+}
+
+/// One geometry state: which solids are removed, the domain then, and its views.
+struct GeometryState {
+    /// The domain with those solids removed; `None`: the case's own domain.
+    changed: Option<Domain>,
+    camera: CameraView,
+    maps: Vec<MapView>,
+}
+
+/// One frame, computed.
+#[derive(Debug, Clone)]
+pub struct FrameResult {
+    /// Output number (0, 1, …).
+    pub ordinal: usize,
+    /// Time (s).
+    pub time_s: f64,
+    /// Image width (pixels).
+    pub width: usize,
+    /// Image height (pixels).
+    pub height: usize,
+    /// Optical depth τ per pixel, H×W, row 0 at the top (Eq. 8's exponent).
+    pub optical_depth: Vec<f32>,
+    /// Opacity 1 − exp(−τ) per pixel (Eqs. 9–10).
+    pub opacity: Vec<f32>,
+    /// Image statistics: mean opacity, λ, obscured fraction.
+    pub stats: ImageStats,
+    /// Line-of-sight visibility distance; `None` where the table cannot give distances.
+    pub visibility: Option<LineOfSight>,
+    /// Per target of the plan.
+    pub targets: Vec<TargetResult>,
+    /// Per map of the plan.
+    pub maps: Vec<MapFrame>,
+    /// The composited view and the smoke mask, when the plan asks for images.
+    pub images: Option<FrameImages>,
+}
+
+/// Images of one frame (linear RGB 0..1).
+#[derive(Debug, Clone)]
+pub struct FrameImages {
+    /// The clear scene seen through the smoke: T·clear + (1 − T)·smoke.
+    pub view: Vec<Rgb>,
+    /// The smoke alone, alpha = opacity.
+    pub smoke: Vec<[f32; 4]>,
+}
+
+/// A plan running on a case.
+pub struct Job {
+    plan: Plan,
+    case: Case,
+    source: usize,
+    picks: Vec<FramePick>,
+    states: Vec<GeometryState>,
+    pick_state: Vec<usize>,
+    palette: Palette,
+    warnings: Vec<String>,
+    table_reused: bool,
+}
+
+impl std::fmt::Debug for Job {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Job")
+            .field("case", &self.case)
+            .field("frames", &self.picks.len())
+            .field("geometry_states", &self.states.len())
+            .finish()
+    }
+}
+
+impl Job {
+    /// Checks the plan against the case, picks the source and frames and builds every ray
+    /// table (or takes the camera's from `cache` when its key matches). An impossible camera is
+    /// an error here, before any result exists.
+    pub fn new(plan: Plan, mut case: Case, cache: Option<&dyn TableCache>) -> Result<Job, JobError> {
+        plan.check()?;
+        let origin = plan.origin.as_deref();
+        let reader = crate::case::select_source(&plan.data, origin, &case)?;
+        let source = case
+            .sources
+            .iter()
+            .position(|s| std::ptr::addr_eq(s.as_ref(), reader))
+            .unwrap_or(0);
+        let info = reader.info().clone();
+        let picks = select_frames(&plan, &info.times)?;
+        if info.location == Location::Node && matches!(case.domain, Domain::Polyhedral(_)) {
+            return Err(TableError::NodesOnPolyhedral.into());
+        }
+        let mut warnings = std::mem::take(&mut case.warnings);
+        let mut palette = plan.look.palette.clone();
+        (palette.per_surface, palette.per_vent) = surface_colours(&plan, &case.domain)?;
+
+        // Geometry states: which solids are removed at each frame's time. Almost always one.
+        let mut removed_sets: Vec<Vec<u32>> = Vec::new();
+        let mut pick_state = Vec::with_capacity(picks.len());
+        for p in &picks {
+            let removed = case.removed_solids_at(p.time_s);
+            let i = removed_sets.iter().position(|s| *s == removed).unwrap_or_else(|| {
+                removed_sets.push(removed);
+                removed_sets.len() - 1
+            });
+            pick_state.push(i);
+        }
+        let mut states = Vec::with_capacity(removed_sets.len());
+        let mut table_reused = false;
+        for (i, removed) in removed_sets.iter().enumerate() {
+            let changed = match &case.domain {
+                Domain::Rectilinear(mm) if !removed.is_empty() => Some(Domain::Rectilinear(mm.without_solids(removed))),
+                _ => None,
+            };
+            let domain = changed.as_ref().unwrap_or(&case.domain);
+            // Only the first state's camera table is cached.
+            let cached = if i == 0 && plan.output.reuse_table {
+                cache.and_then(|c| cached_table(&plan, c, domain, info.location))
+            } else {
+                None
+            };
+            table_reused |= cached.is_some();
+            let camera = camera_view(&plan, domain, info.location, &palette, cached)?;
+            let maps = map_views(&plan, domain, info.location)?;
+            states.push(GeometryState { changed, camera, maps });
+        }
+        if states.len() > 1 {
+            warnings.push(format!(
+                "obstructions change during the run: {} geometry states, one ray table each",
+                states.len()
+            ));
+        }
+        for (t, px) in plan.targets.iter().zip(&states[0].camera.target_pixels) {
+            if px.is_empty() {
+                warnings.push(format!(
+                    "target '{}' is not seen by any pixel (hidden or outside the view)",
+                    t.rect.name
+                ));
+            }
+        }
+        Ok(Job {
+            plan,
+            case,
+            source,
+            picks,
+            states,
+            pick_state,
+            palette,
+            warnings,
+            table_reused,
+        })
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The case.
+    pub fn case(&self) -> &Case {
+        &self.case
+    }
+
+    /// The smoke source in use.
+    pub fn source(&self) -> &SourceInfo {
+        self.reader().info()
+    }
+
+    fn reader(&self) -> &dyn FrameReader {
+        self.case.sources[self.source].as_ref()
+    }
+
+    /// The frames the plan selected, in output order.
+    pub fn frames(&self) -> &[FramePick] {
+        &self.picks
+    }
+
+    /// Things the user should know (from the reader and from the job).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Whether the camera table came from the cache.
+    pub fn table_reused(&self) -> bool {
+        self.table_reused
+    }
+
+    /// What the camera sees of the first geometry state.
+    pub fn camera_view(&self) -> &CameraView {
+        &self.states[0].camera
+    }
+
+    /// The floor maps of the first geometry state.
+    pub fn map_views(&self) -> &[MapView] {
+        &self.states[0].maps
+    }
+
+    /// The first state's camera table and hits in the cache's layout, to save for a later run
+    /// (`None` when the plan does not reuse tables).
+    pub fn table_bytes(&self) -> Option<Vec<u8>> {
+        if !self.plan.output.reuse_table {
+            return None;
+        }
+        let view = &self.states[0].camera;
+        let domain = self.states[0].changed.as_ref().unwrap_or(&self.case.domain);
+        let key = table_key(&self.plan.camera, self.plan.method, self.source().location, domain);
+        Some(encode_table(&view.table, &view.hits, &key))
+    }
+
+    /// Moves the observer: rebuilds the camera tables of every geometry state and keeps the
+    /// maps. On error the job keeps its old camera.
+    pub fn set_camera(&mut self, camera: Camera) -> Result<(), JobError> {
+        let mut plan = self.plan.clone();
+        plan.camera = camera;
+        let location = self.source().location;
+        let mut views = Vec::with_capacity(self.states.len());
+        for s in &self.states {
+            let domain = s.changed.as_ref().unwrap_or(&self.case.domain);
+            views.push(camera_view(&plan, domain, location, &self.palette, None)?);
+        }
+        for (s, v) in self.states.iter_mut().zip(views) {
+            s.camera = v;
+        }
+        self.plan = plan;
+        self.table_reused = false;
+        Ok(())
+    }
+
+    /// Reads frame `pick` (interpolating when it blends two) and converts it to α (1/m).
+    fn alpha(&self, pick: &FramePick) -> Result<Vec<f32>, JobError> {
+        let reader = self.reader();
+        let files = reader
+            .info()
+            .files
+            .first()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        let optics_err = |source| JobError::Optics {
+            file: files.clone(),
+            time_s: pick.time_s,
+            source,
+        };
+        let frame = reader.read(pick.index)?;
+        let mut alpha = self.plan.optics.alpha(&frame).map_err(optics_err)?;
+        if let Some((other, w)) = pick.blend {
+            let alpha2 = self.plan.optics.alpha(&reader.read(other)?).map_err(optics_err)?;
+            for (a, b) in alpha.iter_mut().zip(alpha2) {
+                *a = ((1.0 - w) * f64::from(*a) + w * f64::from(b)) as f32;
+            }
+        }
+        Ok(alpha)
+    }
+
+    /// Frame `k` of [`Job::frames`], computed.
+    pub fn frame(&self, k: usize) -> Result<FrameResult, JobError> {
+        let pick = self.picks.get(k).ok_or_else(|| {
+            self.plan.bad(
+                "frames",
+                format!("frame {k} was not selected; the job has {} frames", self.picks.len()),
+            )
+        })?;
+        self.compute(pick, &self.states[self.pick_state[k]])
+    }
+
+    /// The frame nearest time `t` (s) of the selected frames.
+    pub fn frame_near(&self, t: f64) -> Result<FrameResult, JobError> {
+        let times: Vec<f64> = self.picks.iter().map(|p| p.time_s).collect();
+        self.frame(nearest(&times, t))
+    }
+
+    fn compute(&self, pick: &FramePick, state: &GeometryState) -> Result<FrameResult, JobError> {
+        let alpha = self.alpha(pick)?;
+        let view = &state.camera;
+        let c = self.plan.output.visibility_factor;
+        // τ per pixel, and where along each line of sight τ reaches C: one pass for cell data,
+        // whose rows are in traversal order; for node data the distances come from the cell
+        // table of the same rays, fed each cell's mean of its 8 node values.
+        let domain = state.changed.as_ref().unwrap_or(&self.case.domain);
+        let (tau, reach) = match (&view.distance_table, domain) {
+            (Some(cells), Domain::Rectilinear(mm)) => {
+                let tau = view.table.optical_depth(&alpha)?;
+                let means = mm.node_to_cell_mean(&alpha).ok_or(TableError::FrameSize {
+                    found: alpha.len(),
+                    expected: mm.node_count(),
+                })?;
+                (tau, Some(cells.distance_to_optical_depth(&means, c)?))
+            }
+            _ if view.table.is_ordered() => {
+                let (tau, reach) = view.table.optical_depth_and_distance(&alpha, c)?;
+                (tau, Some(reach))
+            }
+            _ => (view.table.optical_depth(&alpha)?, None),
+        };
+        let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
+        let stats = ImageStats::of(&op, self.plan.output.obscured_threshold);
+        let visibility = reach.map(|r| {
+            let hit_t: Vec<f64> = view.hits.iter().map(|h| h.t).collect();
+            LineOfSight::from_reach(&r, &hit_t)
+        });
+        let targets = self
+            .plan
+            .targets
+            .iter()
+            .zip(&view.target_pixels)
+            .map(|(t, px)| TargetResult::of(px, &tau, t.visibility_factor))
+            .collect();
+        let maps = state
+            .maps
+            .iter()
+            .map(|m| m.frame(&alpha))
+            .collect::<Result<Vec<_>, _>>()?;
+        let images = self.plan.wants_images().then(|| FrameImages {
+            view: composite(&view.clear.colour, &op, self.palette.smoke),
+            smoke: smoke_mask(&op, self.palette.smoke),
+        });
+        Ok(FrameResult {
+            ordinal: pick.ordinal,
+            time_s: pick.time_s,
+            width: self.plan.camera.width(),
+            height: self.plan.camera.height(),
+            optical_depth: tau.iter().map(|&t| t as f32).collect(),
+            opacity: op.iter().map(|&o| o as f32).collect(),
+            stats,
+            visibility,
+            targets,
+            maps,
+            images,
+        })
+    }
+
+    /// Plane contours of the smoke field at the plan's figure times (nearest selected frame
+    /// each), in the first geometry state.
+    pub fn contours(&self) -> Result<Vec<Contour>, JobError> {
+        let times: Vec<f64> = self.picks.iter().map(|p| p.time_s).collect();
+        let domain = &self.case.domain;
+        let (lo, hi) = domain.bounds();
+        let (axis, coord) = self.plan.figures.contour_plane.unwrap_or((1, 0.5 * (lo[1] + hi[1])));
+        let location = self.source().location;
+        let mut out = Vec::new();
+        for &t in &self.plan.figures.contour_times_s {
+            let p = &self.picks[nearest(&times, t)];
+            let frame = self.reader().read(p.index)?;
+            let (label, values) = display_field(&frame);
+            let expected = domain.sample_count(location).unwrap_or(0);
+            if values.len() != expected {
+                return Err(TableError::FrameSize {
+                    found: values.len(),
+                    expected,
+                }
+                .into());
+            }
+            let sample = sample_plane(domain, location, values, axis, coord)
+                .map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?;
+            out.push(Contour {
+                time_s: p.time_s,
+                label,
+                sample,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Streams every selected frame into `sink` in output order, in batches of about two per
+    /// thread, and closes it with the run's report. `progress` is told how many frames are done.
+    pub fn run(&self, sink: &mut dyn Sink, progress: &dyn Fn(usize)) -> Result<RunReport, JobError> {
+        let first = &self.states[0];
+        let start = RunStart {
+            plan: &self.plan,
+            source: self.source(),
+            frames: &self.picks,
+            clear: &first.camera.clear.colour,
+            hit_distance_m: first.camera.hits.iter().map(|h| h.t as f32).collect(),
+            hit_class: first.camera.hits.iter().map(|h| h.class.code()).collect(),
+            maps: self
+                .plan
+                .maps
+                .iter()
+                .zip(&first.maps)
+                .map(|(spec, view)| MapLayout {
+                    slug: slug(&spec.name),
+                    spec: spec.clone(),
+                    grid: view.grid,
+                    visibility_factor: view.visibility_factor,
+                })
+                .collect(),
+            table_bytes: if self.table_reused { None } else { self.table_bytes() },
+        };
+        sink.begin(&start).map_err(JobError::Sink)?;
+        let batch = 2 * rayon::current_num_threads().max(1);
+        let mut rows = Vec::with_capacity(self.picks.len());
+        let mut done = 0;
+        for (chunk, states) in self.picks.chunks(batch).zip(self.pick_state.chunks(batch)) {
+            let results = chunk
+                .par_iter()
+                .zip(states)
+                .map(|(pick, &s)| self.compute(pick, &self.states[s]))
+                .collect::<Result<Vec<_>, _>>()?;
+            rows.extend(results.iter().map(|r| (r.time_s, r.stats)));
+            sink.frames(&results).map_err(JobError::Sink)?;
+            done += results.len();
+            progress(done);
+        }
+        let report = RunReport::new(self, &rows);
+        let contours = self.contours()?;
+        sink.finish(&RunEnd {
+            report: &report,
+            contours: &contours,
+        })
+        .map_err(JobError::Sink)?;
+        Ok(report)
+    }
+
+    /// λ's marks A and B over `rows` of (time s, statistics).
+    pub(crate) fn marks(
+        rows: &[(f64, ImageStats)],
+    ) -> Option<(sightline_analysis::Mark, Option<sightline_analysis::Mark>)> {
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let lambda: Vec<f64> = rows.iter().map(|r| r.1.std_dev).collect();
+        peak_and_dip(&times, &lambda)
+    }
+}
+
+impl Plan {
+    /// Whether frames carry images: asked for, or needed by the animation or the grid figure.
+    pub fn wants_images(&self) -> bool {
+        self.output.images || self.output.animation != Animation::None || !self.figures.grid_times_s.is_empty()
+    }
+}
+
+/// What a contour shows from a frame: label and values per sample.
+fn display_field(frame: &SmokeFrame) -> (&'static str, &[f32]) {
+    match frame {
+        SmokeFrame::DensityAndMassFraction { mass_fraction, .. } => ("soot mass fraction (kg/kg)", mass_fraction),
+        SmokeFrame::SootDensity(v) => ("soot density (kg/m³)", v),
+        SmokeFrame::FuelConcentration(v) => ("fuel concentration (kg/m³)", v),
+        SmokeFrame::Extinction(v) => ("extinction coefficient (1/m)", v),
+    }
+}
+
+fn camera_error(plan: &Plan, e: TraceError) -> JobError {
+    plan.bad("camera.eye", e.to_string())
+}
+
+/// The cached camera table when its key matches this camera, method and geometry.
+fn cached_table(
+    plan: &Plan,
+    cache: &dyn TableCache,
+    domain: &Domain,
+    location: Location,
+) -> Option<(RayTable, Vec<Hit>)> {
+    let key = table_key(&plan.camera, plan.method, location, domain);
+    let bytes = cache.load()?;
+    let (table, hits) = decode_table(&bytes, &key).ok()??;
+    let fits =
+        hits.len() == plan.camera.pixel_count() && table.sample_count() == domain.sample_count(location).unwrap_or(0);
+    fits.then_some((table, hits))
+}
+
+/// The camera's table (traced after checking the eye, unless `cached`), clear scene and target
+/// pixels in `domain`.
+fn camera_view(
+    plan: &Plan,
+    domain: &Domain,
+    location: Location,
+    palette: &Palette,
+    cached: Option<(RayTable, Vec<Hit>)>,
+) -> Result<CameraView, JobError> {
+    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
+    let (table, hits) = match cached {
+        // Same camera, geometry and method: the eye was valid when it was built.
+        Some(t) => t,
+        None => {
+            // Validate the eye once: the centre ray must start in gas inside the domain.
+            let camera = &plan.camera;
+            let centre = camera.ray(camera.width() / 2, camera.height() / 2);
+            tracer
+                .trace(&centre, &mut Vec::new())
+                .map_err(|e| camera_error(plan, e))?;
+            RayTable::build(&tracer, camera, location).map_err(|e| match e {
+                TableError::Trace { source, .. }
+                    if matches!(source, TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) =>
+                {
+                    camera_error(plan, source)
+                }
+                other => other.into(),
+            })?
+        }
+    };
+    let signs: Vec<_> = plan
+        .targets
+        .iter()
+        .filter(|t| t.drawn)
+        .map(|t| t.rect.clone())
+        .collect();
+    let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), domain.vents(), palette, &signs);
+    let target_pixels = plan
+        .targets
+        .iter()
+        .map(|t| pixels_seeing(&plan.camera, &hits, &t.rect))
+        .collect();
+    // Node data: distances along the rays need rows in traversal order, which the node table
+    // (merged per node) does not keep; a cell table of the same rays gives them.
+    let distance_table = match (location, domain) {
+        (Location::Node, Domain::Rectilinear(_)) => Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0),
+        _ => None,
+    };
+    Ok(CameraView {
+        table,
+        distance_table,
+        hits,
+        clear,
+        target_pixels,
+    })
+}
+
+/// Every map of the plan in `domain`.
+fn map_views(plan: &Plan, domain: &Domain, location: Location) -> Result<Vec<MapView>, JobError> {
+    if plan.maps.is_empty() {
+        return Ok(Vec::new());
+    }
+    let tracer = Tracer::new(domain, plan.method).map_err(|e| plan.bad("trace", e.to_string()))?;
+    let mut out = Vec::with_capacity(plan.maps.len());
+    for (i, spec) in plan.maps.iter().enumerate() {
+        let target = plan
+            .targets
+            .iter()
+            .find(|t| t.rect.name == spec.target)
+            .ok_or_else(|| {
+                plan.bad(
+                    plan.map_key(i),
+                    format!("target '{}' is not a [[sign]] or [[target]] of the scene", spec.target),
+                )
+            })?;
+        let view = MapView::prepare(
+            &tracer,
+            domain.bounds(),
+            location,
+            spec,
+            &target.rect,
+            target.visibility_factor,
+        )
+        .map_err(|e| match e {
+            sightline_analysis::maps::MapError::Table(t) => JobError::Table(t),
+            size => plan.bad(plan.map_key(i), size.to_string()),
+        })?;
+        out.push(view);
+    }
+    Ok(out)
+}
+
+/// Per-surface and per-vent colours from the plan, by name (patch, obstruction or vent). A
+/// name that matches nothing is an error listing the names that exist.
+#[allow(clippy::type_complexity)]
+fn surface_colours(plan: &Plan, domain: &Domain) -> Result<(Vec<Option<Rgb>>, Vec<Option<Rgb>>), JobError> {
+    let (surfaces, vents) = (domain.surfaces(), domain.vents());
+    let mut per_surface = vec![None; surfaces.len()];
+    let mut per_vent = vec![None; vents.len()];
+    for (name, colour) in &plan.look.surface_colours {
+        let mut found = false;
+        for (i, _) in surfaces.iter().enumerate().filter(|(_, s)| &s.name == name) {
+            per_surface[i] = Some(*colour);
+            found = true;
+        }
+        for (i, _) in vents.iter().enumerate().filter(|(_, v)| &v.name == name) {
+            per_vent[i] = Some(*colour);
+            found = true;
+        }
+        if !found {
+            let known: Vec<&str> = surfaces
+                .iter()
+                .map(|s| s.name.as_str())
+                .chain(vents.iter().map(|v| v.name.as_str()))
+                .collect();
+            return Err(plan.bad(
+                format!("scene.colours.{name}"),
+                format!("no surface or vent is named '{name}'; known: {}", known.join(", ")),
+            ));
+        }
+    }
+    Ok((per_surface, per_vent))
+}

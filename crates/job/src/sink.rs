@@ -1,0 +1,107 @@
+//! Where results go. A [`Sink`] receives the run's start (the plan, the clear scene, where the
+//! lines of sight end, the maps' layout), the frames in output order, in batches, and the run's
+//! end (its report and the contour planes). The folder of files (`sightline-report`'s
+//! `FolderSink`) is one sink, [`MemorySink`] another; a viewer's server or the Python package
+//! are others. Sinks write or keep; they compute no physics.
+use crate::frames::FramePick;
+use crate::job::FrameResult;
+use crate::plan::Plan;
+use crate::report::RunReport;
+use sightline_analysis::{MapGrid, MapSpec, PlaneSample};
+use sightline_input::SourceInfo;
+use sightline_render::compose::Rgb;
+
+/// A sink's failure, whatever its kind (the job wraps it into [`crate::JobError::Sink`]).
+pub type SinkError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Receives a run's results.
+pub trait Sink {
+    /// Before the first frame.
+    fn begin(&mut self, start: &RunStart) -> Result<(), SinkError>;
+    /// The next frames, in output order.
+    fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError>;
+    /// After the last frame.
+    fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError>;
+}
+
+/// What a sink knows before the frames come.
+#[derive(Debug)]
+pub struct RunStart<'a> {
+    /// The plan.
+    pub plan: &'a Plan,
+    /// The smoke source in use.
+    pub source: &'a SourceInfo,
+    /// The frames that will come, in order.
+    pub frames: &'a [FramePick],
+    /// The clear scene (first geometry state), H×W, row 0 at the top.
+    pub clear: &'a [Rgb],
+    /// Where each line of sight ends (m), H×W.
+    pub hit_distance_m: Vec<f32>,
+    /// What it ends at: 0 wall, 1 obstruction, 2 opening, H×W.
+    pub hit_class: Vec<u8>,
+    /// The floor maps, in plan order.
+    pub maps: Vec<MapLayout>,
+    /// A freshly built camera table in the cache's layout, to keep for a later run; `None` when
+    /// it came from the cache or the plan does not reuse tables.
+    pub table_bytes: Option<Vec<u8>>,
+}
+
+/// Where a floor map's points are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapLayout {
+    /// The map as asked for.
+    pub spec: MapSpec,
+    /// A file-name-safe stem of its name.
+    pub slug: String,
+    /// Its placed grid.
+    pub grid: MapGrid,
+    /// C of its target.
+    pub visibility_factor: f64,
+}
+
+/// A smoke field on a plane at one time, for a contour figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contour {
+    /// Time of the frame (s).
+    pub time_s: f64,
+    /// What the values are, with units.
+    pub label: &'static str,
+    /// The values on the plane.
+    pub sample: PlaneSample,
+}
+
+/// What a sink gets at the end.
+#[derive(Debug)]
+pub struct RunEnd<'a> {
+    /// The run's report (`summary.json`).
+    pub report: &'a RunReport,
+    /// Plane contours at the plan's figure times.
+    pub contours: &'a [Contour],
+}
+
+/// Keeps every frame in memory.
+#[derive(Debug, Default)]
+pub struct MemorySink {
+    /// The frames, in output order.
+    pub frames: Vec<FrameResult>,
+    /// The report, once the run has finished.
+    pub report: Option<RunReport>,
+}
+
+impl Sink for MemorySink {
+    fn begin(&mut self, _start: &RunStart) -> Result<(), SinkError> {
+        self.frames.clear();
+        self.report = None;
+        Ok(())
+    }
+
+    fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
+        self.frames.extend_from_slice(batch);
+        Ok(())
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+        self.report = Some(end.report.clone());
+        Ok(())
+    }
+}

@@ -1,0 +1,545 @@
+//! The folder of files: the sink that writes a run as `frames.csv`, per-frame arrays and
+//! images, tables, plots, the animation and `summary.json`.
+//!
+//! Invariants: everything is written into a staging folder inside the output folder and moved
+//! into place only when the whole run has succeeded; a sink dropped before that (an error, a
+//! panic) removes its staging folder, so a failed run leaves no partial output. Each file is
+//! written atomically and deterministically. The output folder must not lie inside the input
+//! folder. File names number frames `NNNN` in output order. Units: s, m; τ dimensionless.
+use crate::{self as report, Result as ReportResult};
+use rayon::prelude::*;
+use sightline_analysis::Mark;
+use sightline_job::cache::TableCache;
+use sightline_job::{Animation, Contour, FramePick, FrameResult, MapLayout, Plan, RunEnd, RunStart, Sink, SinkError};
+use std::path::{Path, PathBuf};
+
+/// File stem of frame `n` of a run: `NNNN`.
+pub fn frame_stem(n: usize) -> String {
+    format!("{n:04}")
+}
+
+/// Writes a run into a folder.
+#[derive(Debug)]
+pub struct FolderSink {
+    plan: Plan,
+    final_dir: PathBuf,
+    staging: PathBuf,
+    published: bool,
+    picks: Vec<FramePick>,
+    maps: Vec<MapLayout>,
+    rows: Vec<report::FrameRow>,
+    target_rows: Vec<Vec<String>>,
+    map_rows: Vec<Vec<String>>,
+    visibility_rows: Vec<Vec<String>>,
+}
+
+/// An output-folder problem, naming the folder.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct FolderError {
+    /// The folder.
+    pub path: PathBuf,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn folder_err(path: &Path, e: impl ToString) -> SinkError {
+    Box::new(FolderError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+impl FolderSink {
+    /// A sink writing into the plan's output folder (`plan.output.dir`).
+    pub fn new(plan: &Plan) -> FolderSink {
+        let final_dir = plan.output.dir.clone();
+        FolderSink {
+            staging: final_dir.join(format!(".sightline-staging-{}", std::process::id())),
+            final_dir,
+            plan: plan.clone(),
+            published: false,
+            picks: Vec::new(),
+            maps: Vec::new(),
+            rows: Vec::new(),
+            target_rows: Vec::new(),
+            map_rows: Vec::new(),
+            visibility_rows: Vec::new(),
+        }
+    }
+
+    /// The output folder.
+    pub fn dir(&self) -> &Path {
+        &self.final_dir
+    }
+
+    fn out(&self, name: &str) -> PathBuf {
+        self.staging.join(name)
+    }
+
+    /// Outputs never go into input folders: the output folder must not be the input folder
+    /// (the OpenFOAM case, or the folder of the `.smv` or VTK file) or lie inside it.
+    fn check_out_dir(&self) -> Result<(), SinkError> {
+        let (out, input) = (normalize(&self.final_dir), normalize(&self.plan.input_root()));
+        if out.starts_with(&input) {
+            return Err(folder_err(
+                &self.final_dir,
+                format!(
+                    "is inside the input folder {}; choose an output.dir outside it",
+                    input.display()
+                ),
+            ));
+        }
+        std::fs::create_dir_all(&self.staging).map_err(|e| folder_err(&self.staging, e))
+    }
+
+    /// One frame's files.
+    fn write_frame(&self, f: &FrameResult) -> ReportResult<()> {
+        let (w, h) = (f.width, f.height);
+        let stem = frame_stem(f.ordinal);
+        let o = &self.plan.output;
+        if o.arrays {
+            report::write_npy_f32(self.out(&format!("optical_depth_{stem}.npy")), h, w, &f.optical_depth)?;
+            report::write_npy_f32(self.out(&format!("opacity_{stem}.npy")), h, w, &f.opacity)?;
+            if let Some(v) = &f.visibility {
+                report::write_npy_f32(
+                    self.out(&format!("visibility_distance_{stem}.npy")),
+                    h,
+                    w,
+                    &v.distance_m,
+                )?;
+            }
+        }
+        if let Some(images) = &f.images {
+            let (w, h) = (w as u32, h as u32);
+            report::write_opacity_png(self.out(&format!("opacity_{stem}.png")), w, h, &f.opacity)?;
+            report::write_png_rgba8(self.out(&format!("smoke_{stem}.png")), w, h, &images.smoke)?;
+            report::write_png_rgb8(self.out(&format!("view_{stem}.png")), w, h, &images.view)?;
+        }
+        for (layout, m) in self.maps.iter().zip(&f.maps) {
+            let (nx, ny) = (layout.grid.nx, layout.grid.ny);
+            let name = format!("map_{}_{stem}", layout.slug);
+            if o.arrays {
+                report::write_npy_f32(self.out(&format!("{name}.npy")), ny, nx, &m.optical_depth)?;
+            }
+            if o.images {
+                let (pw, ph, rgb) = map_picture(layout, &m.optical_depth);
+                report::write_png_rgb8(self.out(&format!("{name}.png")), pw, ph, &rgb)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The rows of the tables for one frame.
+    fn add_rows(&mut self, f: &FrameResult) {
+        let (frame, time) = (f.ordinal.to_string(), format!("{:.6}", f.time_s));
+        self.rows.push(report::FrameRow {
+            frame: f.ordinal,
+            time_s: f.time_s,
+            mean_opacity: f.stats.mean,
+            std_opacity: f.stats.std_dev,
+            obscured_fraction: f.stats.obscured_fraction,
+        });
+        for (t, r) in self.plan.targets.iter().zip(&f.targets) {
+            let visible = match r.visible {
+                None => "",
+                Some(true) => "1",
+                Some(false) => "0",
+            };
+            self.target_rows.push(vec![
+                frame.clone(),
+                time.clone(),
+                t.rect.name.clone(),
+                r.pixels.to_string(),
+                format!("{:.6}", r.mean_optical_depth),
+                format!("{:.6}", r.transmission),
+                t.visibility_factor.to_string(),
+                visible.to_string(),
+            ]);
+        }
+        for (layout, m) in self.maps.iter().zip(&f.maps) {
+            self.map_rows.push(vec![
+                frame.clone(),
+                time.clone(),
+                layout.spec.name.clone(),
+                layout.spec.target.clone(),
+                m.points.to_string(),
+                format!("{:.6}", m.visible_fraction),
+                format!("{:.6}", m.blocked_fraction),
+            ]);
+        }
+        if let Some(v) = &f.visibility {
+            self.visibility_rows.push(vec![
+                frame,
+                time,
+                format!("{:.6}", v.mean_m),
+                format!("{:.6}", v.limited_fraction),
+                self.plan.output.visibility_factor.to_string(),
+            ]);
+        }
+    }
+
+    /// Per-frame tables: `frames.csv`, and `targets.csv`, `maps.csv`, `visibility.csv` when
+    /// the run has targets, maps or visibility distances.
+    fn write_tables(&self) -> ReportResult<()> {
+        report::write_frames_csv(self.out("frames.csv"), &self.rows)?;
+        if !self.plan.targets.is_empty() {
+            report::write_csv(
+                self.out("targets.csv"),
+                &[
+                    "frame",
+                    "time_s",
+                    "target",
+                    "pixels",
+                    "mean_optical_depth",
+                    "transmission",
+                    "visibility_factor",
+                    "visible",
+                ],
+                &self.target_rows,
+            )?;
+        }
+        if !self.maps.is_empty() {
+            report::write_csv(
+                self.out("maps.csv"),
+                &[
+                    "frame",
+                    "time_s",
+                    "map",
+                    "target",
+                    "points",
+                    "visible_fraction",
+                    "blocked_fraction",
+                ],
+                &self.map_rows,
+            )?;
+        }
+        if !self.visibility_rows.is_empty() {
+            report::write_csv(
+                self.out("visibility.csv"),
+                &[
+                    "frame",
+                    "time_s",
+                    "mean_visibility_distance_m",
+                    "limited_fraction",
+                    "visibility_factor",
+                ],
+                &self.visibility_rows,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// λ(t) with the marks of the report, and the opacity series, PNG and SVG.
+    fn write_series_plots(&self, end: &RunEnd) -> ReportResult<()> {
+        let t: Vec<f64> = self.rows.iter().map(|r| r.time_s).collect();
+        let lambda: Vec<f64> = self.rows.iter().map(|r| r.std_opacity).collect();
+        let mean: Vec<f64> = self.rows.iter().map(|r| r.mean_opacity).collect();
+        let obscured: Vec<f64> = self.rows.iter().map(|r| r.obscured_fraction).collect();
+        let mark = |m: &sightline_job::report::MarkReport| Mark {
+            index: m.frame,
+            time_s: m.time_s,
+            value: m.lambda,
+        };
+        let marks = end
+            .report
+            .lambda_max_a
+            .as_ref()
+            .map(|a| (mark(a), end.report.lambda_min_after_a_b.as_ref().map(mark)));
+        report::plot_lambda(self.out("lambda.png"), self.out("lambda.svg"), &t, &lambda, marks)?;
+        report::plot_opacity_series(
+            self.out("opacity_series.png"),
+            self.out("opacity_series.svg"),
+            &t,
+            &mean,
+            &obscured,
+        )
+    }
+
+    /// The animation of the composited views, read back one frame at a time from the run's own
+    /// `view_NNNN.png`; MP4 beside it when ffmpeg is on PATH.
+    fn write_animation(&self) -> ReportResult<()> {
+        if self.plan.output.animation == Animation::None {
+            return Ok(());
+        }
+        let (w, h) = (self.plan.camera.width() as u32, self.plan.camera.height() as u32);
+        let mut err = None;
+        let frames = self.picks.iter().map(|p| {
+            match report::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal)))) {
+                Ok((_, _, d)) => d,
+                Err(e) => {
+                    err.get_or_insert(e);
+                    Vec::new()
+                }
+            }
+        });
+        let fps = f64::from(self.plan.output.fps);
+        let written = report::write_apng(self.out("animation.png"), w, h, report::PixelFormat::Rgb8, frames, fps);
+        if let Some(e) = err {
+            return Err(e);
+        }
+        written?;
+        report::write_mp4_if_ffmpeg(self.out("animation.mp4"), self.out("view_%04d.png"), fps)?;
+        Ok(())
+    }
+
+    /// The grid of views at the figure times (nearest rendered frame each), the paper's Fig. 4.
+    fn write_grid(&self) -> ReportResult<()> {
+        let grid_times = &self.plan.figures.grid_times_s;
+        if grid_times.is_empty() {
+            return Ok(());
+        }
+        let times: Vec<f64> = self.picks.iter().map(|p| p.time_s).collect();
+        let mut images = Vec::new();
+        for (k, &t) in grid_times.iter().enumerate() {
+            let p = &self.picks[sightline_job::frames::nearest(&times, t)];
+            let (w, h, rgb) = report::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal))))?;
+            let letter = (b'a' + (k % 26) as u8) as char;
+            images.push((format!("({letter}) t = {} s", round_time(p.time_s)), w, h, rgb));
+        }
+        let tiles: Vec<report::Tile> = images
+            .iter()
+            .map(|(label, w, h, rgb)| report::Tile {
+                label,
+                width: *w,
+                height: *h,
+                rgb,
+            })
+            .collect();
+        let columns = if tiles.len() > 4 {
+            tiles.len().div_ceil(2)
+        } else {
+            tiles.len()
+        };
+        report::write_image_grid_png(self.out("grid.png"), &tiles, columns)
+    }
+
+    /// Plane contours of the smoke field (the paper's Fig. 5), one colour range for all.
+    fn write_contours(&self, contours: &[Contour]) -> ReportResult<()> {
+        // The colour range ends at the 98th percentile: the few plume cells would otherwise
+        // leave the smoke layer, which decides visibility, in the lowest band.
+        let mut all: Vec<f32> = contours
+            .iter()
+            .flat_map(|c| c.sample.values.iter().copied())
+            .filter(|v| v.is_finite())
+            .collect();
+        all.sort_by(f32::total_cmp);
+        let vmax = all.get((all.len() * 98) / 100).copied().unwrap_or(0.0);
+        let axis_names = ["x", "y", "z"];
+        for c in contours {
+            let s = &c.sample;
+            let (axis, coord) = s.plane;
+            let title = format!(
+                "{} on {} = {coord:.2} m, t = {} s",
+                c.label,
+                axis_names[axis],
+                round_time(c.time_s)
+            );
+            let x_label = format!("{} (m)", axis_names[s.axes.0]);
+            let y_label = format!("{} (m)", axis_names[s.axes.1]);
+            let plot = report::ContourPlot {
+                nx: s.nx,
+                ny: s.ny,
+                values: &s.values,
+                value_range: Some((0.0, vmax.max(f32::MIN_POSITIVE))),
+                colormap: report::Colormap::Rainbow,
+                levels: Some(12),
+                colorbar_label: c.label,
+                x_extent: s.x_extent,
+                y_extent: s.y_extent,
+                x_label: &x_label,
+                y_label: &y_label,
+                title: &title,
+                size: None,
+            };
+            report::write_contour_png(self.out(&format!("contour_t{:04}.png", c.time_s.round() as i64)), &plot)?;
+        }
+        Ok(())
+    }
+
+    /// Moves the staged files into the output folder, then copies the figures to the gallery.
+    fn publish(&mut self) -> Result<(), SinkError> {
+        let entries = std::fs::read_dir(&self.staging).map_err(|e| folder_err(&self.staging, e))?;
+        for entry in entries {
+            let entry = entry.map_err(|e| folder_err(&self.staging, e))?;
+            let target = self.final_dir.join(entry.file_name());
+            std::fs::rename(entry.path(), &target).map_err(|e| folder_err(&target, e))?;
+        }
+        self.published = true;
+        let _ = std::fs::remove_dir_all(&self.staging);
+        self.publish_gallery()
+    }
+
+    /// Copies the figures of the published run into the plan's gallery folder, atomically
+    /// each: the clear scene, grid, plots, contours, and the maps of the last frame.
+    fn publish_gallery(&self) -> Result<(), SinkError> {
+        let Some(dir) = &self.plan.figures.gallery_dir else {
+            return Ok(());
+        };
+        let last_map = format!("_{}.png", frame_stem(self.rows.len().saturating_sub(1)));
+        std::fs::create_dir_all(dir).map_err(|e| folder_err(dir, e))?;
+        let entries = std::fs::read_dir(&self.final_dir).map_err(|e| folder_err(&self.final_dir, e))?;
+        let mut names: Vec<String> = entries
+            .filter_map(|e| e.ok())
+            .filter_map(|e| e.file_name().into_string().ok())
+            .collect();
+        names.sort();
+        const FIGURES: [&str; 6] = [
+            "clear.png",
+            "grid.png",
+            "lambda.png",
+            "lambda.svg",
+            "opacity_series.png",
+            "opacity_series.svg",
+        ];
+        for name in names {
+            let figure = FIGURES.contains(&name.as_str())
+                || (name.starts_with("contour_") && name.ends_with(".png"))
+                || (name.starts_with("map_") && name.ends_with(&last_map));
+            if figure {
+                let from = self.final_dir.join(&name);
+                let bytes = std::fs::read(&from).map_err(|e| folder_err(&from, e))?;
+                report::atomic_write(dir.join(&name), |w| w.write_all(&bytes))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for FolderSink {
+    fn drop(&mut self) {
+        if !self.published {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+impl TableCache for FolderSink {
+    /// `ray_table.bin` of the run already in the output folder.
+    fn load(&self) -> Option<Vec<u8>> {
+        std::fs::read(self.final_dir.join("ray_table.bin")).ok()
+    }
+}
+
+impl Sink for FolderSink {
+    fn begin(&mut self, start: &RunStart) -> Result<(), SinkError> {
+        self.check_out_dir()?;
+        self.picks = start.frames.to_vec();
+        self.maps = start.maps.clone();
+        let camera = &self.plan.camera;
+        let (w, h) = (camera.width(), camera.height());
+        if let Some(bytes) = &start.table_bytes {
+            report::atomic_write(self.out("ray_table.bin"), |f| f.write_all(bytes))?;
+        }
+        report::write_png_rgb8(self.out("clear.png"), w as u32, h as u32, start.clear)?;
+        if self.plan.output.arrays {
+            // Where each line of sight ends (m) and what it ends at: 0 wall, 1 obstruction, 2 opening.
+            let class: Vec<f32> = start.hit_class.iter().map(|&c| f32::from(c)).collect();
+            report::write_npy_f32(self.out("hit_distance_m.npy"), h, w, &start.hit_distance_m)?;
+            report::write_npy_f32(self.out("hit_class.npy"), h, w, &class)?;
+        }
+        Ok(())
+    }
+
+    fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
+        batch.par_iter().try_for_each(|f| self.write_frame(f))?;
+        for f in batch {
+            self.add_rows(f);
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+        self.write_tables()?;
+        // The animation (and ffmpeg's MP4) runs beside the other figures.
+        let (animation, others) = rayon::join(
+            || self.write_animation(),
+            || -> ReportResult<()> {
+                self.write_series_plots(end)?;
+                self.write_grid()?;
+                self.write_contours(end.contours)
+            },
+        );
+        animation?;
+        others?;
+        let summary = serde_json::to_value(end.report).map_err(|e| folder_err(&self.out("summary.json"), e))?;
+        report::write_json(self.out("summary.json"), &summary)?;
+        self.publish()
+    }
+}
+
+/// A floor map as a picture: each point a square of pixels (so small maps are readable), north
+/// up. Green: seen (lighter as τ approaches C); red: too much smoke; grey: blocked; white: no
+/// data.
+fn map_picture(layout: &MapLayout, tau: &[f32]) -> (u32, u32, Vec<[f32; 3]>) {
+    let (nx, ny) = (layout.grid.nx, layout.grid.ny);
+    let c = layout.visibility_factor;
+    let rgb: Vec<[f32; 3]> = tau
+        .iter()
+        .map(|&v| match v {
+            v if v.is_nan() => [1.0, 1.0, 1.0],
+            v if v.is_infinite() => [0.25, 0.25, 0.25],
+            v if f64::from(v) <= c => {
+                let f = (f64::from(v) / c) as f32;
+                [0.05 + 0.5 * f, 0.55 + 0.3 * f, 0.05 + 0.3 * f]
+            }
+            _ => [0.75, 0.05, 0.05],
+        })
+        .collect();
+    let k = (480 / nx.max(ny)).clamp(1, 16);
+    let mut big = Vec::with_capacity(rgb.len() * k * k);
+    for r in 0..ny {
+        let row = &rgb[r * nx..(r + 1) * nx];
+        for _ in 0..k {
+            for c in row {
+                big.extend(std::iter::repeat_n(*c, k));
+            }
+        }
+    }
+    ((nx * k) as u32, (ny * k) as u32, big)
+}
+
+/// A time for labels: FDS writes times such as 30.0042 s; one decimal at most, no trailing zero.
+fn round_time(t: f64) -> String {
+    let r = (t * 10.0).round() / 10.0;
+    if r.fract() == 0.0 {
+        format!("{r:.0}")
+    } else {
+        format!("{r:.1}")
+    }
+}
+
+/// An absolute path with `.` and `..` resolved, following symbolic links of the part that
+/// exists (so two spellings of one folder compare equal even before it is created).
+pub fn normalize(p: &Path) -> PathBuf {
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => out.push(other),
+        }
+    }
+    // Resolve links on the longest existing ancestor.
+    let mut head = out.clone();
+    let mut tail = Vec::new();
+    while !head.exists() {
+        match head.file_name() {
+            Some(n) => tail.push(n.to_os_string()),
+            None => break,
+        }
+        head.pop();
+    }
+    let mut res = std::fs::canonicalize(&head).unwrap_or(head);
+    for n in tail.into_iter().rev() {
+        res.push(n);
+    }
+    res
+}
