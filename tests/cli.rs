@@ -196,7 +196,23 @@ fn eye_inside_the_drop_ceiling() {
 
 #[test]
 fn unknown_quantity_lists_what_exists() {
-    expect_error(|s| s.replace("[optics]", "[optics]\nsoot_density = \"soot\""), "soot");
+    // A field the case does not hold: the message names it and lists the fields that exist.
+    expect_error(
+        |s| s.replace("[optics]", "[optics]\nsoot_density = \"soot\""),
+        "holds soot",
+    );
+    expect_error(
+        |s| s.replace("[optics]", "[optics]\nsoot_density = \"soot\""),
+        "holds: Ysoot, rho",
+    );
+    // A quantity no source holds: the key is named and the sources that exist are listed.
+    expect_error(
+        |s| {
+            s.replace("[optics]", "[optics]\n")
+                .replace("[data]\n", "[data]\nquantity = \"CO2\"\n")
+        },
+        "key `data.quantity`: no source holds 'CO2'; available: 'rho*Ysoot'",
+    );
 }
 
 #[test]

@@ -9,13 +9,14 @@
 use crate::cache::{decode_table, encode_table, table_key, TableCache};
 use crate::error::JobError;
 use crate::frames::{nearest, select_frames, FramePick};
-use crate::plan::{Animation, Plan};
+use crate::plan::Plan;
 use crate::report::RunReport;
+use crate::result::{FrameImages, FrameResult};
 use crate::sink::{Contour, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
 use sightline_analysis::maps::{slug, MapView};
 use sightline_analysis::plane::sample_plane;
-use sightline_analysis::{peak_and_dip, ImageStats, LineOfSight, MapFrame, TargetResult};
+use sightline_analysis::{ImageStats, LineOfSight, TargetResult};
 use sightline_field::{Domain, Location, SmokeFrame};
 use sightline_input::{Case, FrameReader, SourceInfo};
 use sightline_render::camera::Camera;
@@ -46,42 +47,6 @@ struct GeometryState {
     changed: Option<Domain>,
     camera: CameraView,
     maps: Vec<MapView>,
-}
-
-/// One frame, computed.
-#[derive(Debug, Clone)]
-pub struct FrameResult {
-    /// Output number (0, 1, …).
-    pub ordinal: usize,
-    /// Time (s).
-    pub time_s: f64,
-    /// Image width (pixels).
-    pub width: usize,
-    /// Image height (pixels).
-    pub height: usize,
-    /// Optical depth τ per pixel, H×W, row 0 at the top (Eq. 8's exponent).
-    pub optical_depth: Vec<f32>,
-    /// Opacity 1 − exp(−τ) per pixel (Eqs. 9–10).
-    pub opacity: Vec<f32>,
-    /// Image statistics: mean opacity, λ, obscured fraction.
-    pub stats: ImageStats,
-    /// Line-of-sight visibility distance; `None` where the table cannot give distances.
-    pub visibility: Option<LineOfSight>,
-    /// Per target of the plan.
-    pub targets: Vec<TargetResult>,
-    /// Per map of the plan.
-    pub maps: Vec<MapFrame>,
-    /// The composited view and the smoke mask, when the plan asks for images.
-    pub images: Option<FrameImages>,
-}
-
-/// Images of one frame (linear RGB 0..1).
-#[derive(Debug, Clone)]
-pub struct FrameImages {
-    /// The clear scene seen through the smoke: T·clear + (1 − T)·smoke.
-    pub view: Vec<Rgb>,
-    /// The smoke alone, alpha = opacity.
-    pub smoke: Vec<[f32; 4]>,
 }
 
 /// A plan running on a case.
@@ -435,7 +400,17 @@ impl Job {
             done += results.len();
             progress(done);
         }
-        let report = RunReport::new(self, &rows);
+        let view = &first.camera;
+        let report = RunReport::new(
+            &self.plan,
+            &self.case,
+            self.source(),
+            &view.table,
+            &view.hits,
+            &view.clear,
+            self.table_reused,
+            &rows,
+        );
         let contours = self.contours()?;
         sink.finish(&RunEnd {
             report: &report,
@@ -443,22 +418,6 @@ impl Job {
         })
         .map_err(JobError::Sink)?;
         Ok(report)
-    }
-
-    /// λ's marks A and B over `rows` of (time s, statistics).
-    pub(crate) fn marks(
-        rows: &[(f64, ImageStats)],
-    ) -> Option<(sightline_analysis::Mark, Option<sightline_analysis::Mark>)> {
-        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
-        let lambda: Vec<f64> = rows.iter().map(|r| r.1.std_dev).collect();
-        peak_and_dip(&times, &lambda)
-    }
-}
-
-impl Plan {
-    /// Whether frames carry images: asked for, or needed by the animation or the grid figure.
-    pub fn wants_images(&self) -> bool {
-        self.output.images || self.output.animation != Animation::None || !self.figures.grid_times_s.is_empty()
     }
 }
 

@@ -45,15 +45,17 @@ pub mod frames;
 pub mod job;
 pub mod plan;
 pub mod report;
+pub mod result;
 pub mod sink;
 
 pub use case::{inspect, open, select_source, CaseReport, Format};
 pub use error::JobError;
 pub use frames::FramePick;
-pub use job::{CameraView, FrameImages, FrameResult, Job};
+pub use job::{CameraView, Job};
 pub use plan::{
     Animation, DataSpec, FieldNames, FiguresSpec, FrameSpec, Look, OutputSpec, Plan, SourceChoice, TargetSpec,
 };
 pub use report::RunReport;
+pub use result::{FrameImages, FrameResult};
 pub use sightline_analysis::MapSpec;
 pub use sink::{Contour, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};

@@ -378,7 +378,7 @@ impl Plan {
             let r = &t.rect;
             let finite = [r.corner, r.edge_u, r.edge_v].iter().flatten().all(|v| v.is_finite());
             let area = sightline_field::vec3::norm(sightline_field::vec3::cross(r.edge_u, r.edge_v));
-            if !finite || !(area > 0.0) {
+            if !finite || area.is_nan() || area <= 0.0 {
                 return Err(self.bad(self.target_key(i), "the rectangle must be finite with a positive area"));
             }
             if !(t.visibility_factor.is_finite() && t.visibility_factor > 0.0) {
@@ -427,6 +427,11 @@ impl Plan {
             }
         }
         Ok(())
+    }
+
+    /// Whether frames carry images: asked for, or needed by the animation or the grid figure.
+    pub fn wants_images(&self) -> bool {
+        self.output.images || self.output.animation != Animation::None || !self.figures.grid_times_s.is_empty()
     }
 
     /// The folder the case's input files are in: the OpenFOAM case, or the folder of the `.smv`

@@ -1,8 +1,12 @@
 //! The report of a run (`summary.json` in a folder of files): settings, source, ray table,
 //! where the lines of sight end, λ's marks A and B, the signs seen. Serialised as declared.
-use crate::job::Job;
+use crate::plan::Plan;
 use serde::Serialize;
-use sightline_analysis::{ImageStats, Mark};
+use sightline_analysis::{peak_and_dip, ImageStats, Mark};
+use sightline_input::{Case, SourceInfo};
+use sightline_render::compose::ClearScene;
+use sightline_render::table::RayTable;
+use sightline_render::Hit;
 use std::collections::BTreeMap;
 
 /// What a run did.
@@ -129,15 +133,27 @@ impl From<&Mark> for MarkReport {
 }
 
 impl RunReport {
-    /// The report of `job` after frames whose (time s, statistics) are `rows`, in order.
-    pub(crate) fn new(job: &Job, rows: &[(f64, ImageStats)]) -> RunReport {
-        let plan = job.plan();
-        let info = job.source();
-        let view = job.camera_view();
-        let marks = Job::marks(rows);
-        let mut hits = BTreeMap::new();
-        for h in &view.hits {
-            *hits.entry(h.class.name()).or_insert(0usize) += 1;
+    /// The report of a run of `plan` on `case` from `source`, whose camera (first geometry
+    /// state) has `table`, `hits` and `clear`, after frames whose (time s, statistics) are
+    /// `rows`, in order.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        plan: &Plan,
+        case: &Case,
+        source: &SourceInfo,
+        table: &RayTable,
+        hits: &[Hit],
+        clear: &ClearScene,
+        table_reused: bool,
+        rows: &[(f64, ImageStats)],
+    ) -> RunReport {
+        let info = source;
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let lambda: Vec<f64> = rows.iter().map(|r| r.1.std_dev).collect();
+        let marks = peak_and_dip(&times, &lambda);
+        let mut classes = BTreeMap::new();
+        for h in hits {
+            *classes.entry(h.class.name()).or_insert(0usize) += 1;
         }
         let (hfov, vfov) = plan.camera.field_of_view_deg();
         RunReport {
@@ -148,14 +164,14 @@ impl RunReport {
                 .and_then(|p| p.file_name())
                 .map(|n| n.to_string_lossy().to_string()),
             data: DataReport {
-                format: job.case().format.clone(),
+                format: case.format.clone(),
                 source: info.label.clone(),
                 source_kind: info.kind.describe(),
                 units: info.units.clone(),
                 quantity: info.quantity.name(),
                 location: info.location.name(),
                 frames_available: info.times.len(),
-                cells: job.case().domain.cell_count(),
+                cells: case.domain.cell_count(),
             },
             optics: OpticsReport {
                 mass_extinction_m2_per_g: plan.optics.mass_extinction_m2_per_kg / 1000.0,
@@ -170,11 +186,11 @@ impl RunReport {
             },
             trace: TraceReport {
                 method: format!("{:?}", plan.method),
-                table_entries: view.table.entry_count(),
-                table_bytes: view.table.size_bytes(),
-                table_reused: job.table_reused(),
+                table_entries: table.entry_count(),
+                table_bytes: table.size_bytes(),
+                table_reused,
             },
-            hits,
+            hits: classes,
             obscured_threshold: plan.output.obscured_threshold,
             frames: rows.len(),
             first_time_s: rows.first().map(|r| r.0),
@@ -185,7 +201,7 @@ impl RunReport {
                 .targets
                 .iter()
                 .filter(|t| t.drawn)
-                .zip(&view.clear.sign_pixels)
+                .zip(&clear.sign_pixels)
                 .map(|(t, px)| SignReport {
                     name: t.rect.name.clone(),
                     pixels_seen: px.len(),

@@ -4,9 +4,9 @@
 //! `FolderSink`) is one sink, [`MemorySink`] another; a viewer's server or the Python package
 //! are others. Sinks write or keep; they compute no physics.
 use crate::frames::FramePick;
-use crate::job::FrameResult;
 use crate::plan::Plan;
 use crate::report::RunReport;
+use crate::result::FrameResult;
 use sightline_analysis::{MapGrid, MapSpec, PlaneSample};
 use sightline_input::SourceInfo;
 use sightline_render::compose::Rgb;

@@ -6,7 +6,8 @@
 //! panic) removes its staging folder, so a failed run leaves no partial output. Each file is
 //! written atomically and deterministically. The output folder must not lie inside the input
 //! folder. File names number frames `NNNN` in output order. Units: s, m; τ dimensionless.
-use crate::{self as report, Result as ReportResult};
+use crate::error::Result as ReportResult;
+use crate::{anim, atomic, contour, grid, image, npy, plot, read, table};
 use rayon::prelude::*;
 use sightline_analysis::Mark;
 use sightline_job::cache::TableCache;
@@ -27,7 +28,7 @@ pub struct FolderSink {
     published: bool,
     picks: Vec<FramePick>,
     maps: Vec<MapLayout>,
-    rows: Vec<report::FrameRow>,
+    rows: Vec<table::FrameRow>,
     target_rows: Vec<Vec<String>>,
     map_rows: Vec<Vec<String>>,
     visibility_rows: Vec<Vec<String>>,
@@ -99,10 +100,10 @@ impl FolderSink {
         let stem = frame_stem(f.ordinal);
         let o = &self.plan.output;
         if o.arrays {
-            report::write_npy_f32(self.out(&format!("optical_depth_{stem}.npy")), h, w, &f.optical_depth)?;
-            report::write_npy_f32(self.out(&format!("opacity_{stem}.npy")), h, w, &f.opacity)?;
+            npy::write_npy_f32(self.out(&format!("optical_depth_{stem}.npy")), h, w, &f.optical_depth)?;
+            npy::write_npy_f32(self.out(&format!("opacity_{stem}.npy")), h, w, &f.opacity)?;
             if let Some(v) = &f.visibility {
-                report::write_npy_f32(
+                npy::write_npy_f32(
                     self.out(&format!("visibility_distance_{stem}.npy")),
                     h,
                     w,
@@ -112,19 +113,19 @@ impl FolderSink {
         }
         if let Some(images) = &f.images {
             let (w, h) = (w as u32, h as u32);
-            report::write_opacity_png(self.out(&format!("opacity_{stem}.png")), w, h, &f.opacity)?;
-            report::write_png_rgba8(self.out(&format!("smoke_{stem}.png")), w, h, &images.smoke)?;
-            report::write_png_rgb8(self.out(&format!("view_{stem}.png")), w, h, &images.view)?;
+            image::write_opacity_png(self.out(&format!("opacity_{stem}.png")), w, h, &f.opacity)?;
+            image::write_png_rgba8(self.out(&format!("smoke_{stem}.png")), w, h, &images.smoke)?;
+            image::write_png_rgb8(self.out(&format!("view_{stem}.png")), w, h, &images.view)?;
         }
         for (layout, m) in self.maps.iter().zip(&f.maps) {
             let (nx, ny) = (layout.grid.nx, layout.grid.ny);
             let name = format!("map_{}_{stem}", layout.slug);
             if o.arrays {
-                report::write_npy_f32(self.out(&format!("{name}.npy")), ny, nx, &m.optical_depth)?;
+                npy::write_npy_f32(self.out(&format!("{name}.npy")), ny, nx, &m.optical_depth)?;
             }
             if o.images {
                 let (pw, ph, rgb) = map_picture(layout, &m.optical_depth);
-                report::write_png_rgb8(self.out(&format!("{name}.png")), pw, ph, &rgb)?;
+                image::write_png_rgb8(self.out(&format!("{name}.png")), pw, ph, &rgb)?;
             }
         }
         Ok(())
@@ -133,7 +134,7 @@ impl FolderSink {
     /// The rows of the tables for one frame.
     fn add_rows(&mut self, f: &FrameResult) {
         let (frame, time) = (f.ordinal.to_string(), format!("{:.6}", f.time_s));
-        self.rows.push(report::FrameRow {
+        self.rows.push(table::FrameRow {
             frame: f.ordinal,
             time_s: f.time_s,
             mean_opacity: f.stats.mean,
@@ -182,9 +183,9 @@ impl FolderSink {
     /// Per-frame tables: `frames.csv`, and `targets.csv`, `maps.csv`, `visibility.csv` when
     /// the run has targets, maps or visibility distances.
     fn write_tables(&self) -> ReportResult<()> {
-        report::write_frames_csv(self.out("frames.csv"), &self.rows)?;
+        table::write_frames_csv(self.out("frames.csv"), &self.rows)?;
         if !self.plan.targets.is_empty() {
-            report::write_csv(
+            table::write_csv(
                 self.out("targets.csv"),
                 &[
                     "frame",
@@ -200,7 +201,7 @@ impl FolderSink {
             )?;
         }
         if !self.maps.is_empty() {
-            report::write_csv(
+            table::write_csv(
                 self.out("maps.csv"),
                 &[
                     "frame",
@@ -215,7 +216,7 @@ impl FolderSink {
             )?;
         }
         if !self.visibility_rows.is_empty() {
-            report::write_csv(
+            table::write_csv(
                 self.out("visibility.csv"),
                 &[
                     "frame",
@@ -246,8 +247,8 @@ impl FolderSink {
             .lambda_max_a
             .as_ref()
             .map(|a| (mark(a), end.report.lambda_min_after_a_b.as_ref().map(mark)));
-        report::plot_lambda(self.out("lambda.png"), self.out("lambda.svg"), &t, &lambda, marks)?;
-        report::plot_opacity_series(
+        plot::plot_lambda(self.out("lambda.png"), self.out("lambda.svg"), &t, &lambda, marks)?;
+        plot::plot_opacity_series(
             self.out("opacity_series.png"),
             self.out("opacity_series.svg"),
             &t,
@@ -265,7 +266,7 @@ impl FolderSink {
         let (w, h) = (self.plan.camera.width() as u32, self.plan.camera.height() as u32);
         let mut err = None;
         let frames = self.picks.iter().map(|p| {
-            match report::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal)))) {
+            match read::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal)))) {
                 Ok((_, _, d)) => d,
                 Err(e) => {
                     err.get_or_insert(e);
@@ -274,12 +275,12 @@ impl FolderSink {
             }
         });
         let fps = f64::from(self.plan.output.fps);
-        let written = report::write_apng(self.out("animation.png"), w, h, report::PixelFormat::Rgb8, frames, fps);
+        let written = anim::write_apng(self.out("animation.png"), w, h, image::PixelFormat::Rgb8, frames, fps);
         if let Some(e) = err {
             return Err(e);
         }
         written?;
-        report::write_mp4_if_ffmpeg(self.out("animation.mp4"), self.out("view_%04d.png"), fps)?;
+        anim::write_mp4_if_ffmpeg(self.out("animation.mp4"), self.out("view_%04d.png"), fps)?;
         Ok(())
     }
 
@@ -293,13 +294,13 @@ impl FolderSink {
         let mut images = Vec::new();
         for (k, &t) in grid_times.iter().enumerate() {
             let p = &self.picks[sightline_job::frames::nearest(&times, t)];
-            let (w, h, rgb) = report::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal))))?;
+            let (w, h, rgb) = read::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal))))?;
             let letter = (b'a' + (k % 26) as u8) as char;
             images.push((format!("({letter}) t = {} s", round_time(p.time_s)), w, h, rgb));
         }
-        let tiles: Vec<report::Tile> = images
+        let tiles: Vec<grid::Tile> = images
             .iter()
-            .map(|(label, w, h, rgb)| report::Tile {
+            .map(|(label, w, h, rgb)| grid::Tile {
                 label,
                 width: *w,
                 height: *h,
@@ -311,7 +312,7 @@ impl FolderSink {
         } else {
             tiles.len()
         };
-        report::write_image_grid_png(self.out("grid.png"), &tiles, columns)
+        grid::write_image_grid_png(self.out("grid.png"), &tiles, columns)
     }
 
     /// Plane contours of the smoke field (the paper's Fig. 5), one colour range for all.
@@ -337,12 +338,12 @@ impl FolderSink {
             );
             let x_label = format!("{} (m)", axis_names[s.axes.0]);
             let y_label = format!("{} (m)", axis_names[s.axes.1]);
-            let plot = report::ContourPlot {
+            let plot = contour::ContourPlot {
                 nx: s.nx,
                 ny: s.ny,
                 values: &s.values,
                 value_range: Some((0.0, vmax.max(f32::MIN_POSITIVE))),
-                colormap: report::Colormap::Rainbow,
+                colormap: contour::Colormap::Rainbow,
                 levels: Some(12),
                 colorbar_label: c.label,
                 x_extent: s.x_extent,
@@ -352,7 +353,7 @@ impl FolderSink {
                 title: &title,
                 size: None,
             };
-            report::write_contour_png(self.out(&format!("contour_t{:04}.png", c.time_s.round() as i64)), &plot)?;
+            contour::write_contour_png(self.out(&format!("contour_t{:04}.png", c.time_s.round() as i64)), &plot)?;
         }
         Ok(())
     }
@@ -399,7 +400,7 @@ impl FolderSink {
             if figure {
                 let from = self.final_dir.join(&name);
                 let bytes = std::fs::read(&from).map_err(|e| folder_err(&from, e))?;
-                report::atomic_write(dir.join(&name), |w| w.write_all(&bytes))?;
+                atomic::atomic_write(dir.join(&name), |w| w.write_all(&bytes))?;
             }
         }
         Ok(())
@@ -429,14 +430,14 @@ impl Sink for FolderSink {
         let camera = &self.plan.camera;
         let (w, h) = (camera.width(), camera.height());
         if let Some(bytes) = &start.table_bytes {
-            report::atomic_write(self.out("ray_table.bin"), |f| f.write_all(bytes))?;
+            atomic::atomic_write(self.out("ray_table.bin"), |f| f.write_all(bytes))?;
         }
-        report::write_png_rgb8(self.out("clear.png"), w as u32, h as u32, start.clear)?;
+        image::write_png_rgb8(self.out("clear.png"), w as u32, h as u32, start.clear)?;
         if self.plan.output.arrays {
             // Where each line of sight ends (m) and what it ends at: 0 wall, 1 obstruction, 2 opening.
             let class: Vec<f32> = start.hit_class.iter().map(|&c| f32::from(c)).collect();
-            report::write_npy_f32(self.out("hit_distance_m.npy"), h, w, &start.hit_distance_m)?;
-            report::write_npy_f32(self.out("hit_class.npy"), h, w, &class)?;
+            npy::write_npy_f32(self.out("hit_distance_m.npy"), h, w, &start.hit_distance_m)?;
+            npy::write_npy_f32(self.out("hit_class.npy"), h, w, &class)?;
         }
         Ok(())
     }
@@ -463,7 +464,7 @@ impl Sink for FolderSink {
         animation?;
         others?;
         let summary = serde_json::to_value(end.report).map_err(|e| folder_err(&self.out("summary.json"), e))?;
-        report::write_json(self.out("summary.json"), &summary)?;
+        table::write_json(self.out("summary.json"), &summary)?;
         self.publish()
     }
 }
