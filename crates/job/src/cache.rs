@@ -2,8 +2,12 @@
 //! data location, mesh geometry and solids), the byte layout of `ray_table.bin`, and the
 //! [`TableCache`] a front-end offers the job to load a table saved by an earlier run.
 //!
-//! Layout: `u64` length of the table bytes, the table ([`RayTable::to_bytes`]), then per pixel
-//! its hit: `t` f64, surface u32, class u8, normal 3 × f64, little-endian.
+//! Layout, little-endian: the magic `SLCACHE3`, the key (32 bytes), the SHA-256 of key and body
+//! (32 bytes), then the body: `u64` length of the table bytes, the table
+//! ([`RayTable::to_bytes`]), then per pixel its hit: `t` f64, surface u32, class u8, normal
+//! 3 × f64. A cache is used only when its key matches, its checksum holds and its contents are
+//! valid (ids in range, finite non-negative weights, finite hits on known surfaces); anything
+//! else is reported as damaged, and the job rebuilds and rewrites it.
 use sha2::{Digest, Sha256};
 use sightline_field::{Domain, Location, SurfaceClass};
 use sightline_render::camera::Camera;
@@ -66,33 +70,82 @@ pub trait TableCache {
 
 const HIT_BYTES: usize = 8 + 4 + 1 + 24;
 
+const MAGIC: &[u8; 8] = b"SLCACHE3";
+
+/// What a saved table turned out to be.
+#[derive(Debug)]
+pub enum Cached {
+    /// Valid, for this key.
+    Valid(RayTable, Vec<Hit>),
+    /// Saved for other inputs (another camera, mesh or method).
+    Stale,
+    /// Damaged: the reason.
+    Damaged(String),
+}
+
+fn checksum(key: &[u8; 32], body: &[u8]) -> [u8; 32] {
+    let mut h = Sha256::new();
+    h.update(key);
+    h.update(body);
+    h.finalize().into()
+}
+
 /// Serialises a table and its hits.
 pub fn encode_table(table: &RayTable, hits: &[Hit], key: &[u8; 32]) -> Vec<u8> {
     let t = table.to_bytes(key);
-    let mut b = Vec::with_capacity(8 + t.len() + hits.len() * HIT_BYTES);
-    b.extend_from_slice(&(t.len() as u64).to_le_bytes());
-    b.extend_from_slice(&t);
+    let mut body = Vec::with_capacity(8 + t.len() + hits.len() * HIT_BYTES);
+    body.extend_from_slice(&(t.len() as u64).to_le_bytes());
+    body.extend_from_slice(&t);
     for hit in hits {
-        b.extend_from_slice(&hit.t.to_le_bytes());
-        b.extend_from_slice(&hit.surface.to_le_bytes());
-        b.push(hit.class.code());
+        body.extend_from_slice(&hit.t.to_le_bytes());
+        body.extend_from_slice(&hit.surface.to_le_bytes());
+        body.push(hit.class.code());
         for c in hit.normal {
-            b.extend_from_slice(&c.to_le_bytes());
+            body.extend_from_slice(&c.to_le_bytes());
         }
     }
+    let mut b = Vec::with_capacity(72 + body.len());
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(key);
+    b.extend_from_slice(&checksum(key, &body));
+    b.extend_from_slice(&body);
     b
 }
 
-/// Reads what [`encode_table`] wrote; `Ok(None)` when the key differs (stale table).
-pub fn decode_table(bytes: &[u8], key: &[u8; 32]) -> Result<Option<(RayTable, Vec<Hit>)>, String> {
+/// Reads what [`encode_table`] wrote, for a domain of `surfaces` surfaces and `samples` samples.
+pub fn decode_table(bytes: &[u8], key: &[u8; 32], surfaces: usize, samples: usize) -> Cached {
+    if bytes.len() < 72 || &bytes[..8] != MAGIC {
+        return Cached::Damaged("not a sightline ray table of this version".into());
+    }
+    if &bytes[8..40] != key {
+        return Cached::Stale;
+    }
+    let body = &bytes[72..];
+    if bytes[40..72] != checksum(key, body) {
+        return Cached::Damaged("its checksum does not match its contents".into());
+    }
+    match decode_body(body, key, surfaces) {
+        Ok((table, _)) if table.sample_count() != samples => Cached::Damaged(format!(
+            "it holds {} samples, the data has {samples}",
+            table.sample_count()
+        )),
+        Ok((table, hits)) => Cached::Valid(table, hits),
+        Err(why) => Cached::Damaged(why),
+    }
+}
+
+fn decode_body(bytes: &[u8], key: &[u8; 32], surfaces: usize) -> Result<(RayTable, Vec<Hit>), String> {
     let len = bytes.get(..8).ok_or("short file")?;
     let len = u64::from_le_bytes(len.try_into().map_err(|_| "short file")?) as usize;
     let body = bytes
         .get(8..8usize.checked_add(len).ok_or("bad length")?)
         .ok_or("short file")?;
-    let Some(table) = RayTable::from_bytes(body, key).map_err(|e| e.to_string())? else {
-        return Ok(None);
-    };
+    let table = RayTable::from_bytes(body, key)
+        .map_err(|e| e.to_string())?
+        .ok_or("the table inside has another key")?;
+    if (0..table.ray_count()).any(|r| table.row(r).1.iter().any(|w| *w < 0.0)) {
+        return Err("a negative weight".into());
+    }
     let rest = &bytes[8 + len..];
     if rest.len() != table.ray_count() * HIT_BYTES {
         return Err("hit records disagree with the ray count".into());
@@ -106,12 +159,19 @@ pub fn decode_table(bytes: &[u8], key: &[u8; 32]) -> Result<Option<(RayTable, Ve
             2 => SurfaceClass::Opening,
             _ => return Err("bad hit class".into()),
         };
-        hits.push(Hit {
+        let hit = Hit {
             t: f64_at(c, 0),
             surface: u32::from_le_bytes(c[8..12].try_into().unwrap_or([0; 4])),
             class,
             normal: [f64_at(c, 13), f64_at(c, 21), f64_at(c, 29)],
-        });
+        };
+        if !(hit.t.is_finite() && hit.t >= 0.0 && hit.normal.iter().all(|v| v.is_finite())) {
+            return Err("a hit that is not finite".into());
+        }
+        if hit.surface as usize >= surfaces {
+            return Err("a hit on an unknown surface".into());
+        }
+        hits.push(hit);
     }
-    Ok(Some((table, hits)))
+    Ok((table, hits))
 }

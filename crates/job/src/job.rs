@@ -6,7 +6,7 @@
 //! frame is independent and each ray sums in a fixed order, so results do not depend on the
 //! thread count. Only the frames in flight are in memory (a batch of about two per thread).
 //! The job reads the case and writes nothing: results go to a [`Sink`].
-use crate::cache::{decode_table, encode_table, table_key, TableCache};
+use crate::cache::{decode_table, encode_table, table_key, Cached, TableCache};
 use crate::error::JobError;
 use crate::frames::{nearest, select_frames, FramePick};
 use crate::plan::Plan;
@@ -114,10 +114,17 @@ impl Job {
             };
             let domain = changed.as_ref().unwrap_or(&case.domain);
             // Only the first state's camera table is cached.
-            let cached = if i == 0 && plan.output.reuse_table {
-                cache.and_then(|c| cached_table(&plan, c, domain, info.location))
-            } else {
-                None
+            let cached = match cache {
+                Some(c) if i == 0 && plan.output.reuse_table => cached_table(&plan, c, domain, info.location),
+                _ => Cached::Stale,
+            };
+            let cached = match cached {
+                Cached::Valid(table, hits) => Some((table, hits)),
+                Cached::Stale => None,
+                Cached::Damaged(why) => {
+                    warnings.push(format!("the saved ray table is damaged ({why}); rebuilt and rewritten"));
+                    None
+                }
             };
             table_reused |= cached.is_some();
             let camera = camera_view(&plan, domain, info.location, &palette, cached)?;
@@ -435,19 +442,21 @@ fn camera_error(plan: &Plan, e: TraceError) -> JobError {
     plan.bad("camera.eye", e.to_string())
 }
 
-/// The cached camera table when its key matches this camera, method and geometry.
-fn cached_table(
-    plan: &Plan,
-    cache: &dyn TableCache,
-    domain: &Domain,
-    location: Location,
-) -> Option<(RayTable, Vec<Hit>)> {
+/// The cached camera table, checked against this camera, method and geometry.
+fn cached_table(plan: &Plan, cache: &dyn TableCache, domain: &Domain, location: Location) -> Cached {
     let key = table_key(&plan.camera, plan.method, location, domain);
-    let bytes = cache.load()?;
-    let (table, hits) = decode_table(&bytes, &key).ok()??;
-    let fits =
-        hits.len() == plan.camera.pixel_count() && table.sample_count() == domain.sample_count(location).unwrap_or(0);
-    fits.then_some((table, hits))
+    let Some(bytes) = cache.load() else {
+        return Cached::Stale;
+    };
+    let samples = domain.sample_count(location).unwrap_or(0);
+    match decode_table(&bytes, &key, domain.surfaces().len(), samples) {
+        Cached::Valid(_, hits) if hits.len() != plan.camera.pixel_count() => Cached::Damaged(format!(
+            "it holds {} rays, the camera has {}",
+            hits.len(),
+            plan.camera.pixel_count()
+        )),
+        other => other,
+    }
 }
 
 /// The camera's table (traced after checking the eye, unless `cached`), clear scene and target
