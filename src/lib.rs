@@ -32,5 +32,5 @@ pub mod run;
 pub mod scene;
 
 pub use error::{RunError, SceneError};
-pub use run::{render, render_case, RunSummary};
+pub use run::{render, render_case, render_case_with, render_with, RunOptions, RunSummary};
 pub use sightline_job::Plan;

@@ -27,9 +27,12 @@ enum Command {
         /// No progress bar, no summary line.
         #[arg(long, short)]
         quiet: bool,
-        /// Print the wall time of each stage.
+        /// Print the wall time of each stage, one line each (`frames: 0.123 s`).
         #[arg(long)]
         timings: bool,
+        /// Replace the output folder even when it holds files sightline did not write.
+        #[arg(long)]
+        force: bool,
     },
     /// Describe a case: meshes, obstructions, vents, slices, SMOKE3D and Plot3D entries, times.
     Inspect {
@@ -41,8 +44,26 @@ enum Command {
     },
 }
 
+/// On SIGINT or SIGTERM: remove the unpublished staging folders (the output folder keeps its
+/// previous run), say so in one line and exit with 128 + the signal number.
+fn handle_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            sightline_report::abandon_all();
+            let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
+            eprintln!("sightline: stopped by {name}; the output folder keeps its previous run");
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    handle_signals();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -64,12 +85,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             threads,
             quiet,
             timings,
+            force,
         } => {
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
             }
             let plan = sightline::scene::plan_from_file(&scene)?;
-            let summary = sightline::render(&plan, quiet)?;
+            let summary = sightline::render_with(&plan, &sightline::RunOptions { quiet, force })?;
             for w in &summary.warnings {
                 eprintln!("warning: {w}");
             }
@@ -89,10 +111,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if timings {
                 let mut last = 0.0;
                 for (stage, t) in &summary.stages {
-                    eprintln!("{stage:>10}: {:8.3} s", t - last);
+                    eprintln!("{stage}: {:.3} s", t - last);
                     last = *t;
                 }
-                eprintln!("{:>10}: {last:8.3} s", "total");
+                eprintln!("total: {last:.3} s");
             }
             Ok(())
         }

@@ -1,9 +1,13 @@
 //! The folder-of-files front-end of the job: open the case, run the job into a
 //! [`FolderSink`], reusing the output folder's saved ray table when its key matches.
+//!
+//! Stages, timed for `--timings`: read mesh (open the case), ray table (`Job::new`), frames
+//! (compute and write every frame), figures (the sink's finish: tables, plots, animation,
+//! `run.json`, publishing).
 use crate::error::RunError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sightline_input::Case;
-use sightline_job::{open, Job, Plan, RunReport};
+use sightline_job::{open, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Sink, SinkError};
 use sightline_report::{normalize, FolderSink};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -30,12 +34,26 @@ pub struct RunSummary {
     pub report: RunReport,
 }
 
+/// How the command runs a plan.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// No progress bar, even on a terminal.
+    pub quiet: bool,
+    /// Replace an output folder even when it holds files sightline did not write.
+    pub force: bool,
+}
+
 /// Runs a plan into its output folder. `quiet` hides the progress bar even on a terminal.
 pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
+    render_with(plan, &RunOptions { quiet, force: false })
+}
+
+/// [`render`] with every option.
+pub fn render_with(plan: &Plan, options: &RunOptions) -> Result<RunSummary, RunError> {
     let clock = Instant::now();
     let case = open(&plan.data, plan.origin.as_deref())?;
     let opened = clock.elapsed().as_secs_f64();
-    let mut summary = render_case(plan, case, quiet)?;
+    let mut summary = render_case_with(plan, case, options)?;
     for stage in &mut summary.stages {
         stage.1 += opened;
     }
@@ -46,22 +64,37 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
 /// Runs a plan on a case already opened (or built in memory) into the plan's output folder,
 /// which receives the whole run or, on an error, nothing.
 pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, RunError> {
+    render_case_with(plan, case, &RunOptions { quiet, force: false })
+}
+
+/// [`render_case`] with every option.
+pub fn render_case_with(plan: &Plan, case: Case, options: &RunOptions) -> Result<RunSummary, RunError> {
     let clock = Instant::now();
-    let mut sink = FolderSink::new(plan);
-    let job = Job::new(plan.clone(), case, Some(&sink))?;
+    let folder = FolderSink::new(plan).force(options.force);
+    let job = Job::new(plan.clone(), case, Some(&folder))?;
     let tables = clock.elapsed().as_secs_f64();
-    let bar = progress(job.frames().len(), quiet);
+    let bar = progress(job.frames().len(), options.quiet);
+    let mut sink = Timed {
+        inner: folder,
+        finish_s: 0.0,
+    };
     let report = job.run(&mut sink, &|done| bar.set_position(done as u64))?;
     bar.finish_and_clear();
+    let total = clock.elapsed().as_secs_f64();
+    let folder = sink.inner;
     let info = job.source();
     Ok(RunSummary {
-        out_dir: normalize(sink.dir()),
+        out_dir: normalize(folder.dir()),
         frames: report.frames,
         source: format!("'{}' [{}], {}", info.label, info.units, info.kind.describe()),
         warnings: job.warnings().to_vec(),
         table_reused: job.table_reused(),
         table_entries: job.camera_view().table.entry_count(),
-        stages: vec![("ray table", tables), ("frames", clock.elapsed().as_secs_f64())],
+        stages: vec![
+            ("ray table", tables),
+            ("frames", total - sink.finish_s),
+            ("figures", total),
+        ],
         report,
     })
 }
@@ -78,4 +111,27 @@ fn progress(len: usize, quiet: bool) -> ProgressBar {
     );
     bar.set_message("frames");
     bar
+}
+
+/// A sink that times the inner sink's finish (the figures stage).
+struct Timed<S> {
+    inner: S,
+    finish_s: f64,
+}
+
+impl<S: Sink> Sink for Timed<S> {
+    fn begin(&mut self, start: &RunStart) -> Result<(), SinkError> {
+        self.inner.begin(start)
+    }
+
+    fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
+        self.inner.frames(batch)
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+        let clock = Instant::now();
+        let done = self.inner.finish(end);
+        self.finish_s = clock.elapsed().as_secs_f64();
+        done
+    }
 }

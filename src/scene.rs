@@ -173,9 +173,13 @@ pub struct OutputSection {
     /// Opacity at or above which a pixel counts as obscured.
     #[serde(default = "default_threshold")]
     pub obscured_threshold: f64,
-    /// Per-frame `optical_depth_NNNN.npy` and `opacity_NNNN.npy`.
+    /// Float arrays with a time axis: `optical_depth.npy`, `opacity.npy`,
+    /// `visibility_distance.npy` (T×H×W) and `map_<name>.npy` (T×ny×nx).
     #[serde(default = "yes")]
     pub arrays: bool,
+    /// Also one NPY file per frame (`optical_depth_NNNN.npy`, …), as sightline wrote before.
+    #[serde(default)]
+    pub per_frame_arrays: bool,
     /// Per-frame `opacity_NNNN.png`, `smoke_NNNN.png` (mask) and `view_NNNN.png` (composited).
     #[serde(default = "yes")]
     pub images: bool,
@@ -220,6 +224,7 @@ impl Default for OutputSection {
             dir: default_out(),
             obscured_threshold: default_threshold(),
             arrays: true,
+            per_frame_arrays: false,
             images: true,
             animation: default_animation(),
             fps: default_fps(),
@@ -511,6 +516,7 @@ fn output(o: &OutputSection, dir: PathBuf) -> Result<OutputSpec, KeyError> {
         obscured_threshold: o.obscured_threshold,
         visibility_factor: o.visibility_factor,
         arrays: o.arrays,
+        per_frame_arrays: o.per_frame_arrays,
         images: o.images,
         animation,
         fps: o.fps,

@@ -147,14 +147,18 @@ fn issue_9_memory_sink_holds_what_the_folder_sink_writes() {
     assert_eq!(sink.frames.len(), 2);
     assert_eq!(Some(&report), sink.report.as_ref());
     assert_eq!(report.lambda_max_a, summary.report.lambda_max_a);
-    for f in &sink.frames {
-        let npy = std::fs::read(dir.path().join(format!("out/optical_depth_{:04}.npy", f.ordinal))).unwrap();
-        // Header of numpy.save: 128 bytes for a 2-D float32 array; data little-endian after it.
-        let values: Vec<f32> = npy[128..]
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
-            .collect();
-        assert_eq!(values, f.optical_depth);
+    // The stacked array: T×H×W float32 after numpy.save's 128-byte header, frames in run order.
+    let npy = std::fs::read(dir.path().join("out/optical_depth.npy")).unwrap();
+    let header = String::from_utf8_lossy(&npy[10..128]).to_string();
+    assert!(header.contains("'shape': (2, 40, 60)"), "{header}");
+    let values: Vec<f32> = npy[128..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let per_frame = 40 * 60;
+    assert_eq!(values.len(), 2 * per_frame);
+    for (k, f) in sink.frames.iter().enumerate() {
+        assert_eq!(values[k * per_frame..(k + 1) * per_frame], f.optical_depth[..]);
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap()).unwrap();

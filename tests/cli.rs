@@ -11,8 +11,9 @@ fn render_writes_every_output_and_frames_csv_matches_the_images() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.path().join("out");
     for f in [
-        "optical_depth_0000.npy",
-        "opacity_0001.npy",
+        "optical_depth.npy",
+        "opacity.npy",
+        "visibility_distance.npy",
         "opacity_0000.png",
         "smoke_0001.png",
         "view_0001.png",
@@ -22,31 +23,35 @@ fn render_writes_every_output_and_frames_csv_matches_the_images() {
         "lambda.svg",
         "clear.png",
         "ray_table.bin",
+        "run.json",
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
-    // No staging folder or temporary file is left behind.
-    assert!(std::fs::read_dir(&out)
-        .unwrap()
-        .all(|e| !e.unwrap().file_name().to_string_lossy().starts_with('.')));
+    assert!(
+        !out.join("optical_depth_0000.npy").exists(),
+        "per-frame arrays only when asked for"
+    );
+    // No staging folder or temporary file is left behind, in the run folder or beside it.
+    for d in [&out, &dir.path().to_path_buf()] {
+        assert!(std::fs::read_dir(d)
+            .unwrap()
+            .all(|e| !e.unwrap().file_name().to_string_lossy().starts_with('.')));
+    }
     let csv = std::fs::read_to_string(out.join("frames.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
         Some("frame,time_s,mean_opacity,std_opacity,obscured_fraction")
     );
-    // Recompute the row of frame 1 from opacity_0001.npy (float32, 40×60, row 0 at the top).
-    let npy = std::fs::read(out.join("opacity_0001.npy")).unwrap();
+    // Recompute the row of frame 1 from opacity.npy (float32, 2×40×60, row 0 at the top).
+    let npy = std::fs::read(out.join("opacity.npy")).unwrap();
     let header_len = u16::from_le_bytes([npy[8], npy[9]]) as usize;
     let header = String::from_utf8_lossy(&npy[10..10 + header_len]);
     assert!(
-        header.contains("'descr': '<f4'") && header.contains("(40, 60)"),
+        header.contains("'descr': '<f4'") && header.contains("(2, 40, 60)"),
         "{header}"
     );
-    let vals: Vec<f64> = npy[10 + header_len..]
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().unwrap()) as f64)
-        .collect();
+    let vals: Vec<f64> = frame_f32(&out, "opacity", 1).iter().map(|&v| f64::from(v)).collect();
     assert_eq!(vals.len(), 2400);
     let mean = vals.iter().sum::<f64>() / 2400.0;
     let std = (vals.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / 2399.0).sqrt();
@@ -84,17 +89,24 @@ fn outputs_are_identical_with_one_and_two_threads() {
         "targets.csv",
         "maps.csv",
         "visibility.csv",
-        "map_exit_0002.npy",
-        "visibility_distance_0002.npy",
+        "map_exit.npy",
+        "visibility_distance.npy",
+        "run.json",
     ] {
         assert!(a.iter().any(|(n, _)| n == f), "missing {f}");
     }
+    // run.json names the scene file, whose text differs (out1, out2); the files it lists do not.
+    let listed = |d: &str| -> serde_json::Value {
+        let t = std::fs::read_to_string(dir.path().join(d).join("run.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&t).unwrap()["files"].clone()
+    };
+    assert_eq!(listed("out1"), listed("out2"));
     assert_eq!(
         a.iter().map(|f| &f.0).collect::<Vec<_>>(),
         b.iter().map(|f| &f.0).collect::<Vec<_>>()
     );
     for ((name, x), (_, y)) in a.iter().zip(&b) {
-        if name.ends_with(".mp4") {
+        if name.ends_with(".mp4") || name == "run.json" {
             continue; // ffmpeg's own output, when it is installed
         }
         assert!(x == y, "{name} differs between 1 and 2 threads");
@@ -111,12 +123,9 @@ fn the_ray_table_is_reused_only_when_nothing_changed() {
         String::from_utf8_lossy(&o.stderr).contains("ray table reused")
     };
     assert!(!run());
-    let first = std::fs::read(dir.path().join("out/optical_depth_0000.npy")).unwrap();
+    let first = std::fs::read(dir.path().join("out/optical_depth.npy")).unwrap();
     assert!(run());
-    assert_eq!(
-        first,
-        std::fs::read(dir.path().join("out/optical_depth_0000.npy")).unwrap()
-    );
+    assert_eq!(first, std::fs::read(dir.path().join("out/optical_depth.npy")).unwrap());
     let moved = std::fs::read_to_string(&scene)
         .unwrap()
         .replace("eye = [0.5, 15.0, 2.0]", "eye = [0.5, 14.0, 2.0]");
@@ -239,20 +248,79 @@ fn missing_data_is_named() {
     );
 }
 
+/// SHA-like fingerprint (FNV-1a, 64 bit) of every file under `dir`, by relative path.
+fn tree(dir: &std::path::Path) -> Vec<(String, u64)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let b = std::fs::read(&p).unwrap();
+                let h = b.iter().fold(0xcbf29ce484222325u64, |h, &x| {
+                    (h ^ u64::from(x)).wrapping_mul(0x100000001b3)
+                });
+                out.push((p.strip_prefix(dir).unwrap().display().to_string(), h));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
 #[test]
-fn output_inside_the_input_is_refused() {
+fn issue_10_output_inside_or_beside_the_case_works_and_inputs_stay_untouched() {
     let dir = tempfile::tempdir().unwrap();
-    let data = room_fire_data();
-    let scene = room_fire_scene(
-        dir.path(),
-        &data.join("out").display().to_string(),
-        "times_s = [60.0]",
-        "",
+    let case = dir.path().join("case");
+    for f in tree(&room_fire_data()) {
+        let from = room_fire_data().join(&f.0);
+        let to = case.join(&f.0);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(from, to).unwrap();
+    }
+    let before = tree(&case);
+    let scene = room_fire_scene(dir.path(), "case/out", "times_s = [60.0]", "animation = \"none\"");
+    let text = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace(&room_fire_data().display().to_string(), &case.display().to_string());
+    std::fs::write(&scene, text).unwrap();
+    for _ in 0..2 {
+        let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(case.join("out/frames.csv").is_file());
+    let after: Vec<(String, u64)> = tree(&case)
+        .into_iter()
+        .filter(|(n, _)| !n.starts_with("out/"))
+        .collect();
+    assert!(before == after, "the input files are untouched");
+    // Beside the case works too; the case folder itself (or a folder holding it) is refused.
+    let beside = std::fs::read_to_string(&scene).unwrap().replace("case/out", "beside");
+    std::fs::write(&scene, beside).unwrap();
+    assert!(sightline(&["render", "-q", scene.to_str().unwrap()]).status.success());
+    for holder in ["case", "."] {
+        let t = std::fs::read_to_string(&scene)
+            .unwrap()
+            .replace("dir = \"beside\"", &format!("dir = \"{holder}\""));
+        std::fs::write(&scene, &t).unwrap();
+        let o = sightline(&["render", "-q", "--force", scene.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("holds the input"),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        std::fs::write(&scene, t.replace(&format!("dir = \"{holder}\""), "dir = \"beside\"")).unwrap();
+    }
+    assert!(
+        tree(&case)
+            .into_iter()
+            .filter(|(n, _)| !n.starts_with("out/"))
+            .collect::<Vec<_>>()
+            == before
     );
-    let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("inside the input folder"));
-    assert!(!data.join("out").exists());
 }
 
 #[test]
@@ -347,9 +415,7 @@ fn renders_a_legacy_vtk_unstructured_grid() {
     .unwrap();
     let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let npy = std::fs::read(dir.path().join("out/optical_depth_0000.npy")).unwrap();
-    let n = u16::from_le_bytes([npy[8], npy[9]]) as usize;
-    let tau = f32::from_le_bytes(npy[10 + n..14 + n].try_into().unwrap()) as f64;
+    let tau = f64::from(frame_f32(&dir.path().join("out"), "optical_depth", 0)[0]);
     let want = 10_000.0 * 1.2 * 1e-5 * 3.5;
     assert!((tau - want).abs() < 1e-5 * want, "τ = {tau}, want {want}");
 }

@@ -5,7 +5,7 @@ mod common;
 use common::*;
 
 /// Runs a scene; stderr and the outputs (name, size, FNV-1a hash), without the table itself
-/// and `summary.json` (which says whether the table was reused).
+/// `summary.json` and `run.json` (which say whether the table was reused).
 fn run(scene: &std::path::Path) -> (String, Vec<(String, usize, u64)>) {
     let o = sightline(&["render", scene.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr).to_string();
@@ -18,7 +18,7 @@ fn run(scene: &std::path::Path) -> (String, Vec<(String, usize, u64)>) {
     };
     let outputs = files(&out)
         .into_iter()
-        .filter(|(n, _)| n != "ray_table.bin" && n != "summary.json")
+        .filter(|(n, _)| !["ray_table.bin", "summary.json", "run.json"].contains(&n.as_str()))
         .map(|(n, b)| (n, b.len(), fnv(&b)))
         .collect();
     (err, outputs)

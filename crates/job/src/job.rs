@@ -97,8 +97,20 @@ impl Job {
         // Geometry states: which solids are removed at each frame's time. Almost always one.
         let mut removed_sets: Vec<Vec<u32>> = Vec::new();
         let mut pick_state = Vec::with_capacity(picks.len());
+        // Only rectilinear meshes can drop a solid; a polyhedral mesh keeps its geometry.
+        let polyhedral = matches!(case.domain, Domain::Polyhedral(_));
+        if polyhedral && !case.solid_events.is_empty() {
+            warnings.push(format!(
+                "{} obstruction event(s) ignored: solids of a polyhedral mesh cannot appear or disappear",
+                case.solid_events.len()
+            ));
+        }
         for p in &picks {
-            let removed = case.removed_solids_at(p.time_s);
+            let removed = if polyhedral {
+                Vec::new()
+            } else {
+                case.removed_solids_at(p.time_s)
+            };
             let i = removed_sets.iter().position(|s| *s == removed).unwrap_or_else(|| {
                 removed_sets.push(removed);
                 removed_sets.len() - 1
@@ -156,6 +168,18 @@ impl Job {
             warnings,
             table_reused,
         })
+    }
+
+    /// The input files the run reads: the case file (when the case is a file) and the smoke
+    /// source's files, sorted, without repeats.
+    pub fn input_files(&self) -> Vec<std::path::PathBuf> {
+        let mut files = self.source().files.clone();
+        if self.plan.data.path.is_file() {
+            files.push(self.plan.data.path.clone());
+        }
+        files.sort();
+        files.dedup();
+        files
     }
 
     /// The plan.
@@ -375,6 +399,7 @@ impl Job {
             plan: &self.plan,
             source: self.source(),
             frames: &self.picks,
+            inputs: self.input_files(),
             clear: &first.camera.clear.colour,
             hit_distance_m: first.camera.hits.iter().map(|h| h.t as f32).collect(),
             hit_class: first.camera.hits.iter().map(|h| h.class.code()).collect(),
@@ -422,6 +447,7 @@ impl Job {
         sink.finish(&RunEnd {
             report: &report,
             contours: &contours,
+            warnings: &self.warnings,
         })
         .map_err(JobError::Sink)?;
         Ok(report)

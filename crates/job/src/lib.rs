@@ -43,6 +43,7 @@ pub mod case;
 pub mod error;
 pub mod frames;
 pub mod job;
+pub mod memory;
 pub mod plan;
 pub mod report;
 pub mod result;

@@ -191,8 +191,10 @@ pub struct OutputSpec {
     pub obscured_threshold: f64,
     /// C of the line-of-sight visibility distance (τ reaches C).
     pub visibility_factor: f64,
-    /// Per-frame float arrays.
+    /// Float arrays: one file per quantity with a time axis (`optical_depth.npy`, T×H×W).
     pub arrays: bool,
+    /// Also one NPY file per frame and quantity (`optical_depth_NNNN.npy`), as before stacks.
+    pub per_frame_arrays: bool,
     /// Per-frame images.
     pub images: bool,
     /// Animation of the composited views.
@@ -210,6 +212,7 @@ impl Default for OutputSpec {
             obscured_threshold: 0.5,
             visibility_factor: 3.0,
             arrays: true,
+            per_frame_arrays: false,
             images: true,
             animation: Animation::Apng,
             fps: 4,

@@ -33,6 +33,8 @@ pub struct RunStart<'a> {
     pub source: &'a SourceInfo,
     /// The frames that will come, in order.
     pub frames: &'a [FramePick],
+    /// The input files the run reads (the case file and the source's files), sorted.
+    pub inputs: Vec<std::path::PathBuf>,
     /// The clear scene (first geometry state), H×W, row 0 at the top.
     pub clear: &'a [Rgb],
     /// Where each line of sight ends (m), H×W.
@@ -77,6 +79,8 @@ pub struct RunEnd<'a> {
     pub report: &'a RunReport,
     /// Plane contours at the plan's figure times.
     pub contours: &'a [Contour],
+    /// Everything the user should know about the run.
+    pub warnings: &'a [String],
 }
 
 /// Keeps every frame in memory.

@@ -5,6 +5,9 @@
 //! and then renamed over the output. On any error, or if an [`AtomicFile`] is dropped without
 //! [`AtomicFile::commit`], the temporary file is removed and the output path is untouched. The
 //! temporary file's random name never appears inside any output, so outputs stay deterministic.
+//!
+//! Inside a staging folder registered with [`defer_sync_under`] the per-file fsyncs are skipped:
+//! the folder is published whole by a rename, after one [`sync_tree`] of everything in it.
 
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -78,16 +81,21 @@ impl AtomicFile {
             what: "flushing",
             source: e.into_error(),
         })?;
-        tmp.as_file().sync_all().map_err(|source| ReportError::Write {
-            path: path.clone(),
-            what: "fsync",
-            source,
-        })?;
+        let deferred = is_deferred(&path);
+        if !deferred {
+            tmp.as_file().sync_all().map_err(|source| ReportError::Write {
+                path: path.clone(),
+                what: "fsync",
+                source,
+            })?;
+        }
         tmp.persist(&path).map_err(|e| ReportError::Persist {
             path: path.clone(),
             source: e.error,
         })?;
-        sync_parent(&path);
+        if !deferred {
+            sync_parent(&path);
+        }
         Ok(())
     }
 }
@@ -102,6 +110,53 @@ impl Write for AtomicFile {
     fn flush(&mut self) -> io::Result<()> {
         self.writer.flush()
     }
+}
+
+/// Folders whose files are synced once, as a whole, before they are published.
+static DEFERRED: std::sync::RwLock<Vec<PathBuf>> = std::sync::RwLock::new(Vec::new());
+
+fn is_deferred(path: &Path) -> bool {
+    DEFERRED
+        .read()
+        .map(|dirs| dirs.iter().any(|d| path.starts_with(d)))
+        .unwrap_or(false)
+}
+
+/// Files written under `dir` skip their own fsyncs until [`stop_deferring`]; the owner syncs
+/// the folder once with [`sync_tree`] before publishing it.
+pub fn defer_sync_under(dir: &Path) {
+    if let Ok(mut dirs) = DEFERRED.write() {
+        dirs.push(dir.to_path_buf());
+    }
+}
+
+/// Ends [`defer_sync_under`] for `dir`.
+pub fn stop_deferring(dir: &Path) {
+    if let Ok(mut dirs) = DEFERRED.write() {
+        dirs.retain(|d| d != dir);
+    }
+}
+
+/// Makes everything under `dir` durable: one `syncfs` of its file system on Linux (else an fsync
+/// of every file and folder in it), then an fsync of the folder itself.
+pub fn sync_tree(dir: &Path) -> Result<()> {
+    let err = |source| ReportError::Write {
+        path: dir.to_path_buf(),
+        what: "syncing the staged folder",
+        source,
+    };
+    let d = std::fs::File::open(dir).map_err(err)?;
+    #[cfg(target_os = "linux")]
+    rustix::fs::syncfs(&d).map_err(|e| err(e.into()))?;
+    #[cfg(not(target_os = "linux"))]
+    for entry in std::fs::read_dir(dir).map_err(err)? {
+        let entry = entry.map_err(err)?;
+        std::fs::File::open(entry.path())
+            .and_then(|f| f.sync_all())
+            .map_err(err)?;
+    }
+    let _ = d.sync_all();
+    Ok(())
 }
 
 /// Best-effort fsync of the directory holding `path`, so the rename itself is durable.

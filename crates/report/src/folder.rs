@@ -1,12 +1,16 @@
-//! The folder of files: the sink that writes a run as `frames.csv`, per-frame arrays and
-//! images, tables, plots, the animation and `summary.json`.
+//! The folder of files: the sink that writes a run as `frames.csv`, float arrays with a time
+//! axis, per-frame images, tables, plots, the animation, `summary.json` and `run.json`.
 //!
-//! Invariants: everything is written into a staging folder inside the output folder and moved
-//! into place only when the whole run has succeeded; a sink dropped before that (an error, a
-//! panic) removes its staging folder, so a failed run leaves no partial output. Each file is
-//! written atomically and deterministically. The output folder must not lie inside the input
-//! folder. File names number frames `NNNN` in output order. Units: s, m; τ dimensionless.
+//! Invariants: the run is written into a staging folder beside the output folder and published
+//! whole ([`crate::Staging`]: one sync, one swap), so the output folder holds exactly one run's
+//! files; a sink dropped before that removes its staging folder. An output folder that holds
+//! files sightline did not write (not listed in its `run.json`) is refused unless forced; one that
+//! holds the case's input is refused. Outputs are deterministic: no timestamps, no absolute paths.
+//! File names number frames `NNNN` in output order. Units: s, m; τ dimensionless.
 use crate::error::Result as ReportResult;
+use crate::manifest::{check_run_folder, Manifest};
+use crate::npy::NpyStack;
+use crate::publish::Staging;
 use crate::{anim, atomic, contour, grid, image, npy, plot, read, table};
 use rayon::prelude::*;
 use sightline_analysis::Mark;
@@ -24,8 +28,12 @@ pub fn frame_stem(n: usize) -> String {
 pub struct FolderSink {
     plan: Plan,
     final_dir: PathBuf,
-    staging: PathBuf,
-    published: bool,
+    force: bool,
+    staging: Option<Staging>,
+    /// Float arrays with a time axis, by file name.
+    stacks: Vec<(String, NpyStack)>,
+    /// Input files of the run (for `run.json`).
+    inputs: Vec<PathBuf>,
     picks: Vec<FramePick>,
     maps: Vec<MapLayout>,
     rows: Vec<table::FrameRow>,
@@ -54,12 +62,13 @@ fn folder_err(path: &Path, e: impl ToString) -> SinkError {
 impl FolderSink {
     /// A sink writing into the plan's output folder (`plan.output.dir`).
     pub fn new(plan: &Plan) -> FolderSink {
-        let final_dir = plan.output.dir.clone();
         FolderSink {
-            staging: final_dir.join(format!(".sightline-staging-{}", std::process::id())),
-            final_dir,
+            final_dir: plan.output.dir.clone(),
+            force: false,
+            staging: None,
+            stacks: Vec::new(),
+            inputs: Vec::new(),
             plan: plan.clone(),
-            published: false,
             picks: Vec::new(),
             maps: Vec::new(),
             rows: Vec::new(),
@@ -69,29 +78,53 @@ impl FolderSink {
         }
     }
 
+    /// Replace an output folder even when it holds files sightline did not write.
+    pub fn force(mut self, force: bool) -> FolderSink {
+        self.force = force;
+        self
+    }
+
     /// The output folder.
     pub fn dir(&self) -> &Path {
         &self.final_dir
     }
 
     fn out(&self, name: &str) -> PathBuf {
-        self.staging.join(name)
+        match &self.staging {
+            Some(s) => s.path().join(name),
+            None => self.final_dir.join(".unstaged").join(name),
+        }
     }
 
-    /// Outputs never go into input folders: the output folder must not be the input folder
-    /// (the OpenFOAM case, or the folder of the `.smv` or VTK file) or lie inside it.
+    /// The output folder must not hold the case (publishing swaps the whole folder), nor be a
+    /// folder a reader would take as input (a numeric time folder of an OpenFOAM case); it may
+    /// lie inside or beside the case folder. Unless forced, it must hold only files of an earlier
+    /// run of sightline.
     fn check_out_dir(&self) -> Result<(), SinkError> {
         let (out, input) = (normalize(&self.final_dir), normalize(&self.plan.input_root()));
-        if out.starts_with(&input) {
+        if input.starts_with(&out) {
             return Err(folder_err(
                 &self.final_dir,
                 format!(
-                    "is inside the input folder {}; choose an output.dir outside it",
+                    "holds the input {}; publishing a run replaces the whole folder, so choose an output.dir inside or beside the case",
                     input.display()
                 ),
             ));
         }
-        std::fs::create_dir_all(&self.staging).map_err(|e| folder_err(&self.staging, e))
+        let numeric = out
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.parse::<f64>().is_ok());
+        if numeric && out.parent() == Some(input.as_path()) && self.plan.data.path.is_dir() {
+            return Err(folder_err(
+                &self.final_dir,
+                "a numeric folder inside an OpenFOAM case would be read as a time folder; choose another name",
+            ));
+        }
+        if !self.force {
+            check_run_folder(&self.final_dir).map_err(|m| folder_err(&self.final_dir, m))?;
+        }
+        Ok(())
     }
 
     /// One frame's files.
@@ -99,7 +132,7 @@ impl FolderSink {
         let (w, h) = (f.width, f.height);
         let stem = frame_stem(f.ordinal);
         let o = &self.plan.output;
-        if o.arrays {
+        if o.arrays && o.per_frame_arrays {
             npy::write_npy_f32(self.out(&format!("optical_depth_{stem}.npy")), h, w, &f.optical_depth)?;
             npy::write_npy_f32(self.out(&format!("opacity_{stem}.npy")), h, w, &f.opacity)?;
             if let Some(v) = &f.visibility {
@@ -120,7 +153,7 @@ impl FolderSink {
         for (layout, m) in self.maps.iter().zip(&f.maps) {
             let (nx, ny) = (layout.grid.nx, layout.grid.ny);
             let name = format!("map_{}_{stem}", layout.slug);
-            if o.arrays {
+            if o.arrays && o.per_frame_arrays {
                 npy::write_npy_f32(self.out(&format!("{name}.npy")), ny, nx, &m.optical_depth)?;
             }
             if o.images {
@@ -358,16 +391,59 @@ impl FolderSink {
         Ok(())
     }
 
-    /// Moves the staged files into the output folder, then copies the figures to the gallery.
-    fn publish(&mut self) -> Result<(), SinkError> {
-        let entries = std::fs::read_dir(&self.staging).map_err(|e| folder_err(&self.staging, e))?;
-        for entry in entries {
-            let entry = entry.map_err(|e| folder_err(&self.staging, e))?;
-            let target = self.final_dir.join(entry.file_name());
-            std::fs::rename(entry.path(), &target).map_err(|e| folder_err(&target, e))?;
+    /// Appends the batch to the stacked arrays, in order.
+    fn push_stacks(&mut self, batch: &[FrameResult]) -> ReportResult<()> {
+        if !self.plan.output.arrays {
+            return Ok(());
         }
-        self.published = true;
-        let _ = std::fs::remove_dir_all(&self.staging);
+        let frames = self.picks.len();
+        for f in batch {
+            let mut planes: Vec<(String, usize, usize, &[f32])> = vec![
+                ("optical_depth.npy".into(), f.height, f.width, &f.optical_depth),
+                ("opacity.npy".into(), f.height, f.width, &f.opacity),
+            ];
+            if let Some(v) = &f.visibility {
+                planes.push(("visibility_distance.npy".into(), f.height, f.width, &v.distance_m));
+            }
+            for (layout, m) in self.maps.iter().zip(&f.maps) {
+                planes.push((
+                    format!("map_{}.npy", layout.slug),
+                    layout.grid.ny,
+                    layout.grid.nx,
+                    &m.optical_depth,
+                ));
+            }
+            for (name, rows, cols, data) in planes {
+                let i = match self.stacks.iter().position(|(n, _)| *n == name) {
+                    Some(i) => i,
+                    None => {
+                        let stack = NpyStack::create(self.out(&name), frames, rows, cols)?;
+                        self.stacks.push((name, stack));
+                        self.stacks.len() - 1
+                    }
+                };
+                self.stacks[i].1.push(data)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Closes the stacks, writes `run.json`, syncs and swaps the staged run into the output
+    /// folder, then copies the figures to the gallery.
+    fn publish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+        for (_, stack) in std::mem::take(&mut self.stacks) {
+            stack.finish()?;
+        }
+        let staging = self
+            .staging
+            .take()
+            .ok_or_else(|| folder_err(&self.final_dir, "the run was not begun"))?;
+        let manifest = Manifest::new(&self.plan, &self.inputs, end, staging.path())?;
+        let json = serde_json::to_value(&manifest).map_err(|e| folder_err(&staging.path().join("run.json"), e))?;
+        table::write_json(staging.path().join("run.json"), &json)?;
+        staging
+            .publish()
+            .map_err(|e| folder_err(&self.final_dir, format!("publishing the run: {e}")))?;
         self.publish_gallery()
     }
 
@@ -407,14 +483,6 @@ impl FolderSink {
     }
 }
 
-impl Drop for FolderSink {
-    fn drop(&mut self) {
-        if !self.published {
-            let _ = std::fs::remove_dir_all(&self.staging);
-        }
-    }
-}
-
 impl TableCache for FolderSink {
     /// `ray_table.bin` of the run already in the output folder.
     fn load(&self) -> Option<Vec<u8>> {
@@ -425,12 +493,20 @@ impl TableCache for FolderSink {
 impl Sink for FolderSink {
     fn begin(&mut self, start: &RunStart) -> Result<(), SinkError> {
         self.check_out_dir()?;
+        self.staging = Some(Staging::create(&self.final_dir).map_err(|e| folder_err(&self.final_dir, e))?);
         self.picks = start.frames.to_vec();
         self.maps = start.maps.clone();
+        self.inputs = start.inputs.clone();
         let camera = &self.plan.camera;
         let (w, h) = (camera.width(), camera.height());
         if let Some(bytes) = &start.table_bytes {
             atomic::atomic_write(self.out("ray_table.bin"), |f| f.write_all(bytes))?;
+        } else if self.plan.output.reuse_table {
+            // The table came from this folder's cache: it goes on into the new run.
+            let old = self.final_dir.join("ray_table.bin");
+            if std::fs::hard_link(&old, self.out("ray_table.bin")).is_err() {
+                std::fs::copy(&old, self.out("ray_table.bin")).map_err(|e| folder_err(&old, e))?;
+            }
         }
         image::write_png_rgb8(self.out("clear.png"), w as u32, h as u32, start.clear)?;
         if self.plan.output.arrays {
@@ -444,6 +520,7 @@ impl Sink for FolderSink {
 
     fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
         batch.par_iter().try_for_each(|f| self.write_frame(f))?;
+        self.push_stacks(batch)?;
         for f in batch {
             self.add_rows(f);
         }
@@ -465,7 +542,7 @@ impl Sink for FolderSink {
         others?;
         let summary = serde_json::to_value(end.report).map_err(|e| folder_err(&self.out("summary.json"), e))?;
         table::write_json(self.out("summary.json"), &summary)?;
-        self.publish()
+        self.publish(end)
     }
 }
 

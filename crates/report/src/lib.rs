@@ -40,13 +40,15 @@ mod folder;
 mod font;
 mod grid;
 mod image;
+mod manifest;
 mod npy;
 mod plot;
+mod publish;
 mod read;
 mod table;
 
 pub use anim::{write_apng, write_mp4_if_ffmpeg, write_mp4_with};
-pub use atomic::{atomic_write, AtomicFile};
+pub use atomic::{atomic_write, defer_sync_under, stop_deferring, sync_tree, AtomicFile};
 pub use contour::{write_contour_png, Colormap, ContourPlot, NO_DATA_COLOR};
 pub use error::{ReportError, Result};
 pub use folder::{frame_stem, normalize, FolderError, FolderSink};
@@ -56,10 +58,12 @@ pub use image::{
     quantize8, srgb_encode8, write_opacity_png, write_png_gray8, write_png_raw, write_png_rgb8, write_png_rgba8,
     PixelFormat,
 };
-pub use npy::{write_npy_f32, write_npy_f32_nd, write_npy_f64_nd};
+pub use manifest::{check_run_folder, FileEntry, Manifest};
+pub use npy::{write_npy_f32, write_npy_f32_nd, write_npy_f64_nd, NpyStack};
 pub use plot::{
     plot_lambda, plot_opacity_series, write_line_plot_png, write_line_plot_svg, LinePlot, Mark, Series,
     DEFAULT_PLOT_SIZE,
 };
+pub use publish::{abandon_all, Staging, STAGING_MARKER};
 pub use read::read_png_rgb8;
 pub use table::{csv_field, write_csv, write_csv_columns, write_frames_csv, write_json, FrameRow, FRAMES_CSV_HEADER};

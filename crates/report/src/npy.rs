@@ -109,6 +109,91 @@ pub fn write_npy_f64_nd(path: impl AsRef<Path>, shape: &[usize], data: &[f64]) -
     write_npy(path.as_ref(), shape, data)
 }
 
+/// A float32 array of shape `[frames, rows, cols]` written one frame at a time, in order (a
+/// run's `optical_depth.npy`, T×H×W). The header is written first, so memory stays one frame;
+/// [`NpyStack::finish`] checks that exactly `frames` frames came and commits the file.
+pub struct NpyStack {
+    file: crate::atomic::AtomicFile,
+    frame_len: usize,
+    left: usize,
+    buf: Vec<u8>,
+}
+
+impl std::fmt::Debug for NpyStack {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NpyStack")
+            .field("path", &self.file.path())
+            .field("left", &self.left)
+            .finish()
+    }
+}
+
+impl NpyStack {
+    /// Starts `path` for `frames` frames of `rows` × `cols` values.
+    pub fn create(path: impl AsRef<Path>, frames: usize, rows: usize, cols: usize) -> Result<NpyStack> {
+        let path = path.as_ref();
+        let shape = [frames, rows, cols];
+        let frame_len = rows
+            .checked_mul(cols)
+            .filter(|n| n.checked_mul(frames).is_some())
+            .ok_or_else(|| ReportError::input(path, format!("NPY shape {shape:?} overflows usize")))?;
+        let head = header(f32::DESCR, &shape)
+            .ok_or_else(|| ReportError::input(path, format!("NPY shape {shape:?} is too long for a v1.0 header")))?;
+        let mut file = crate::atomic::AtomicFile::create(path)?;
+        use std::io::Write;
+        file.write_all(&head).map_err(|source| ReportError::Write {
+            path: path.to_path_buf(),
+            what: "writing NPY",
+            source,
+        })?;
+        Ok(NpyStack {
+            file,
+            frame_len,
+            left: frames,
+            buf: Vec::with_capacity(frame_len * 4),
+        })
+    }
+
+    /// Appends the next frame (`rows * cols` values, row-major).
+    pub fn push(&mut self, frame: &[f32]) -> Result<()> {
+        let path = self.file.path().to_path_buf();
+        if frame.len() != self.frame_len || self.left == 0 {
+            return Err(ReportError::input(
+                &path,
+                format!(
+                    "NPY frame of {} values where {} were expected ({} frames left)",
+                    frame.len(),
+                    self.frame_len,
+                    self.left
+                ),
+            ));
+        }
+        self.buf.clear();
+        for &v in frame {
+            v.put(&mut self.buf);
+        }
+        use std::io::Write;
+        self.file.write_all(&self.buf).map_err(|source| ReportError::Write {
+            path,
+            what: "writing NPY",
+            source,
+        })?;
+        self.left -= 1;
+        Ok(())
+    }
+
+    /// Commits the file once every frame has come.
+    pub fn finish(self) -> Result<()> {
+        if self.left != 0 {
+            return Err(ReportError::input(
+                self.file.path(),
+                format!("NPY stack closed with {} frames missing", self.left),
+            ));
+        }
+        self.file.commit()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::header;

@@ -165,6 +165,15 @@ fn split(shape: CellShape, parity: bool) -> Vec<Vec<Vec<usize>>> {
 }
 
 fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
+    let n = lattice_size(spec)?;
+    let points = lattice_points(spec, n);
+    let faces = lattice_faces(spec, &points, n)?;
+    let (order, counts) = face_order(spec, &points, &faces)?;
+    assemble(spec, points, &faces, &order, counts)
+}
+
+/// Lattice cells per axis, after checking the node coordinates and that the ids fit in u32.
+fn lattice_size(spec: &BoxSpec) -> Result<[usize; 3], FieldError> {
     let (xs, ys, zs) = (&spec.xs, &spec.ys, &spec.zs);
     for (name, v) in [("x", xs), ("y", ys), ("z", zs)] {
         if v.len() < 2
@@ -186,8 +195,12 @@ fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
             "{nx} × {ny} × {nz} lattice cells are too many for u32 point and cell ids"
         )));
     }
-    let node = |i: usize, j: usize, k: usize| (i + (nx + 1) * (j + (ny + 1) * k)) as u32;
-    // Nodes, with interior jitter.
+    Ok([nx, ny, nz])
+}
+
+/// The lattice nodes, x fastest, interior ones jittered.
+fn lattice_points(spec: &BoxSpec, [nx, ny, nz]: [usize; 3]) -> Vec<[f64; 3]> {
+    let (xs, ys, zs) = (&spec.xs, &spec.ys, &spec.zs);
     let min_d = |v: &[f64]| v.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
     let dmin = [min_d(xs), min_d(ys), min_d(zs)];
     let mut rng = Rng(spec.seed);
@@ -206,11 +219,62 @@ fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
             }
         }
     }
-    // Cells as outward-oriented faces; faces deduplicated by their sorted point ids.
-    let mut key_to_face: HashMap<Vec<u32>, usize> = HashMap::new();
-    let mut faces: Vec<Vec<u32>> = Vec::new();
-    let mut owner: Vec<u32> = Vec::new();
-    let mut neigh: Vec<Option<u32>> = Vec::new();
+    points
+}
+
+/// The distinct faces of all cells, in order of first use, each oriented out of its owner (the
+/// first cell using it), with its neighbour (the second; `None` on the boundary).
+#[derive(Default)]
+struct Faces {
+    faces: Vec<Vec<u32>>,
+    owner: Vec<u32>,
+    neigh: Vec<Option<u32>>,
+    /// Face index by sorted point ids.
+    by_key: HashMap<Vec<u32>, usize>,
+}
+
+impl Faces {
+    /// Adds face `f` (point ids) of `cell`, whose centre is `cen`: the second use of a face
+    /// sets its neighbour, the first orients it out of `cell`.
+    fn add(&mut self, mut f: Vec<u32>, cell: u32, cen: [f64; 3], points: &[[f64; 3]]) -> Result<(), FieldError> {
+        let mut key = f.clone();
+        key.sort_unstable();
+        match self.by_key.get(&key) {
+            Some(&fi) => {
+                if self.neigh[fi].is_some() {
+                    return Err(FieldError::Invalid(format!("face {fi} shared by three cells")));
+                }
+                self.neigh[fi] = Some(cell);
+            }
+            None => {
+                // Orient out of this (owner) cell.
+                let p = |q: u32| points[q as usize];
+                let mut area = [0.0; 3];
+                let mut fc = [0.0; 3];
+                for (m, &q) in f.iter().enumerate() {
+                    let c = cross(p(q), p(f[(m + 1) % f.len()]));
+                    for a in 0..3 {
+                        area[a] += c[a];
+                        fc[a] += p(q)[a] / f.len() as f64;
+                    }
+                }
+                if dot(area, sub(fc, cen)) < 0.0 {
+                    f.reverse();
+                }
+                self.by_key.insert(key, self.faces.len());
+                self.faces.push(f);
+                self.owner.push(cell);
+                self.neigh.push(None);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Splits every lattice cell into cells (numbered in lattice order) and collects their faces.
+fn lattice_faces(spec: &BoxSpec, points: &[[f64; 3]], [nx, ny, nz]: [usize; 3]) -> Result<Faces, FieldError> {
+    let node = |i: usize, j: usize, k: usize| (i + (nx + 1) * (j + (ny + 1) * k)) as u32;
+    let mut faces = Faces::default();
     let mut cell = 0u32;
     for k in 0..nz {
         for j in 0..ny {
@@ -218,87 +282,80 @@ fn build(spec: &BoxSpec) -> Result<PolyMesh, FieldError> {
                 let corner = |c: usize| node(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
                 for cf in split(spec.shape, (i + j + k) % 2 == 1) {
                     let ids: Vec<Vec<u32>> = cf.iter().map(|f| f.iter().map(|&c| corner(c)).collect()).collect();
-                    let mut cen = [0.0; 3];
-                    let mut n = 0.0;
-                    for f in &ids {
-                        for &p in f {
-                            for a in 0..3 {
-                                cen[a] += points[p as usize][a];
-                            }
-                            n += 1.0;
-                        }
-                    }
-                    let cen = [cen[0] / n, cen[1] / n, cen[2] / n];
-                    for mut f in ids {
-                        let mut key = f.clone();
-                        key.sort_unstable();
-                        match key_to_face.get(&key) {
-                            Some(&fi) => {
-                                if neigh[fi].is_some() {
-                                    return Err(FieldError::Invalid(format!("face {fi} shared by three cells")));
-                                }
-                                neigh[fi] = Some(cell);
-                            }
-                            None => {
-                                // Orient out of this (owner) cell.
-                                let p = |q: u32| points[q as usize];
-                                let mut area = [0.0; 3];
-                                let mut fc = [0.0; 3];
-                                for (m, &q) in f.iter().enumerate() {
-                                    let c = cross(p(q), p(f[(m + 1) % f.len()]));
-                                    for a in 0..3 {
-                                        area[a] += c[a];
-                                        fc[a] += p(q)[a] / f.len() as f64;
-                                    }
-                                }
-                                if dot(area, sub(fc, cen)) < 0.0 {
-                                    f.reverse();
-                                }
-                                key_to_face.insert(key, faces.len());
-                                faces.push(f);
-                                owner.push(cell);
-                                neigh.push(None);
-                            }
-                        }
+                    let cen = point_mean(&ids, points);
+                    for f in ids {
+                        faces.add(f, cell, cen, points)?;
                     }
                     cell += 1;
                 }
             }
         }
     }
-    // Boundary side of each unmatched face from its point coordinates.
+    Ok(faces)
+}
+
+/// The mean of the points of a cell's faces (each point counted once per face).
+fn point_mean(ids: &[Vec<u32>], points: &[[f64; 3]]) -> [f64; 3] {
+    let mut cen = [0.0; 3];
+    let mut n = 0.0;
+    for f in ids {
+        for &p in f {
+            for a in 0..3 {
+                cen[a] += points[p as usize][a];
+            }
+            n += 1.0;
+        }
+    }
+    [cen[0] / n, cen[1] / n, cen[2] / n]
+}
+
+/// The final face order (internal faces, then each box side's in [`SIDE_NAMES`] order) and
+/// the face count of each side; every boundary face must lie on a side.
+fn face_order(spec: &BoxSpec, points: &[[f64; 3]], faces: &Faces) -> Result<(Vec<usize>, [u32; 6]), FieldError> {
     let (lo, hi) = spec.bounds();
+    let (list, neigh) = (&faces.faces, &faces.neigh);
     let side_of = |f: &[u32]| -> Option<usize> {
         (0..6).find(|&s| {
             let (a, v) = (s / 2, if s % 2 == 0 { lo[s / 2] } else { hi[s / 2] });
             f.iter().all(|&q| points[q as usize][a] == v)
         })
     };
-    let mut order: Vec<usize> = (0..faces.len()).filter(|&f| neigh[f].is_some()).collect();
+    let mut order: Vec<usize> = (0..list.len()).filter(|&f| neigh[f].is_some()).collect();
     let mut counts = [0u32; 6];
     for s in 0..6 {
-        for f in 0..faces.len() {
-            if neigh[f].is_none() && side_of(&faces[f]) == Some(s) {
+        for f in 0..list.len() {
+            if neigh[f].is_none() && side_of(&list[f]) == Some(s) {
                 order.push(f);
                 counts[s] += 1;
             }
         }
     }
-    if order.len() != faces.len() {
+    if order.len() != list.len() {
         return Err(FieldError::Invalid(
             "an unmatched face lies inside the box (non-conforming split)".into(),
         ));
     }
-    let n_internal = faces.len() - counts.iter().map(|&c| c as usize).sum::<usize>();
+    Ok((order, counts))
+}
+
+/// The mesh from the faces in `order`, with one patch and surface per box side.
+fn assemble(
+    spec: &BoxSpec,
+    points: Vec<[f64; 3]>,
+    faces: &Faces,
+    order: &[usize],
+    counts: [u32; 6],
+) -> Result<PolyMesh, FieldError> {
+    let n_internal = faces.faces.len() - counts.iter().map(|&c| c as usize).sum::<usize>();
     let mut face_offsets = vec![0u32];
     let mut face_points = Vec::new();
     let mut owners = Vec::new();
     let mut neighbours = Vec::new();
-    for &f in &order {
-        face_points.extend_from_slice(&faces[f]);
+    for &f in order {
+        face_points.extend_from_slice(&faces.faces[f]);
         face_offsets.push(face_points.len() as u32);
-        owners.push(owner[f]);
-        if let Some(n) = neigh[f] {
+        owners.push(faces.owner[f]);
+        if let Some(n) = faces.neigh[f] {
             neighbours.push(n);
         }
     }

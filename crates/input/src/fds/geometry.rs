@@ -17,7 +17,7 @@
 //!   colour index is negative, FDS's mark for OPEN/MIRROR), it is planar, and it lies on the
 //!   outer boundary (no mesh just beyond it). Each becomes an [`Opening`] with its own Surface of
 //!   class Opening. Other vents do not change the traversal and are not turned into surfaces.
-use super::smv::{Smv, SmvVent};
+use super::smv::{Smv, SmvMesh, SmvObst, SmvVent};
 use crate::error::InputError;
 use sightline_field::{MultiMesh, Opening, RectGrid, Surface, SurfaceClass, Vent};
 
@@ -47,63 +47,98 @@ pub fn build_domain(smv: &Smv, warnings: &mut Vec<String>) -> Result<(MultiMesh,
     let mut surfaces: Vec<Surface> = Vec::new();
     let mut stats = DomainStats::default();
     for (mi, m) in smv.meshes.iter().enumerate() {
-        let mut g =
-            RectGrid::new(m.id.clone(), m.nodes[0].clone(), m.nodes[1].clone(), m.nodes[2].clone()).map_err(|e| {
-                InputError::Mesh {
-                    path: smv.path.clone(),
-                    source: e,
-                }
-            })?;
-        let cells = g.cells();
-        for (oi, o) in m.obsts.iter().enumerate() {
-            let s = surfaces.len() as u32;
-            let name = o.id.clone().unwrap_or_else(|| format!("OBST {}.{}", mi + 1, oi + 1));
-            let colour = match o.rgba {
-                Some(c) => Some([c[0], c[1], c[2]]),
-                None => usize::try_from(o.surfaces[5])
-                    .ok()
-                    .and_then(|k| smv.surfaces.get(k))
-                    .and_then(|s| s.rgb),
-            };
-            surfaces.push(Surface {
-                name,
-                class: SurfaceClass::Obstruction,
-                colour,
-            });
-            stats.obstructions += 1;
-            // Index box → cell ranges (validated inside the mesh by the parser).
-            let mut r = [(0usize, 0usize); 3];
-            let mut thin = false;
-            for a in 0..3 {
-                let (i1, i2) = (o.ijk[2 * a].max(0) as usize, o.ijk[2 * a + 1].max(0) as usize);
-                let (i1, i2) = (i1.min(cells[a]), i2.min(cells[a]));
-                r[a] = if i2 > i1 {
-                    (i1, i2)
-                } else {
-                    thin = true;
-                    if i1 < cells[a] {
-                        (i1, i1 + 1)
-                    } else {
-                        (i1 - 1, i1)
-                    }
-                };
+        grids.push(mesh_grid(smv, mi, m, &mut surfaces, &mut stats)?);
+    }
+    let openings = openings(smv, &grids, &mut surfaces, &mut stats, warnings);
+    let vents = painted_vents(smv);
+    let mut mm = MultiMesh::new(grids, surfaces, openings).map_err(|e| InputError::Mesh {
+        path: smv.path.clone(),
+        source: e,
+    })?;
+    mm.set_vents(vents);
+    Ok((mm, stats))
+}
+
+/// The grid of mesh `mi` with the cells of each of its obstruction pieces blocked by a new
+/// Obstruction surface.
+fn mesh_grid(
+    smv: &Smv,
+    mi: usize,
+    m: &SmvMesh,
+    surfaces: &mut Vec<Surface>,
+    stats: &mut DomainStats,
+) -> Result<RectGrid, InputError> {
+    let mut g =
+        RectGrid::new(m.id.clone(), m.nodes[0].clone(), m.nodes[1].clone(), m.nodes[2].clone()).map_err(|e| {
+            InputError::Mesh {
+                path: smv.path.clone(),
+                source: e,
             }
-            if thin {
-                stats.thin_obstructions += 1;
-            }
-            for k in r[2].0..r[2].1 {
-                for j in r[1].0..r[1].1 {
-                    for i in r[0].0..r[0].1 {
-                        let c = g.cell_index(i, j, k);
-                        g.set_blocker(c, s);
-                        stats.solid_cells += 1;
-                    }
+        })?;
+    let cells = g.cells();
+    for (oi, o) in m.obsts.iter().enumerate() {
+        let s = surfaces.len() as u32;
+        let name = o.id.clone().unwrap_or_else(|| format!("OBST {}.{}", mi + 1, oi + 1));
+        let colour = match o.rgba {
+            Some(c) => Some([c[0], c[1], c[2]]),
+            None => usize::try_from(o.surfaces[5])
+                .ok()
+                .and_then(|k| smv.surfaces.get(k))
+                .and_then(|s| s.rgb),
+        };
+        surfaces.push(Surface {
+            name,
+            class: SurfaceClass::Obstruction,
+            colour,
+        });
+        stats.obstructions += 1;
+        let (r, thin) = obstruction_cells(o, cells);
+        if thin {
+            stats.thin_obstructions += 1;
+        }
+        for k in r[2].0..r[2].1 {
+            for j in r[1].0..r[1].1 {
+                for i in r[0].0..r[0].1 {
+                    let c = g.cell_index(i, j, k);
+                    g.set_blocker(c, s);
+                    stats.solid_cells += 1;
                 }
             }
         }
-        grids.push(g);
     }
-    // Openings: planar OPEN vents with no mesh just beyond them.
+    Ok(g)
+}
+
+/// Index box → cell ranges per axis (validated inside the mesh by the parser), and whether it
+/// was thin (a zero-width axis thickened to one cell).
+fn obstruction_cells(o: &SmvObst, cells: [usize; 3]) -> ([(usize, usize); 3], bool) {
+    let mut r = [(0usize, 0usize); 3];
+    let mut thin = false;
+    for a in 0..3 {
+        let (i1, i2) = (o.ijk[2 * a].max(0) as usize, o.ijk[2 * a + 1].max(0) as usize);
+        let (i1, i2) = (i1.min(cells[a]), i2.min(cells[a]));
+        r[a] = if i2 > i1 {
+            (i1, i2)
+        } else {
+            thin = true;
+            if i1 < cells[a] {
+                (i1, i1 + 1)
+            } else {
+                (i1 - 1, i1)
+            }
+        };
+    }
+    (r, thin)
+}
+
+/// Openings: planar OPEN vents with no mesh just beyond them, each with a new Opening surface.
+fn openings(
+    smv: &Smv,
+    grids: &[RectGrid],
+    surfaces: &mut Vec<Surface>,
+    stats: &mut DomainStats,
+    warnings: &mut Vec<String>,
+) -> Vec<Opening> {
     let mut openings = Vec::new();
     for (mi, m) in smv.meshes.iter().enumerate() {
         let grid = &grids[mi];
@@ -161,8 +196,12 @@ pub fn build_domain(smv: &Smv, warnings: &mut Vec<String>) -> Result<(MultiMesh,
             stats.openings += 1;
         }
     }
-    // Other planar vents (burners, grilles, doors drawn on walls) are painted in the clear
-    // scene; FDS's own exterior patches and hidden vents are left out.
+    openings
+}
+
+/// Other planar vents (burners, grilles, doors drawn on walls) are painted in the clear
+/// scene; FDS's own exterior patches and hidden vents are left out.
+fn painted_vents(smv: &Smv) -> Vec<Vent> {
     let mut vents = Vec::new();
     for (mi, m) in smv.meshes.iter().enumerate() {
         for (vi, v) in m.vents.iter().enumerate() {
@@ -187,10 +226,5 @@ pub fn build_domain(smv: &Smv, warnings: &mut Vec<String>) -> Result<(MultiMesh,
             });
         }
     }
-    let mut mm = MultiMesh::new(grids, surfaces, openings).map_err(|e| InputError::Mesh {
-        path: smv.path.clone(),
-        source: e,
-    })?;
-    mm.set_vents(vents);
-    Ok((mm, stats))
+    vents
 }

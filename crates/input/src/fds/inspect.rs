@@ -15,9 +15,10 @@ use super::geometry::build_domain;
 use super::plot3d::Plot3dFile;
 use super::slice::SliceFile;
 use super::smoke3d::{byte_to_extinction, density_path, is_soot_entry, Smoke3dFile, SzFile};
-use super::smv::{parse_smv_file, SliceKind, Smoke3dKeyword};
+use super::smv::{parse_smv_file, ObjectEvent, Plot3dEntry, SliceEntry, SliceKind, Smoke3dEntry, Smoke3dKeyword, Smv};
 use crate::error::{InputError, Limits};
 use serde::Serialize;
+use sightline_field::MultiMesh;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -259,14 +260,81 @@ fn status_of(e: &InputError) -> String {
     }
 }
 
+/// The data bytes value ranges may still read ([`InspectOptions::max_scan_bytes`]), shared by
+/// the slice and SMOKE3D files in file order.
+struct ScanBudget {
+    on: bool,
+    max: u64,
+    scanned: u64,
+}
+
+impl ScanBudget {
+    /// True (and `size` charged) when value scanning is on and `size` more bytes fit.
+    fn take(&mut self, size: u64) -> bool {
+        if self.on && self.scanned.saturating_add(size) <= self.max {
+            self.scanned += size;
+            true
+        } else {
+            false
+        }
+    }
+}
+
 /// Inspects an FDS case. Only `.smv` and domain errors fail; data-file problems are reported
 /// per file.
 pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, InputError> {
     let smv = parse_smv_file(smv_path, &options.limits)?;
     let mut messages = Vec::new();
     let (domain, stats) = build_domain(&smv, &mut messages)?;
-    let meshes = smv
-        .meshes
+    let meshes = inspect_meshes(&smv, &domain);
+    let mut files = Vec::new();
+    let mut budget = ScanBudget {
+        on: options.scan_values,
+        max: options.max_scan_bytes,
+        scanned: 0,
+    };
+    for e in &smv.slices {
+        files.push(inspect_slice(&smv, e, options, &mut budget, &mut messages));
+    }
+    for e in &smv.smoke3d {
+        files.push(inspect_smoke3d(&smv, &domain, e, options, &mut budget, &mut messages));
+    }
+    for e in &smv.plot3d {
+        files.push(inspect_plot3d(&smv, e, options));
+    }
+    let quantities = quantity_ranges(&files);
+    let (lo, hi) = domain.bounds();
+    Ok(Inspection {
+        smv: smv.path.clone(),
+        format: smv.format_name(),
+        version: smv.version.clone(),
+        chid: smv.chid.clone(),
+        title: smv.title.clone(),
+        times: smv.times.map(|(a, b)| [a, b]),
+        meshes,
+        domain_min: lo,
+        domain_max: hi,
+        cells: domain.cell_count(),
+        obstructions: stats.obstructions,
+        thin_obstructions: stats.thin_obstructions,
+        solid_cells: stats.solid_cells,
+        vents: smv.meshes.iter().map(|m| m.vents.len()).sum(),
+        obstruction_list: obstruction_list(&smv),
+        vent_list: vent_list(&smv),
+        openings: stats.openings,
+        surfaces: smv.surfaces.iter().map(|s| s.name.clone()).collect(),
+        files,
+        quantities,
+        obstruction_events: events(&smv.obst_events),
+        vent_events: events(&smv.vent_events),
+        smoke_sources: super::smoke_candidates(&smv, &options.limits),
+        messages,
+    })
+}
+
+/// Every mesh of the domain, with its `.smv` ID and counts.
+fn inspect_meshes(smv: &Smv, domain: &MultiMesh) -> Vec<InspectedMesh> {
+    smv.meshes
         .iter()
         .zip(domain.meshes())
         .enumerate()
@@ -281,210 +349,243 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
             obstructions: m.obsts.len(),
             vents: m.vents.len(),
         })
-        .collect();
-    let mut files = Vec::new();
-    let mut scanned = 0u64;
-    let nb = |line: usize| NamedBy {
+        .collect()
+}
+
+fn named_by(smv: &Smv, line: usize) -> NamedBy {
+    NamedBy {
         file: smv.path.clone(),
         line,
-    };
-    for e in &smv.slices {
-        let mut f = InspectedFile {
-            keyword: e.kind.keyword().to_string(),
-            mesh: e.mesh,
-            file: e.file.clone(),
-            line: e.line,
-            quantity: e.label.clone(),
-            units: e.units.clone(),
-            bounds: e.bounds.map(|b| b.to_vec()).unwrap_or_default(),
-            is_3d: e.is_3d().unwrap_or(false),
-            status: "ok".into(),
-            frames: 0,
-            times: Vec::new(),
-            range: None,
-            range_units: e.units.clone(),
-            mass_extinction: None,
-            has_density_file: false,
-        };
-        if matches!(e.kind, SliceKind::Node | SliceKind::Cell | SliceKind::Terrain) {
-            match SliceFile::open(&smv.file_path(&e.file), Some(&nb(e.line)), &options.limits) {
-                Ok(sf) => {
-                    f.frames = sf.times.len();
-                    f.times = sf.times.clone();
-                    f.bounds = sf.bounds.to_vec();
-                    let b = sf.bounds;
-                    f.is_3d = b[0] < b[1] && b[2] < b[3] && b[4] < b[5];
-                    if sf.trailing_bytes > 0 {
-                        messages.push(format!(
-                            "{}: {} bytes of a partly written last frame ignored",
-                            e.file, sf.trailing_bytes
-                        ));
-                    }
-                    let size = sf.frame_bytes.saturating_mul(sf.times.len() as u64);
-                    if options.scan_values && scanned.saturating_add(size) <= options.max_scan_bytes {
-                        scanned += size;
-                        match sf.value_range() {
-                            Ok(Some((a, b))) => f.range = Some([a as f64, b as f64]),
-                            Ok(None) => {}
-                            Err(err) => f.status = status_of(&err),
-                        }
-                    } else if let Some(r) = bnd_range(&smv.file_path(&format!("{}.bnd", e.file))) {
-                        f.range = Some(r);
-                        f.status = "ok (range from .sf.bnd)".into();
-                    }
-                }
-                Err(err) => f.status = status_of(&err),
-            }
-        } else {
-            f.status = "not read (geometry slice)".into();
-        }
-        files.push(f);
     }
-    for e in &smv.smoke3d {
-        let path = smv.file_path(&e.file);
-        let soot = is_soot_entry(&e.label, e.mass_extinction);
-        let keyword = match e.keyword {
-            Smoke3dKeyword::F => "SMOKF3D",
-            Smoke3dKeyword::G => "SMOKG3D",
-            Smoke3dKeyword::Plain => "SMOKE3D",
-        };
-        let mut f = InspectedFile {
-            keyword: keyword.to_string(),
-            mesh: e.mesh,
-            file: e.file.clone(),
-            line: e.line,
-            quantity: e.label.clone(),
-            units: e.units.clone(),
-            bounds: Vec::new(),
-            is_3d: true,
-            status: "ok".into(),
-            frames: 0,
-            times: Vec::new(),
-            range: None,
-            range_units: if soot {
-                "1/m (K from opacity bytes)".into()
-            } else {
-                "byte (0..254)".into()
-            },
-            mass_extinction: e.mass_extinction,
-            has_density_file: density_path(&path).exists(),
-        };
-        if e.keyword == Smoke3dKeyword::Plain {
-            f.status = "not read (smokezip SMOKE3D file without record markers)".into();
-            files.push(f);
-            continue;
-        }
-        match Smoke3dFile::open(&path, Some(&nb(e.line)), &options.limits) {
-            Ok(sf) => {
-                f.frames = sf.frames.len();
-                f.times = sf.frames.iter().map(|x| x.time).collect();
-                let szp = super::smoke3d::sz_path(&path);
-                if szp.exists() {
-                    if let Err(err) = SzFile::open(&szp).and_then(|sz| sz.check(&sf)) {
-                        messages.push(format!("{}: {err}", e.file));
-                    }
+}
+
+/// One slice entry: header, frames, and the value range (read, or from the `.sf.bnd`).
+fn inspect_slice(
+    smv: &Smv,
+    e: &SliceEntry,
+    options: &InspectOptions,
+    budget: &mut ScanBudget,
+    messages: &mut Vec<String>,
+) -> InspectedFile {
+    let mut f = InspectedFile {
+        keyword: e.kind.keyword().to_string(),
+        mesh: e.mesh,
+        file: e.file.clone(),
+        line: e.line,
+        quantity: e.label.clone(),
+        units: e.units.clone(),
+        bounds: e.bounds.map(|b| b.to_vec()).unwrap_or_default(),
+        is_3d: e.is_3d().unwrap_or(false),
+        status: "ok".into(),
+        frames: 0,
+        times: Vec::new(),
+        range: None,
+        range_units: e.units.clone(),
+        mass_extinction: None,
+        has_density_file: false,
+    };
+    if !matches!(e.kind, SliceKind::Node | SliceKind::Cell | SliceKind::Terrain) {
+        f.status = "not read (geometry slice)".into();
+        return f;
+    }
+    match SliceFile::open(&smv.file_path(&e.file), Some(&named_by(smv, e.line)), &options.limits) {
+        Ok(sf) => {
+            f.frames = sf.times.len();
+            f.times = sf.times.clone();
+            f.bounds = sf.bounds.to_vec();
+            let b = sf.bounds;
+            f.is_3d = b[0] < b[1] && b[2] < b[3] && b[4] < b[5];
+            if sf.trailing_bytes > 0 {
+                messages.push(format!(
+                    "{}: {} bytes of a partly written last frame ignored",
+                    e.file, sf.trailing_bytes
+                ));
+            }
+            let size = sf.frame_bytes.saturating_mul(sf.times.len() as u64);
+            if budget.take(size) {
+                match sf.value_range() {
+                    Ok(Some((a, b))) => f.range = Some([a as f64, b as f64]),
+                    Ok(None) => {}
+                    Err(err) => f.status = status_of(&err),
                 }
-                let mesh = domain.meshes().get(e.mesh - 1);
-                let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
-                let size: u64 = sf.frames.iter().map(|x| x.n_out as u64).sum();
-                if !(options.scan_values && scanned.saturating_add(size) <= options.max_scan_bytes) {
-                    if let (true, Ok(sz)) = (soot, SzFile::open(&szp)) {
-                        let hi = sz.lines.iter().map(|l| l.max_value).fold(0.0, f64::max);
-                        f.range = Some([0.0, byte_to_extinction(hi.round().clamp(0.0, 254.0) as u8, dx)]);
-                        f.status = "ok (range from .sz maxima)".into();
-                    }
+            } else if let Some(r) = bnd_range(&smv.file_path(&format!("{}.bnd", e.file))) {
+                f.range = Some(r);
+                f.status = "ok (range from .sf.bnd)".into();
+            }
+        }
+        Err(err) => f.status = status_of(&err),
+    }
+    f
+}
+
+/// One SMOKE3D entry: frames, the `.sz` check, and the value range (read, or from the `.sz`
+/// maxima).
+fn inspect_smoke3d(
+    smv: &Smv,
+    domain: &MultiMesh,
+    e: &Smoke3dEntry,
+    options: &InspectOptions,
+    budget: &mut ScanBudget,
+    messages: &mut Vec<String>,
+) -> InspectedFile {
+    let path = smv.file_path(&e.file);
+    let soot = is_soot_entry(&e.label, e.mass_extinction);
+    let keyword = match e.keyword {
+        Smoke3dKeyword::F => "SMOKF3D",
+        Smoke3dKeyword::G => "SMOKG3D",
+        Smoke3dKeyword::Plain => "SMOKE3D",
+    };
+    let mut f = InspectedFile {
+        keyword: keyword.to_string(),
+        mesh: e.mesh,
+        file: e.file.clone(),
+        line: e.line,
+        quantity: e.label.clone(),
+        units: e.units.clone(),
+        bounds: Vec::new(),
+        is_3d: true,
+        status: "ok".into(),
+        frames: 0,
+        times: Vec::new(),
+        range: None,
+        range_units: if soot {
+            "1/m (K from opacity bytes)".into()
+        } else {
+            "byte (0..254)".into()
+        },
+        mass_extinction: e.mass_extinction,
+        has_density_file: density_path(&path).exists(),
+    };
+    if e.keyword == Smoke3dKeyword::Plain {
+        f.status = "not read (smokezip SMOKE3D file without record markers)".into();
+        return f;
+    }
+    match Smoke3dFile::open(&path, Some(&named_by(smv, e.line)), &options.limits) {
+        Ok(sf) => {
+            f.frames = sf.frames.len();
+            f.times = sf.frames.iter().map(|x| x.time).collect();
+            let szp = super::smoke3d::sz_path(&path);
+            if szp.exists() {
+                if let Err(err) = SzFile::open(&szp).and_then(|sz| sz.check(&sf)) {
+                    messages.push(format!("{}: {err}", e.file));
+                }
+            }
+            let mesh = domain.meshes().get(e.mesh - 1);
+            let dx = mesh.map(|g| g.nodes(0)[1] - g.nodes(0)[0]).unwrap_or(1.0);
+            let size: u64 = sf.frames.iter().map(|x| x.n_out as u64).sum();
+            if !budget.take(size) {
+                if let (true, Ok(sz)) = (soot, SzFile::open(&szp)) {
+                    let hi = sz.lines.iter().map(|l| l.max_value).fold(0.0, f64::max);
+                    f.range = Some([0.0, byte_to_extinction(hi.round().clamp(0.0, 254.0) as u8, dx)]);
+                    f.status = "ok (range from .sz maxima)".into();
+                }
+            } else {
+                smoke3d_range(&sf, soot, dx, &mut f);
+            }
+        }
+        Err(err) => {
+            if matches!(err, InputError::Missing { .. }) {
+                messages.push(format!(
+                    "{} (mesh {}, {}) is missing: the .smv names it at line {}",
+                    e.file, e.mesh, e.label, e.line
+                ));
+            }
+            f.status = status_of(&err);
+        }
+    }
+    f
+}
+
+/// The range of every frame's bytes (as K in 1/m for soot, as bytes otherwise) into `f.range`;
+/// a frame that cannot be read ends the scan and sets `f.status`.
+fn smoke3d_range(sf: &Smoke3dFile, soot: bool, dx: f64, f: &mut InspectedFile) {
+    let mut r: Option<[f64; 2]> = None;
+    for fi in 0..sf.frames.len() {
+        match sf.frame_bytes(fi) {
+            Ok(bytes) => {
+                let lo = bytes.iter().copied().min().unwrap_or(0);
+                let hi = bytes.iter().copied().max().unwrap_or(0);
+                if soot {
+                    range_add(&mut r, byte_to_extinction(lo, dx), byte_to_extinction(hi, dx));
                 } else {
-                    scanned += size;
-                    let mut r: Option<[f64; 2]> = None;
-                    for fi in 0..sf.frames.len() {
-                        match sf.frame_bytes(fi) {
-                            Ok(bytes) => {
-                                let lo = bytes.iter().copied().min().unwrap_or(0);
-                                let hi = bytes.iter().copied().max().unwrap_or(0);
-                                if soot {
-                                    range_add(&mut r, byte_to_extinction(lo, dx), byte_to_extinction(hi, dx));
-                                } else {
-                                    range_add(&mut r, lo as f64, hi as f64);
-                                }
-                            }
-                            Err(err) => {
-                                f.status = status_of(&err);
-                                break;
-                            }
-                        }
-                    }
-                    f.range = r;
+                    range_add(&mut r, lo as f64, hi as f64);
                 }
             }
             Err(err) => {
-                if matches!(err, InputError::Missing { .. }) {
-                    messages.push(format!(
-                        "{} (mesh {}, {}) is missing: the .smv names it at line {}",
-                        e.file, e.mesh, e.label, e.line
-                    ));
-                }
                 f.status = status_of(&err);
+                break;
             }
         }
-        files.push(f);
     }
-    for e in &smv.plot3d {
-        let labels: Vec<String> = e.quantities.iter().map(|q| q.0.clone()).collect();
-        let units: Vec<String> = e.quantities.iter().map(|q| q.2.clone()).collect();
-        let mut f = InspectedFile {
-            keyword: "PL3D".into(),
-            mesh: e.mesh,
-            file: e.file.clone(),
-            line: e.line,
-            quantity: labels.join(", "),
-            units: units.join(", "),
-            bounds: Vec::new(),
-            is_3d: true,
-            status: "ok".into(),
-            frames: 0,
-            times: vec![e.time],
-            range: None,
-            range_units: units.first().cloned().unwrap_or_default(),
-            mass_extinction: None,
-            has_density_file: false,
-        };
-        match Plot3dFile::open(&smv.file_path(&e.file), Some(&nb(e.line)), &options.limits) {
-            Ok(q) => {
-                f.frames = 1;
-                if options.scan_values {
-                    let mut ranges = Vec::new();
-                    for k in 0..5 {
-                        match q.read_quantity(k) {
-                            Ok(v) => {
-                                let lo = v.iter().copied().fold(f32::INFINITY, f32::min) as f64;
-                                let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
-                                if k == 0 {
-                                    f.range = Some([lo, hi]);
-                                }
-                                ranges.push(format!(
-                                    "{}: {lo:.4}..{hi:.4} {}",
-                                    labels.get(k).map(String::as_str).unwrap_or("?"),
-                                    units.get(k).map(String::as_str).unwrap_or("")
-                                ));
-                            }
-                            Err(err) => {
-                                f.status = status_of(&err);
-                                break;
-                            }
-                        }
-                    }
-                    if f.status == "ok" {
-                        f.status = format!("ok ({})", ranges.join("; "));
-                    }
+    f.range = r;
+}
+
+/// One Plot3D entry: header, and each quantity's range in the status.
+fn inspect_plot3d(smv: &Smv, e: &Plot3dEntry, options: &InspectOptions) -> InspectedFile {
+    let labels: Vec<String> = e.quantities.iter().map(|q| q.0.clone()).collect();
+    let units: Vec<String> = e.quantities.iter().map(|q| q.2.clone()).collect();
+    let mut f = InspectedFile {
+        keyword: "PL3D".into(),
+        mesh: e.mesh,
+        file: e.file.clone(),
+        line: e.line,
+        quantity: labels.join(", "),
+        units: units.join(", "),
+        bounds: Vec::new(),
+        is_3d: true,
+        status: "ok".into(),
+        frames: 0,
+        times: vec![e.time],
+        range: None,
+        range_units: units.first().cloned().unwrap_or_default(),
+        mass_extinction: None,
+        has_density_file: false,
+    };
+    match Plot3dFile::open(&smv.file_path(&e.file), Some(&named_by(smv, e.line)), &options.limits) {
+        Ok(q) => {
+            f.frames = 1;
+            if options.scan_values {
+                plot3d_ranges(&q, &labels, &units, &mut f);
+            }
+        }
+        Err(err) => f.status = status_of(&err),
+    }
+    f
+}
+
+/// Reads the five quantities: the first one's range into `f.range`, all of them into the
+/// status (or the status of the first that cannot be read).
+fn plot3d_ranges(q: &Plot3dFile, labels: &[String], units: &[String], f: &mut InspectedFile) {
+    let mut ranges = Vec::new();
+    for k in 0..5 {
+        match q.read_quantity(k) {
+            Ok(v) => {
+                let lo = v.iter().copied().fold(f32::INFINITY, f32::min) as f64;
+                let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
+                if k == 0 {
+                    f.range = Some([lo, hi]);
                 }
+                ranges.push(format!(
+                    "{}: {lo:.4}..{hi:.4} {}",
+                    labels.get(k).map(String::as_str).unwrap_or("?"),
+                    units.get(k).map(String::as_str).unwrap_or("")
+                ));
             }
-            Err(err) => f.status = status_of(&err),
+            Err(err) => {
+                f.status = status_of(&err);
+                break;
+            }
         }
-        files.push(f);
     }
-    // Per-quantity ranges.
+    if f.status == "ok" {
+        f.status = format!("ok ({})", ranges.join("; "));
+    }
+}
+
+/// Per-quantity ranges over the files that have one, in order of first appearance.
+fn quantity_ranges(files: &[InspectedFile]) -> Vec<QuantityRange> {
     let mut quantities: Vec<QuantityRange> = Vec::new();
-    for f in &files {
+    for f in files {
         let Some([a, b]) = f.range else { continue };
         let family = match f.keyword.as_str() {
             "PL3D" => "plot3d",
@@ -515,24 +616,23 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
             }),
         }
     }
-    let ev = |v: &[super::smv::ObjectEvent]| {
-        v.iter()
-            .map(|e| InspectedEvent {
-                keyword: e.keyword.clone(),
-                mesh: e.mesh,
-                number: e.number,
-                time: e.time,
-            })
-            .collect()
-    };
-    let surf_name = |k: i64| {
-        usize::try_from(k)
-            .ok()
-            .and_then(|k| smv.surfaces.get(k))
-            .map_or_else(|| format!("surface #{k}"), |s| s.name.clone())
-    };
-    let mut obstruction_list = Vec::new();
-    let mut vent_list = Vec::new();
+    quantities
+}
+
+fn events(v: &[ObjectEvent]) -> Vec<InspectedEvent> {
+    v.iter()
+        .map(|e| InspectedEvent {
+            keyword: e.keyword.clone(),
+            mesh: e.mesh,
+            number: e.number,
+            time: e.time,
+        })
+        .collect()
+}
+
+/// Every obstruction piece, mesh by mesh, with its colour (explicit, else its +z face's SURF).
+fn obstruction_list(smv: &Smv) -> Vec<InspectedObstruction> {
+    let mut out = Vec::new();
     for (mi, m) in smv.meshes.iter().enumerate() {
         for (oi, o) in m.obsts.iter().enumerate() {
             let colour = o.rgba.map(|c| [c[0], c[1], c[2]]).or_else(|| {
@@ -541,7 +641,7 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
                     .and_then(|k| smv.surfaces.get(k))
                     .and_then(|s| s.rgb)
             });
-            obstruction_list.push(InspectedObstruction {
+            out.push(InspectedObstruction {
                 mesh: mi + 1,
                 id: o.id.clone().unwrap_or_else(|| format!("OBST {}.{}", mi + 1, oi + 1)),
                 min: [o.xb[0], o.xb[2], o.xb[4]],
@@ -549,8 +649,22 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
                 colour,
             });
         }
+    }
+    out
+}
+
+/// Every vent, mesh by mesh, with its surface name.
+fn vent_list(smv: &Smv) -> Vec<InspectedVent> {
+    let surf_name = |k: i64| {
+        usize::try_from(k)
+            .ok()
+            .and_then(|k| smv.surfaces.get(k))
+            .map_or_else(|| format!("surface #{k}"), |s| s.name.clone())
+    };
+    let mut out = Vec::new();
+    for (mi, m) in smv.meshes.iter().enumerate() {
         for v in &m.vents {
-            vent_list.push(InspectedVent {
+            out.push(InspectedVent {
                 mesh: mi + 1,
                 surface: surf_name(v.surface),
                 min: [v.xb[0], v.xb[2], v.xb[4]],
@@ -559,33 +673,7 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
             });
         }
     }
-    let (lo, hi) = domain.bounds();
-    Ok(Inspection {
-        smv: smv.path.clone(),
-        format: smv.format_name(),
-        version: smv.version.clone(),
-        chid: smv.chid.clone(),
-        title: smv.title.clone(),
-        times: smv.times.map(|(a, b)| [a, b]),
-        meshes,
-        domain_min: lo,
-        domain_max: hi,
-        cells: domain.cell_count(),
-        obstructions: stats.obstructions,
-        thin_obstructions: stats.thin_obstructions,
-        solid_cells: stats.solid_cells,
-        vents: smv.meshes.iter().map(|m| m.vents.len()).sum(),
-        obstruction_list,
-        vent_list,
-        openings: stats.openings,
-        surfaces: smv.surfaces.iter().map(|s| s.name.clone()).collect(),
-        files,
-        quantities,
-        obstruction_events: ev(&smv.obst_events),
-        vent_events: ev(&smv.vent_events),
-        smoke_sources: super::smoke_candidates(&smv, &options.limits),
-        messages,
-    })
+    out
 }
 
 fn times_text(t: &[f64]) -> String {

@@ -21,7 +21,7 @@
 //! except that the two may differ by one trailing frame (a run still writing), where the common
 //! frames are used.
 use super::binary::{word_f32, word_i32, BinFile, Endian, NamedBy};
-use super::smv::{Smoke3dKeyword, Smv};
+use super::smv::{Smoke3dEntry, Smoke3dKeyword, Smv};
 use super::{FdsOptions, DEFAULT_MASS_EXTINCTION};
 use crate::error::{InputError, Limits, Place};
 use crate::{FrameReader, SourceInfo, SourceKind};
@@ -78,166 +78,24 @@ impl Smoke3dFile {
     /// Reads the header and scans every frame's record markers.
     pub fn open(path: &Path, named_by: Option<&NamedBy>, limits: &Limits) -> Result<Smoke3dFile, InputError> {
         let mut f = BinFile::open(path, named_by)?;
-        let endian = f.detect_endian(32, "an FDS SMOKE3D file", "8 integers")?;
-        let mut buf = Vec::new();
-        let mut off = f.record(endian, 0, Some(32), "the SMOKE3D header record", &mut buf)?;
-        let w: Vec<i32> = (0..8).map(|k| word_i32(endian, &buf, k)).collect();
-        if w[0] != 1 {
-            return Err(InputError::malformed(
-                path,
-                Place::Offset(4),
-                format!("endian flag is {}, expected 1", w[0]),
-            ));
-        }
-        if w[1] != 0 {
-            return Err(InputError::Unsupported {
-                path: path.to_path_buf(),
-                place: Place::Offset(8),
-                message: format!(
-                    "compression flag {} (only 0 = run-length encoding is read; 1 = zlib is written by smokezip)",
-                    w[1]
-                ),
-            });
-        }
-        let mut cells = [0usize; 3];
-        let mut n_in: u64 = 1;
-        for a in 0..3 {
-            let (lo, hi) = (w[2 + 2 * a], w[3 + 2 * a]);
-            if lo != 0 || hi < 1 {
-                return Err(InputError::malformed(
-                    path,
-                    Place::Offset(12 + 8 * a as u64),
-                    format!("node range {lo}..{hi} on axis {a}; expected 0..IBAR with IBAR ≥ 1"),
-                ));
-            }
-            cells[a] = hi as usize;
-            n_in = n_in.saturating_mul(hi as u64 + 1);
-        }
-        if n_in > limits.max_values {
-            return Err(InputError::Limit {
-                path: path.to_path_buf(),
-                place: Place::Offset(4),
-                message: format!(
-                    "header claims {} x {} x {} cells ({n_in} values per frame)",
-                    cells[0], cells[1], cells[2]
-                ),
-                limit: limits.max_values,
-            });
-        }
+        let (endian, cells, n_in, mut off) = read_header(&mut f, path, limits)?;
+        let mut scan = FrameScanner {
+            f: &mut f,
+            path,
+            endian,
+            n_in,
+            limits,
+        };
         let mut frames = Vec::new();
-        let mut hdr = [0u8; 28];
-        let trailing;
-        loop {
-            if off >= f.len {
-                trailing = 0;
-                break;
-            }
-            let frame_start = off;
-            // Time and count records: 28 bytes. A frame cut short at the end is ignored.
-            if f.len - off < 28 {
-                trailing = f.len - off;
-                break;
-            }
-            f.read_at(off, &mut hdr, "a frame's time and size records")?;
-            let fi = frames.len();
-            let (m1, m2) = (word_i32(endian, &hdr, 0), word_i32(endian, &hdr, 2));
-            if m1 != 4 || m2 != 4 {
-                return Err(InputError::malformed(
-                    path,
-                    Place::Offset(off),
-                    format!("record-length mismatch: frame {fi}'s time record has markers {m1}/{m2}, expected 4/4"),
-                ));
-            }
-            let (m3, m4) = (word_i32(endian, &hdr, 3), word_i32(endian, &hdr, 6));
-            if m3 != 8 || m4 != 8 {
-                return Err(InputError::malformed(
-                    path,
-                    Place::Offset(off + 12),
-                    format!("record-length mismatch: frame {fi}'s size record has markers {m3}/{m4}, expected 8/8"),
-                ));
-            }
-            let time = word_f32(endian, &hdr, 1) as f64;
-            if !time.is_finite() {
-                return Err(InputError::malformed(
-                    path,
-                    Place::Offset(off + 4),
-                    format!("frame {fi} has a non-finite time ({time})"),
-                ));
-            }
-            let (fin, fout) = (word_i32(endian, &hdr, 4), word_i32(endian, &hdr, 5));
-            if fin as i64 != n_in as i64 {
-                return Err(InputError::malformed(
-                    path,
-                    Place::Offset(off + 16),
-                    format!("frame {fi} claims n_in = {fin} values but the header's grid has {n_in} nodes"),
-                ));
-            }
-            if fout < 0 || fout as u64 > limits.max_values {
-                return Err(InputError::Limit {
-                    path: path.to_path_buf(),
-                    place: Place::Offset(off + 20),
-                    message: format!("frame {fi} claims n_out = {fout} bytes"),
-                    limit: limits.max_values,
-                });
-            }
-            if let Some(prev) = frames.last().map(|p: &FrameEntry| p.time) {
-                if time < prev {
-                    return Err(InputError::malformed(
-                        path,
-                        Place::Offset(off + 4),
-                        format!("frame {fi} time {time} s is before the previous frame's {prev} s"),
-                    ));
+        let trailing = loop {
+            match scan.frame(off, &frames)? {
+                Scanned::Frame(e, next) => {
+                    frames.push(e);
+                    off = next;
                 }
+                Scanned::End(trailing) => break trailing,
             }
-            off += 28;
-            let n_out = fout as u32;
-            let mut data_offset = 0;
-            if n_out > 0 {
-                if f.len - off < 8 + n_out as u64 {
-                    trailing = f.len - frame_start;
-                    break;
-                }
-                let mut mb = [0u8; 4];
-                f.read_at(off, &mut mb, "a frame's byte record marker")?;
-                let m = endian.i32(mb);
-                if m < 0 {
-                    return Err(InputError::Unsupported {
-                        path: path.to_path_buf(),
-                        place: Place::Offset(off),
-                        message: format!("negative record marker {m} (Fortran sub-record or corrupt file)"),
-                    });
-                }
-                if m as u32 != n_out {
-                    return Err(InputError::malformed(
-                        path,
-                        Place::Offset(off),
-                        format!("record-length mismatch: frame {fi}'s byte record marker is {m}, but n_out = {n_out}"),
-                    ));
-                }
-                f.read_at(off + 4 + n_out as u64, &mut mb, "a frame's byte record end marker")?;
-                let me = endian.i32(mb);
-                if me != m {
-                    return Err(InputError::malformed(
-                        path,
-                        Place::Offset(off + 4 + n_out as u64),
-                        format!("record-length mismatch: frame {fi}'s byte record starts with marker {m} but ends with {me}"),
-                    ));
-                }
-                data_offset = off;
-                off += 8 + n_out as u64;
-            } else if f.len - off >= 8 {
-                let mut mb = [0u8; 8];
-                f.read_at(off, &mut mb, "an empty byte record")?;
-                if word_i32(endian, &mb, 0) == 0 && word_i32(endian, &mb, 1) == 0 {
-                    off += 8;
-                }
-            }
-            frames.push(FrameEntry {
-                time,
-                data_offset,
-                n_out,
-            });
-        }
+        };
         Ok(Smoke3dFile {
             path: path.to_path_buf(),
             endian,
@@ -276,6 +134,210 @@ impl Smoke3dFile {
                 format!("frame {f} (t = {} s): {msg}", e.time),
             )
         })
+    }
+}
+
+/// The header record `1, 0, 0, IBAR, 0, JBAR, 0, KBAR`: the byte order, the cells per axis,
+/// the node values per frame (checked against the limits) and the offset after the record.
+fn read_header(f: &mut BinFile, path: &Path, limits: &Limits) -> Result<(Endian, [usize; 3], u64, u64), InputError> {
+    let endian = f.detect_endian(32, "an FDS SMOKE3D file", "8 integers")?;
+    let mut buf = Vec::new();
+    let off = f.record(endian, 0, Some(32), "the SMOKE3D header record", &mut buf)?;
+    let w: Vec<i32> = (0..8).map(|k| word_i32(endian, &buf, k)).collect();
+    if w[0] != 1 {
+        return Err(InputError::malformed(
+            path,
+            Place::Offset(4),
+            format!("endian flag is {}, expected 1", w[0]),
+        ));
+    }
+    if w[1] != 0 {
+        return Err(InputError::Unsupported {
+            path: path.to_path_buf(),
+            place: Place::Offset(8),
+            message: format!(
+                "compression flag {} (only 0 = run-length encoding is read; 1 = zlib is written by smokezip)",
+                w[1]
+            ),
+        });
+    }
+    let mut cells = [0usize; 3];
+    let mut n_in: u64 = 1;
+    for a in 0..3 {
+        let (lo, hi) = (w[2 + 2 * a], w[3 + 2 * a]);
+        if lo != 0 || hi < 1 {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(12 + 8 * a as u64),
+                format!("node range {lo}..{hi} on axis {a}; expected 0..IBAR with IBAR ≥ 1"),
+            ));
+        }
+        cells[a] = hi as usize;
+        n_in = n_in.saturating_mul(hi as u64 + 1);
+    }
+    if n_in > limits.max_values {
+        return Err(InputError::Limit {
+            path: path.to_path_buf(),
+            place: Place::Offset(4),
+            message: format!(
+                "header claims {} x {} x {} cells ({n_in} values per frame)",
+                cells[0], cells[1], cells[2]
+            ),
+            limit: limits.max_values,
+        });
+    }
+    Ok((endian, cells, n_in, off))
+}
+
+/// What scanning at one offset found.
+enum Scanned {
+    /// A frame, and the offset after it.
+    Frame(FrameEntry, u64),
+    /// The end of the frames: the bytes of a frame cut short there (0 at a clean end).
+    End(u64),
+}
+
+/// Scans the frame records of one SMOKE3D file after its header.
+struct FrameScanner<'s> {
+    f: &'s mut BinFile,
+    path: &'s Path,
+    endian: Endian,
+    /// Node values per frame (from the header).
+    n_in: u64,
+    limits: &'s Limits,
+}
+
+impl FrameScanner<'_> {
+    /// The frame at `off` (following `frames`): its time and size records, then its byte
+    /// record (possibly empty or absent when n_out = 0).
+    fn frame(&mut self, off: u64, frames: &[FrameEntry]) -> Result<Scanned, InputError> {
+        let len = self.f.len;
+        if off >= len {
+            return Ok(Scanned::End(0));
+        }
+        let frame_start = off;
+        // Time and count records: 28 bytes. A frame cut short at the end is ignored.
+        if len - off < 28 {
+            return Ok(Scanned::End(len - off));
+        }
+        let fi = frames.len();
+        let (time, n_out) = self.time_and_size(off, fi, frames.last().map(|p| p.time))?;
+        let mut off = off + 28;
+        let mut data_offset = 0;
+        if n_out > 0 {
+            if len - off < 8 + n_out as u64 {
+                return Ok(Scanned::End(len - frame_start));
+            }
+            self.byte_record(off, n_out, fi)?;
+            data_offset = off;
+            off += 8 + n_out as u64;
+        } else if len - off >= 8 {
+            let mut mb = [0u8; 8];
+            self.f.read_at(off, &mut mb, "an empty byte record")?;
+            if word_i32(self.endian, &mb, 0) == 0 && word_i32(self.endian, &mb, 1) == 0 {
+                off += 8;
+            }
+        }
+        Ok(Scanned::Frame(
+            FrameEntry {
+                time,
+                data_offset,
+                n_out,
+            },
+            off,
+        ))
+    }
+
+    /// The 28 bytes of frame `fi`'s time record and `n_in n_out` record at `off`: markers,
+    /// a finite time not before `prev`, n_in equal to the header's, n_out within the limits.
+    fn time_and_size(&mut self, off: u64, fi: usize, prev: Option<f64>) -> Result<(f64, u32), InputError> {
+        let (path, endian) = (self.path, self.endian);
+        let mut hdr = [0u8; 28];
+        self.f.read_at(off, &mut hdr, "a frame's time and size records")?;
+        let (m1, m2) = (word_i32(endian, &hdr, 0), word_i32(endian, &hdr, 2));
+        if m1 != 4 || m2 != 4 {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(off),
+                format!("record-length mismatch: frame {fi}'s time record has markers {m1}/{m2}, expected 4/4"),
+            ));
+        }
+        let (m3, m4) = (word_i32(endian, &hdr, 3), word_i32(endian, &hdr, 6));
+        if m3 != 8 || m4 != 8 {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(off + 12),
+                format!("record-length mismatch: frame {fi}'s size record has markers {m3}/{m4}, expected 8/8"),
+            ));
+        }
+        let time = word_f32(endian, &hdr, 1) as f64;
+        if !time.is_finite() {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(off + 4),
+                format!("frame {fi} has a non-finite time ({time})"),
+            ));
+        }
+        let (fin, fout) = (word_i32(endian, &hdr, 4), word_i32(endian, &hdr, 5));
+        let n_in = self.n_in;
+        if fin as i64 != n_in as i64 {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(off + 16),
+                format!("frame {fi} claims n_in = {fin} values but the header's grid has {n_in} nodes"),
+            ));
+        }
+        if fout < 0 || fout as u64 > self.limits.max_values {
+            return Err(InputError::Limit {
+                path: path.to_path_buf(),
+                place: Place::Offset(off + 20),
+                message: format!("frame {fi} claims n_out = {fout} bytes"),
+                limit: self.limits.max_values,
+            });
+        }
+        if let Some(prev) = prev {
+            if time < prev {
+                return Err(InputError::malformed(
+                    path,
+                    Place::Offset(off + 4),
+                    format!("frame {fi} time {time} s is before the previous frame's {prev} s"),
+                ));
+            }
+        }
+        Ok((time, fout as u32))
+    }
+
+    /// Checks both markers of frame `fi`'s byte record of `n_out` bytes at `off`.
+    fn byte_record(&mut self, off: u64, n_out: u32, fi: usize) -> Result<(), InputError> {
+        let path = self.path;
+        let mut mb = [0u8; 4];
+        self.f.read_at(off, &mut mb, "a frame's byte record marker")?;
+        let m = self.endian.i32(mb);
+        if m < 0 {
+            return Err(InputError::Unsupported {
+                path: path.to_path_buf(),
+                place: Place::Offset(off),
+                message: format!("negative record marker {m} (Fortran sub-record or corrupt file)"),
+            });
+        }
+        if m as u32 != n_out {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(off),
+                format!("record-length mismatch: frame {fi}'s byte record marker is {m}, but n_out = {n_out}"),
+            ));
+        }
+        self.f
+            .read_at(off + 4 + n_out as u64, &mut mb, "a frame's byte record end marker")?;
+        let me = self.endian.i32(mb);
+        if me != m {
+            return Err(InputError::malformed(
+                path,
+                Place::Offset(off + 4 + n_out as u64),
+                format!("record-length mismatch: frame {fi}'s byte record starts with marker {m} but ends with {me}"),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -650,98 +712,16 @@ pub fn open_source(
     let mut mass_extinction = None;
     for &ei in entries {
         let Some(e) = smv.smoke3d.get(ei) else { continue };
-        let s3d_path = smv.file_path(&e.file);
-        let path = match mode {
-            Smoke3dMode::Opacity => s3d_path.clone(),
-            Smoke3dMode::Density => density_path(&s3d_path),
+        let Some(piece) = open_piece(smv, domain, label, e, mode, options, warnings)? else {
+            continue;
         };
-        let nb = NamedBy {
-            file: smv.path.clone(),
-            line: e.line,
-        };
-        let file = match Smoke3dFile::open(&path, Some(&nb), &options.limits) {
-            Ok(f) => f,
-            Err(InputError::Missing { path, .. }) if options.missing_mesh_as_clear => {
-                warnings.push(format!(
-                    "{} is missing (named at {} line {}): mesh {} is treated as smoke-free for SMOKE3D '{label}'",
-                    path.display(),
-                    smv.path.display(),
-                    e.line,
-                    e.mesh
-                ));
-                continue;
-            }
-            Err(err) => return Err(err),
-        };
-        let mesh = e.mesh - 1;
-        let grid = domain.meshes().get(mesh).ok_or_else(|| InputError::Request {
-            message: format!("mesh {} does not exist", e.mesh),
-        })?;
-        if grid.cells() != file.cells {
-            return Err(InputError::malformed(
-                &path,
-                Place::Offset(4),
-                format!(
-                    "the header's grid {:?} differs from mesh {}'s {:?} in the .smv",
-                    file.cells,
-                    e.mesh,
-                    grid.cells()
-                ),
-            ));
-        }
-        if file.trailing_bytes > 0 {
-            warnings.push(format!(
-                "{}: {} bytes after the last complete frame are ignored",
-                path.display(),
-                file.trailing_bytes
-            ));
-        }
-        let szp = sz_path(&s3d_path);
-        let mut frames = file.frames.len();
-        let mut density_max = Vec::new();
-        if szp.exists() {
-            let sz = SzFile::open(&szp)?;
-            if mode == Smoke3dMode::Opacity {
-                frames = sz.check(&file)?;
-            } else {
-                frames = frames.min(sz.lines.len());
-                for l in &sz.lines {
-                    match l.density_max {
-                        Some(m) => density_max.push(m),
-                        None => {
-                            return Err(InputError::malformed(
-                                &szp,
-                                Place::Line(l.line),
-                                "the .sz line has no density maximum (6th column), needed to read the .s3dd",
-                            ))
-                        }
-                    }
-                }
-            }
-        } else if mode == Smoke3dMode::Density {
-            return Err(InputError::Missing {
-                path: szp,
-                named_by: path.clone(),
-                place: Place::File,
-                hint: "the .s3dd density bytes need the frame maxima of the .s3d.sz".into(),
-            });
-        }
-        let mut file = file;
-        file.frames.truncate(frames);
         if units.is_empty() {
             units = e.units.clone();
         }
         if mass_extinction.is_none() {
             mass_extinction = e.mass_extinction.filter(|k| *k > 0.0);
         }
-        let dx = grid.nodes(0)[1] - grid.nodes(0)[0];
-        pieces.push(Piece {
-            mesh,
-            file,
-            dx,
-            node_offset: domain.node_offset(mesh) as usize,
-            density_max,
-        });
+        pieces.push(piece);
     }
     let Some(head) = pieces.first() else {
         return Err(InputError::Request {
@@ -795,4 +775,114 @@ pub fn open_source(
         ));
     }
     Ok(reader)
+}
+
+/// The piece of one SMOKE3D entry: its file (checked against its mesh), frames limited by the
+/// `.sz`, and the density maxima in density mode. `None` when the file is missing and
+/// `missing_mesh_as_clear` is set (a warning says so).
+fn open_piece(
+    smv: &Smv,
+    domain: &MultiMesh,
+    label: &str,
+    e: &Smoke3dEntry,
+    mode: Smoke3dMode,
+    options: &FdsOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Piece>, InputError> {
+    let s3d_path = smv.file_path(&e.file);
+    let path = match mode {
+        Smoke3dMode::Opacity => s3d_path.clone(),
+        Smoke3dMode::Density => density_path(&s3d_path),
+    };
+    let nb = NamedBy {
+        file: smv.path.clone(),
+        line: e.line,
+    };
+    let mut file = match Smoke3dFile::open(&path, Some(&nb), &options.limits) {
+        Ok(f) => f,
+        Err(InputError::Missing { path, .. }) if options.missing_mesh_as_clear => {
+            warnings.push(format!(
+                "{} is missing (named at {} line {}): mesh {} is treated as smoke-free for SMOKE3D '{label}'",
+                path.display(),
+                smv.path.display(),
+                e.line,
+                e.mesh
+            ));
+            return Ok(None);
+        }
+        Err(err) => return Err(err),
+    };
+    let mesh = e.mesh - 1;
+    let grid = domain.meshes().get(mesh).ok_or_else(|| InputError::Request {
+        message: format!("mesh {} does not exist", e.mesh),
+    })?;
+    if grid.cells() != file.cells {
+        return Err(InputError::malformed(
+            &path,
+            Place::Offset(4),
+            format!(
+                "the header's grid {:?} differs from mesh {}'s {:?} in the .smv",
+                file.cells,
+                e.mesh,
+                grid.cells()
+            ),
+        ));
+    }
+    if file.trailing_bytes > 0 {
+        warnings.push(format!(
+            "{}: {} bytes after the last complete frame are ignored",
+            path.display(),
+            file.trailing_bytes
+        ));
+    }
+    let (frames, density_max) = sz_frames(sz_path(&s3d_path), &path, &file, mode)?;
+    file.frames.truncate(frames);
+    let dx = grid.nodes(0)[1] - grid.nodes(0)[0];
+    Ok(Some(Piece {
+        mesh,
+        file,
+        dx,
+        node_offset: domain.node_offset(mesh) as usize,
+        density_max,
+    }))
+}
+
+/// The frames of `file` (at `path`) to use and, in density mode, each frame's density maximum,
+/// from the `.sz` at `szp` (which opacity mode checks against the file and density mode needs).
+fn sz_frames(
+    szp: PathBuf,
+    path: &Path,
+    file: &Smoke3dFile,
+    mode: Smoke3dMode,
+) -> Result<(usize, Vec<f64>), InputError> {
+    let mut frames = file.frames.len();
+    let mut density_max = Vec::new();
+    if szp.exists() {
+        let sz = SzFile::open(&szp)?;
+        if mode == Smoke3dMode::Opacity {
+            frames = sz.check(file)?;
+        } else {
+            frames = frames.min(sz.lines.len());
+            for l in &sz.lines {
+                match l.density_max {
+                    Some(m) => density_max.push(m),
+                    None => {
+                        return Err(InputError::malformed(
+                            &szp,
+                            Place::Line(l.line),
+                            "the .sz line has no density maximum (6th column), needed to read the .s3dd",
+                        ))
+                    }
+                }
+            }
+        }
+    } else if mode == Smoke3dMode::Density {
+        return Err(InputError::Missing {
+            path: szp,
+            named_by: path.to_path_buf(),
+            place: Place::File,
+            hint: "the .s3dd density bytes need the frame maxima of the .s3d.sz".into(),
+        });
+    }
+    Ok((frames, density_max))
 }

@@ -487,224 +487,22 @@ pub fn parse_smv(path: &Path, text: &str, limits: &Limits) -> Result<Smv, InputE
                 let f = floats(&lines, m, v, 2, "T_BEGIN T_END")?;
                 smv.times = Some((f[0], f[1]));
             }
-            "SURFACE" => {
-                let (_, name) = lines.data("the surface name", kw, n)?;
-                let (m1, l1) = lines.data("TMPM and emissivity", kw, n)?;
-                floats(&lines, m1, l1, 2, "TMPM and emissivity")?;
-                let (m2, l2) = lines.data("type, texture size and RGB", kw, n)?;
-                let f = floats(&lines, m2, l2, 6, "surface type, texture width/height, R G B")?;
-                lines.data("the texture file", kw, n)?;
-                let rgb = [f[3] as f32, f[4] as f32, f[5] as f32];
-                let ok = rgb.iter().all(|c| (0.0..=1.0).contains(c));
-                smv.surfaces.push(SmvSurface {
-                    name: name.trim().to_string(),
-                    surf_type: f[0] as i64,
-                    rgb: ok.then_some(rgb),
-                    line: n,
-                });
-            }
-            "GRID" => {
-                let id = line[4..].trim().to_string();
-                let (m, v) = lines.data("IBAR JBAR KBAR", kw, n)?;
-                let c = ints(&lines, m, v, 3, "IBAR JBAR KBAR")?;
-                let mut cells = [0usize; 3];
-                for a in 0..3 {
-                    if c[a] < 1 {
-                        return Err(lines.err(m, format!("GRID cell count {} on axis {a} must be 1 or more", c[a])));
-                    }
-                    cells[a] = c[a] as usize;
-                }
-                let items = (cells[0] as u64 + 1)
-                    .saturating_mul(cells[1] as u64 + 1)
-                    .saturating_mul(cells[2] as u64 + 1);
-                if items > limits.max_mesh_items {
-                    return Err(InputError::Limit {
-                        path: path.to_path_buf(),
-                        place: Place::Line(m),
-                        message: format!("GRID {} x {} x {} has {items} nodes", cells[0], cells[1], cells[2]),
-                        limit: limits.max_mesh_items,
-                    });
-                }
-                smv.meshes.push(SmvMesh {
-                    id,
-                    cells,
-                    pdim: None,
-                    nodes: [Vec::new(), Vec::new(), Vec::new()],
-                    obsts: Vec::new(),
-                    vents: Vec::new(),
-                    line: n,
-                    trn_lines: [0; 3],
-                });
-            }
+            "SURFACE" => smv.surfaces.push(parse_surface(&mut lines, n)?),
+            "GRID" => smv.meshes.push(parse_grid(&mut lines, limits, n, line)?),
             "PDIM" => {
                 let (m, v) = lines.data("the mesh bounds", kw, n)?;
                 let f = floats(&lines, m, v, 6, "XS XF YS YF ZS ZF")?;
                 let mesh = last_mesh(&mut smv, &lines, n, kw)?;
                 mesh.pdim = Some([f[0], f[1], f[2], f[3], f[4], f[5]]);
             }
-            "TRNX" | "TRNY" | "TRNZ" => {
-                let axis = match kw {
-                    "TRNX" => 0,
-                    "TRNY" => 1,
-                    _ => 2,
-                };
-                let (m, v) = lines.data("the stretching control point count", kw, n)?;
-                let noc = ints(&lines, m, v, 1, "NOC")?[0];
-                let noc = count(&lines, m, noc, 1, "control point")?;
-                for _ in 0..noc {
-                    lines.data("a control point line", kw, n)?;
-                }
-                let ncell = match smv.meshes.last() {
-                    Some(mesh) => mesh.cells[axis],
-                    None => return Err(lines.err(n, format!("{kw} before any GRID; expected GRID first"))),
-                };
-                count(&lines, n, ncell as i64 + 1, 1, &format!("{kw} node"))?;
-                let mut nodes = Vec::with_capacity(ncell + 1);
-                for i in 0..=ncell {
-                    let (m, v) = lines.data("a node coordinate line", kw, n)?;
-                    let mut t = v.split_whitespace();
-                    let idx = tok_int(&lines, m, t.next(), "the node index", v)?;
-                    if idx != i as i64 {
-                        return Err(lines.err(
-                            m,
-                            format!(
-                                "{kw}: expected node index {i} (the GRID has {ncell} cells on this axis), found {idx}"
-                            ),
-                        ));
-                    }
-                    let x = tok_float(&lines, m, t.next(), "the node coordinate", v)?;
-                    if let Some(&prev) = nodes.last() {
-                        if x <= prev {
-                            return Err(lines.err(
-                                m,
-                                format!(
-                                    "{kw}: node coordinates out of order: node {i} is at {x} m, not above node {} at {prev} m; they must increase strictly",
-                                    i - 1
-                                ),
-                            ));
-                        }
-                    }
-                    nodes.push(x);
-                }
-                let mesh = last_mesh(&mut smv, &lines, n, kw)?;
-                mesh.nodes[axis] = nodes;
-                mesh.trn_lines[axis] = n;
-            }
+            "TRNX" | "TRNY" | "TRNZ" => parse_trn(&mut smv, &mut lines, n, kw)?,
             "OBST" => parse_obst(&mut smv, &mut lines, n)?,
             "VENT" => parse_vent(&mut smv, &mut lines, n)?,
-            "SLCF" | "SLCC" | "SLCT" | "BNDS" => {
-                let kind = match kw {
-                    "SLCF" => SliceKind::Node,
-                    "SLCC" => SliceKind::Cell,
-                    "SLCT" => SliceKind::Terrain,
-                    _ => SliceKind::Geometry,
-                };
-                let (head, tail) = match line.split_once('!') {
-                    Some((h, t)) => (h, Some(t)),
-                    None => (line, None),
-                };
-                let (pre, bounds_s) = match head.split_once('&') {
-                    Some((p, b)) => (p, Some(b)),
-                    None => (head, None),
-                };
-                let mut pt = pre.split_whitespace().skip(1);
-                let mesh = mesh_number(&lines, n, pt.next(), line)?;
-                let id = pre
-                    .split_whitespace()
-                    .find(|t| t.starts_with('%'))
-                    .map(|t| t[1..].to_string());
-                let bounds = match bounds_s {
-                    Some(b) => {
-                        let v = ints(&lines, n, b, 6, "six slice index bounds after '&'")?;
-                        Some([v[0], v[1], v[2], v[3], v[4], v[5]])
-                    }
-                    None => None,
-                };
-                let (mut slcf_index, mut cc_flag) = (None, None);
-                if let Some(t) = tail {
-                    let v = ints(&lines, n, t, 0, "integers after '!'")?;
-                    slcf_index = v.first().copied();
-                    cc_flag = v.get(1).copied();
-                }
-                if kind == SliceKind::Geometry {
-                    lines.data("the geometry file", kw, n)?;
-                }
-                let (_, file) = lines.data("the slice file name", kw, n)?;
-                let (_, label) = lines.data("the quantity label", kw, n)?;
-                let (_, short) = lines.data("the short label", kw, n)?;
-                let (_, units) = lines.data("the units", kw, n)?;
-                smv.slices.push(SliceEntry {
-                    kind,
-                    mesh,
-                    id,
-                    bounds,
-                    slcf_index,
-                    cc_flag,
-                    file: file.trim().to_string(),
-                    label: label.trim().to_string(),
-                    short_label: short.trim().to_string(),
-                    units: units.trim().to_string(),
-                    line: n,
-                });
-            }
-            "SMOKF3D" | "SMOKG3D" | "SMOKE3D" => {
-                let keyword = match kw {
-                    "SMOKF3D" => Smoke3dKeyword::F,
-                    "SMOKG3D" => Smoke3dKeyword::G,
-                    _ => Smoke3dKeyword::Plain,
-                };
-                let mesh = mesh_number(&lines, n, toks.next(), line)?;
-                let mass_extinction = match toks.next() {
-                    Some(t) => Some(tok_float(&lines, n, Some(t), "the mass extinction coefficient", line)?),
-                    None => None,
-                };
-                let (_, file) = lines.data("the SMOKE3D file name", kw, n)?;
-                let (_, label) = lines.data("the quantity label", kw, n)?;
-                let (_, short) = lines.data("the short label", kw, n)?;
-                let (_, units) = lines.data("the units", kw, n)?;
-                smv.smoke3d.push(Smoke3dEntry {
-                    keyword,
-                    mesh,
-                    mass_extinction,
-                    file: file.trim().to_string(),
-                    label: label.trim().to_string(),
-                    short_label: short.trim().to_string(),
-                    units: units.trim().to_string(),
-                    line: n,
-                });
-            }
-            "PL3D" => {
-                let time = tok_float(&lines, n, toks.next(), "the Plot3D time", line)?;
-                let mesh = mesh_number(&lines, n, toks.next(), line)?;
-                let (_, file) = lines.data("the Plot3D file name", kw, n)?;
-                let mut quantities = Vec::with_capacity(5);
-                for _ in 0..5 {
-                    let (_, l) = lines.data("a Plot3D quantity label", kw, n)?;
-                    let (_, s) = lines.data("a Plot3D short label", kw, n)?;
-                    let (_, u) = lines.data("Plot3D units", kw, n)?;
-                    quantities.push((l.trim().to_string(), s.trim().to_string(), u.trim().to_string()));
-                }
-                smv.plot3d.push(Plot3dEntry {
-                    time,
-                    mesh,
-                    file: file.trim().to_string(),
-                    quantities,
-                    line: n,
-                });
-            }
+            "SLCF" | "SLCC" | "SLCT" | "BNDS" => smv.slices.push(parse_slice(&mut lines, n, kw, line)?),
+            "SMOKF3D" | "SMOKG3D" | "SMOKE3D" => smv.smoke3d.push(parse_smoke3d(&mut lines, n, kw, line, toks)?),
+            "PL3D" => smv.plot3d.push(parse_plot3d(&mut lines, n, kw, line, toks)?),
             "HIDE_OBST" | "SHOW_OBST" | "OPEN_VENT" | "CLOSE_VENT" => {
-                let mesh = mesh_number(&lines, n, toks.next(), line)?;
-                let (m, v) = lines.data("the object number and time", kw, n)?;
-                let mut t = v.split_whitespace();
-                let number = tok_int(&lines, m, t.next(), "the object number", v)?;
-                let time = tok_float(&lines, m, t.next(), "the event time", v)?;
-                let ev = ObjectEvent {
-                    keyword: kw.to_string(),
-                    mesh,
-                    number,
-                    time,
-                    line: n,
-                };
+                let ev = parse_event(&mut lines, n, kw, line, toks)?;
                 if kw.ends_with("OBST") {
                     smv.obst_events.push(ev);
                 } else {
@@ -720,6 +518,255 @@ pub fn parse_smv(path: &Path, text: &str, limits: &Limits) -> Result<Smv, InputE
     }
     validate(&smv, path)?;
     Ok(smv)
+}
+
+/// `SURFACE` (line `n`): name, TMPM and emissivity, type / texture size / RGB, texture file.
+fn parse_surface(lines: &mut Lines, n: usize) -> Result<SmvSurface, InputError> {
+    let kw = "SURFACE";
+    let (_, name) = lines.data("the surface name", kw, n)?;
+    let (m1, l1) = lines.data("TMPM and emissivity", kw, n)?;
+    floats(lines, m1, l1, 2, "TMPM and emissivity")?;
+    let (m2, l2) = lines.data("type, texture size and RGB", kw, n)?;
+    let f = floats(lines, m2, l2, 6, "surface type, texture width/height, R G B")?;
+    lines.data("the texture file", kw, n)?;
+    let rgb = [f[3] as f32, f[4] as f32, f[5] as f32];
+    let ok = rgb.iter().all(|c| (0.0..=1.0).contains(c));
+    Ok(SmvSurface {
+        name: name.trim().to_string(),
+        surf_type: f[0] as i64,
+        rgb: ok.then_some(rgb),
+        line: n,
+    })
+}
+
+/// `GRID <id>` (line `n`): the cell counts, checked against the limits; nodes, obstructions and
+/// vents follow in their own blocks.
+fn parse_grid(lines: &mut Lines, limits: &Limits, n: usize, line: &str) -> Result<SmvMesh, InputError> {
+    let kw = "GRID";
+    let id = line[4..].trim().to_string();
+    let (m, v) = lines.data("IBAR JBAR KBAR", kw, n)?;
+    let c = ints(lines, m, v, 3, "IBAR JBAR KBAR")?;
+    let mut cells = [0usize; 3];
+    for a in 0..3 {
+        if c[a] < 1 {
+            return Err(lines.err(m, format!("GRID cell count {} on axis {a} must be 1 or more", c[a])));
+        }
+        cells[a] = c[a] as usize;
+    }
+    let items = (cells[0] as u64 + 1)
+        .saturating_mul(cells[1] as u64 + 1)
+        .saturating_mul(cells[2] as u64 + 1);
+    if items > limits.max_mesh_items {
+        return Err(InputError::Limit {
+            path: lines.path.to_path_buf(),
+            place: Place::Line(m),
+            message: format!("GRID {} x {} x {} has {items} nodes", cells[0], cells[1], cells[2]),
+            limit: limits.max_mesh_items,
+        });
+    }
+    Ok(SmvMesh {
+        id,
+        cells,
+        pdim: None,
+        nodes: [Vec::new(), Vec::new(), Vec::new()],
+        obsts: Vec::new(),
+        vents: Vec::new(),
+        line: n,
+        trn_lines: [0; 3],
+    })
+}
+
+/// `TRNX` / `TRNY` / `TRNZ` (line `n`): the stretching control points (skipped), then one
+/// `index coordinate` line per node of the last GRID on that axis, strictly increasing.
+fn parse_trn(smv: &mut Smv, lines: &mut Lines, n: usize, kw: &str) -> Result<(), InputError> {
+    let axis = match kw {
+        "TRNX" => 0,
+        "TRNY" => 1,
+        _ => 2,
+    };
+    let (m, v) = lines.data("the stretching control point count", kw, n)?;
+    let noc = ints(lines, m, v, 1, "NOC")?[0];
+    let noc = count(lines, m, noc, 1, "control point")?;
+    for _ in 0..noc {
+        lines.data("a control point line", kw, n)?;
+    }
+    let ncell = match smv.meshes.last() {
+        Some(mesh) => mesh.cells[axis],
+        None => return Err(lines.err(n, format!("{kw} before any GRID; expected GRID first"))),
+    };
+    count(lines, n, ncell as i64 + 1, 1, &format!("{kw} node"))?;
+    let mut nodes = Vec::with_capacity(ncell + 1);
+    for i in 0..=ncell {
+        let (m, v) = lines.data("a node coordinate line", kw, n)?;
+        let mut t = v.split_whitespace();
+        let idx = tok_int(lines, m, t.next(), "the node index", v)?;
+        if idx != i as i64 {
+            return Err(lines.err(
+                m,
+                format!("{kw}: expected node index {i} (the GRID has {ncell} cells on this axis), found {idx}"),
+            ));
+        }
+        let x = tok_float(lines, m, t.next(), "the node coordinate", v)?;
+        if let Some(&prev) = nodes.last() {
+            if x <= prev {
+                return Err(lines.err(
+                    m,
+                    format!(
+                        "{kw}: node coordinates out of order: node {i} is at {x} m, not above node {} at {prev} m; they must increase strictly",
+                        i - 1
+                    ),
+                ));
+            }
+        }
+        nodes.push(x);
+    }
+    let mesh = last_mesh(smv, lines, n, kw)?;
+    mesh.nodes[axis] = nodes;
+    mesh.trn_lines[axis] = n;
+    Ok(())
+}
+
+/// `SLCF` / `SLCC` / `SLCT` / `BNDS` (line `n`): mesh, `%ID`, `&` bounds and `!` tail on the
+/// keyword line, then the file name, labels and units (a geometry file first for BNDS).
+fn parse_slice(lines: &mut Lines, n: usize, kw: &str, line: &str) -> Result<SliceEntry, InputError> {
+    let kind = match kw {
+        "SLCF" => SliceKind::Node,
+        "SLCC" => SliceKind::Cell,
+        "SLCT" => SliceKind::Terrain,
+        _ => SliceKind::Geometry,
+    };
+    let (head, tail) = match line.split_once('!') {
+        Some((h, t)) => (h, Some(t)),
+        None => (line, None),
+    };
+    let (pre, bounds_s) = match head.split_once('&') {
+        Some((p, b)) => (p, Some(b)),
+        None => (head, None),
+    };
+    let mut pt = pre.split_whitespace().skip(1);
+    let mesh = mesh_number(lines, n, pt.next(), line)?;
+    let id = pre
+        .split_whitespace()
+        .find(|t| t.starts_with('%'))
+        .map(|t| t[1..].to_string());
+    let bounds = match bounds_s {
+        Some(b) => {
+            let v = ints(lines, n, b, 6, "six slice index bounds after '&'")?;
+            Some([v[0], v[1], v[2], v[3], v[4], v[5]])
+        }
+        None => None,
+    };
+    let (mut slcf_index, mut cc_flag) = (None, None);
+    if let Some(t) = tail {
+        let v = ints(lines, n, t, 0, "integers after '!'")?;
+        slcf_index = v.first().copied();
+        cc_flag = v.get(1).copied();
+    }
+    if kind == SliceKind::Geometry {
+        lines.data("the geometry file", kw, n)?;
+    }
+    let (_, file) = lines.data("the slice file name", kw, n)?;
+    let (_, label) = lines.data("the quantity label", kw, n)?;
+    let (_, short) = lines.data("the short label", kw, n)?;
+    let (_, units) = lines.data("the units", kw, n)?;
+    Ok(SliceEntry {
+        kind,
+        mesh,
+        id,
+        bounds,
+        slcf_index,
+        cc_flag,
+        file: file.trim().to_string(),
+        label: label.trim().to_string(),
+        short_label: short.trim().to_string(),
+        units: units.trim().to_string(),
+        line: n,
+    })
+}
+
+/// `SMOKF3D` / `SMOKG3D` / `SMOKE3D` (line `n`): mesh and optional mass extinction coefficient
+/// (`toks`, after the keyword), then the file name, labels and units.
+fn parse_smoke3d(
+    lines: &mut Lines,
+    n: usize,
+    kw: &str,
+    line: &str,
+    mut toks: std::str::SplitWhitespace<'_>,
+) -> Result<Smoke3dEntry, InputError> {
+    let keyword = match kw {
+        "SMOKF3D" => Smoke3dKeyword::F,
+        "SMOKG3D" => Smoke3dKeyword::G,
+        _ => Smoke3dKeyword::Plain,
+    };
+    let mesh = mesh_number(lines, n, toks.next(), line)?;
+    let mass_extinction = match toks.next() {
+        Some(t) => Some(tok_float(lines, n, Some(t), "the mass extinction coefficient", line)?),
+        None => None,
+    };
+    let (_, file) = lines.data("the SMOKE3D file name", kw, n)?;
+    let (_, label) = lines.data("the quantity label", kw, n)?;
+    let (_, short) = lines.data("the short label", kw, n)?;
+    let (_, units) = lines.data("the units", kw, n)?;
+    Ok(Smoke3dEntry {
+        keyword,
+        mesh,
+        mass_extinction,
+        file: file.trim().to_string(),
+        label: label.trim().to_string(),
+        short_label: short.trim().to_string(),
+        units: units.trim().to_string(),
+        line: n,
+    })
+}
+
+/// `PL3D` (line `n`): time and mesh (`toks`), then the file name and five quantities.
+fn parse_plot3d(
+    lines: &mut Lines,
+    n: usize,
+    kw: &str,
+    line: &str,
+    mut toks: std::str::SplitWhitespace<'_>,
+) -> Result<Plot3dEntry, InputError> {
+    let time = tok_float(lines, n, toks.next(), "the Plot3D time", line)?;
+    let mesh = mesh_number(lines, n, toks.next(), line)?;
+    let (_, file) = lines.data("the Plot3D file name", kw, n)?;
+    let mut quantities = Vec::with_capacity(5);
+    for _ in 0..5 {
+        let (_, l) = lines.data("a Plot3D quantity label", kw, n)?;
+        let (_, s) = lines.data("a Plot3D short label", kw, n)?;
+        let (_, u) = lines.data("Plot3D units", kw, n)?;
+        quantities.push((l.trim().to_string(), s.trim().to_string(), u.trim().to_string()));
+    }
+    Ok(Plot3dEntry {
+        time,
+        mesh,
+        file: file.trim().to_string(),
+        quantities,
+        line: n,
+    })
+}
+
+/// `HIDE_OBST` / `SHOW_OBST` / `OPEN_VENT` / `CLOSE_VENT` (line `n`): mesh (`toks`), then the
+/// object number and time.
+fn parse_event(
+    lines: &mut Lines,
+    n: usize,
+    kw: &str,
+    line: &str,
+    mut toks: std::str::SplitWhitespace<'_>,
+) -> Result<ObjectEvent, InputError> {
+    let mesh = mesh_number(lines, n, toks.next(), line)?;
+    let (m, v) = lines.data("the object number and time", kw, n)?;
+    let mut t = v.split_whitespace();
+    let number = tok_int(lines, m, t.next(), "the object number", v)?;
+    let time = tok_float(lines, m, t.next(), "the event time", v)?;
+    Ok(ObjectEvent {
+        keyword: kw.to_string(),
+        mesh,
+        number,
+        time,
+        line: n,
+    })
 }
 
 fn last_mesh<'s>(smv: &'s mut Smv, lines: &Lines, n: usize, kw: &str) -> Result<&'s mut SmvMesh, InputError> {

@@ -388,92 +388,13 @@ impl Ctx<'_> {
             .ok_or_else(|| err(path, el.at, "NumberOfComponents must be 1..1024"))?;
         let name = el.attr("Name").unwrap_or("").to_string();
         let fmt = el.attr("format").unwrap_or("ascii");
-        let d = self.doc.d;
         let values = match fmt {
-            "ascii" => {
-                let body = &d[el.body.0..el.body.1.max(el.body.0)];
-                let s = std::str::from_utf8(body).map_err(|_| err(path, el.body.0, "ascii data are not text"))?;
-                let mut v = Vec::new();
-                for tok in s.split_ascii_whitespace() {
-                    if v.len() as u64 >= self.limits.max_values {
-                        return Err(InputError::Limit {
-                            path: path.into(),
-                            place: Place::Offset(el.at as u64),
-                            message: format!("array '{name}' is too long"),
-                            limit: self.limits.max_values,
-                        });
-                    }
-                    v.push(
-                        tok.parse::<f64>()
-                            .map_err(|_| err(path, el.body.0, format!("array '{name}': '{tok}' is not a number")))?,
-                    );
-                }
-                v
-            }
+            "ascii" => self.ascii_values(el, &name)?,
             "binary" | "appended" => {
                 let bytes = if fmt == "binary" {
-                    let all = b64(path, d, el.body.0, None)?;
-                    let mut take = |off: usize, n: usize| -> Result<Vec<u8>, InputError> {
-                        off.checked_add(n)
-                            .and_then(|e| all.get(off..e))
-                            .map(|s| s.to_vec())
-                            .ok_or_else(|| {
-                                err(
-                                    path,
-                                    el.body.0,
-                                    format!("array '{name}': the binary data are shorter than their header says"),
-                                )
-                            })
-                    };
-                    self.unpack(el.body.0, &mut take)?
+                    self.inline_bytes(el, &name)?
                 } else {
-                    let (start, is_b64) = self.doc.appended.ok_or_else(|| {
-                        err(
-                            path,
-                            el.at,
-                            format!("array '{name}' is appended but the file has no <AppendedData>"),
-                        )
-                    })?;
-                    let off: usize = el
-                        .attr("offset")
-                        .unwrap_or("0")
-                        .trim()
-                        .parse()
-                        .map_err(|_| err(path, el.at, "bad offset"))?;
-                    let base = start.checked_add(off).filter(|&b| b <= d.len()).ok_or_else(|| {
-                        err(
-                            path,
-                            el.at,
-                            format!("array '{name}': offset {off} is past the end of the file"),
-                        )
-                    })?;
-                    if is_b64 {
-                        // Decode as much as needed, group by group.
-                        let mut cache: Vec<u8> = Vec::new();
-                        let mut take = |o: usize, n: usize| -> Result<Vec<u8>, InputError> {
-                            let end = o.checked_add(n).ok_or_else(|| err(path, base, "size overflow"))?;
-                            if cache.len() < end {
-                                cache = b64(path, d, base, Some(end))?;
-                            }
-                            cache.get(o..end).map(|s| s.to_vec()).ok_or_else(|| {
-                                err(
-                                    path,
-                                    base,
-                                    format!("array '{name}': appended data end before the size their header gives"),
-                                )
-                            })
-                        };
-                        self.unpack(base, &mut take)?
-                    } else {
-                        let mut take = |o: usize, n: usize| -> Result<Vec<u8>, InputError> {
-                            base.checked_add(o)
-                                .and_then(|s| Some((s, s.checked_add(n)?)))
-                                .and_then(|(s, e)| d.get(s..e))
-                                .map(|s| s.to_vec())
-                                .ok_or_else(|| err(path, base + o.min(d.len()), format!("array '{name}': the appended block is shorter than its header says (the file is truncated)")))
-                        };
-                        self.unpack(base, &mut take)?
-                    }
+                    self.appended_bytes(el, &name)?
                 };
                 if bytes.len() % w != 0 {
                     return Err(err(
@@ -506,6 +427,102 @@ impl Ctx<'_> {
             ));
         }
         Ok(Array { name, comps, values })
+    }
+
+    /// The numbers of an `ascii` DataArray, at most `max_values` of them.
+    fn ascii_values(&self, el: &Elem<'_>, name: &str) -> Result<Vec<f64>, InputError> {
+        let path = self.doc.path;
+        let d = self.doc.d;
+        let body = &d[el.body.0..el.body.1.max(el.body.0)];
+        let s = std::str::from_utf8(body).map_err(|_| err(path, el.body.0, "ascii data are not text"))?;
+        let mut v = Vec::new();
+        for tok in s.split_ascii_whitespace() {
+            if v.len() as u64 >= self.limits.max_values {
+                return Err(InputError::Limit {
+                    path: path.into(),
+                    place: Place::Offset(el.at as u64),
+                    message: format!("array '{name}' is too long"),
+                    limit: self.limits.max_values,
+                });
+            }
+            v.push(
+                tok.parse::<f64>()
+                    .map_err(|_| err(path, el.body.0, format!("array '{name}': '{tok}' is not a number")))?,
+            );
+        }
+        Ok(v)
+    }
+
+    /// The raw bytes of a `binary` (inline base64) DataArray.
+    fn inline_bytes(&self, el: &Elem<'_>, name: &str) -> Result<Vec<u8>, InputError> {
+        let path = self.doc.path;
+        let all = b64(path, self.doc.d, el.body.0, None)?;
+        let mut take = |off: usize, n: usize| -> Result<Vec<u8>, InputError> {
+            off.checked_add(n)
+                .and_then(|e| all.get(off..e))
+                .map(|s| s.to_vec())
+                .ok_or_else(|| {
+                    err(
+                        path,
+                        el.body.0,
+                        format!("array '{name}': the binary data are shorter than their header says"),
+                    )
+                })
+        };
+        self.unpack(el.body.0, &mut take)
+    }
+
+    /// The raw bytes of an `appended` DataArray (raw or base64 `<AppendedData>`).
+    fn appended_bytes(&self, el: &Elem<'_>, name: &str) -> Result<Vec<u8>, InputError> {
+        let path = self.doc.path;
+        let d = self.doc.d;
+        let (start, is_b64) = self.doc.appended.ok_or_else(|| {
+            err(
+                path,
+                el.at,
+                format!("array '{name}' is appended but the file has no <AppendedData>"),
+            )
+        })?;
+        let off: usize = el
+            .attr("offset")
+            .unwrap_or("0")
+            .trim()
+            .parse()
+            .map_err(|_| err(path, el.at, "bad offset"))?;
+        let base = start.checked_add(off).filter(|&b| b <= d.len()).ok_or_else(|| {
+            err(
+                path,
+                el.at,
+                format!("array '{name}': offset {off} is past the end of the file"),
+            )
+        })?;
+        if is_b64 {
+            // Decode as much as needed, group by group.
+            let mut cache: Vec<u8> = Vec::new();
+            let mut take = |o: usize, n: usize| -> Result<Vec<u8>, InputError> {
+                let end = o.checked_add(n).ok_or_else(|| err(path, base, "size overflow"))?;
+                if cache.len() < end {
+                    cache = b64(path, d, base, Some(end))?;
+                }
+                cache.get(o..end).map(|s| s.to_vec()).ok_or_else(|| {
+                    err(
+                        path,
+                        base,
+                        format!("array '{name}': appended data end before the size their header gives"),
+                    )
+                })
+            };
+            self.unpack(base, &mut take)
+        } else {
+            let mut take = |o: usize, n: usize| -> Result<Vec<u8>, InputError> {
+                base.checked_add(o)
+                    .and_then(|s| Some((s, s.checked_add(n)?)))
+                    .and_then(|(s, e)| d.get(s..e))
+                    .map(|s| s.to_vec())
+                    .ok_or_else(|| err(path, base + o.min(d.len()), format!("array '{name}': the appended block is shorter than its header says (the file is truncated)")))
+            };
+            self.unpack(base, &mut take)
+        }
     }
 
     fn children(&self, parent: usize, name: &str) -> Vec<usize> {
@@ -561,6 +578,39 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
         .iter()
         .position(|e| e.name == "VTKFile")
         .ok_or_else(|| err(path, 0, "no <VTKFile> element"))?;
+    let (kind, ctx) = context(doc, root, limits)?;
+    let ds = ctx
+        .child(root, &kind)
+        .ok_or_else(|| err(path, 0, format!("no <{kind}> element inside <VTKFile>")))?;
+    let piece = ctx.single_piece(ds)?;
+    let time = ctx.field_time(ds)?;
+    let geometry = match kind.as_str() {
+        "ImageData" => ctx.image_data(ds)?,
+        "RectilinearGrid" => ctx.rectilinear(piece)?,
+        "StructuredGrid" => ctx.structured(piece)?,
+        "UnstructuredGrid" => ctx.unstructured(piece)?,
+        "PolyData" => ctx.poly_data(piece)?,
+        other => {
+            return Err(InputError::Unsupported {
+                path: path.into(),
+                place: Place::Offset(r_at(&ctx, root)),
+                message: format!("VTKFile type '{other}'"),
+            })
+        }
+    };
+    let cell_data = ctx.arrays(ctx.child(piece, "CellData"))?;
+    let point_data = ctx.arrays(ctx.child(piece, "PointData"))?;
+    Ok(DataSet {
+        geometry,
+        cell_data,
+        point_data,
+        time,
+    })
+}
+
+/// The `<VTKFile>` attributes: data set type, byte order, header type and compressor.
+fn context<'a>(doc: Doc<'a>, root: usize, limits: &Limits) -> Result<(String, Ctx<'a>), InputError> {
+    let path = doc.path;
     let r = &doc.elems[root];
     let kind = r.attr("type").unwrap_or("").to_string();
     let big = r.attr("byte_order") == Some("BigEndian");
@@ -583,40 +633,121 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
         zlib,
         limits: *limits,
     };
-    let ds = ctx
-        .child(root, &kind)
-        .ok_or_else(|| err(path, 0, format!("no <{kind}> element inside <VTKFile>")))?;
-    let pieces = ctx.children(ds, "Piece");
-    if pieces.len() != 1 {
-        return Err(InputError::Unsupported {
-            path: path.into(),
-            place: Place::Offset(ctx.doc.elems[ds].at as u64),
-            message: format!("{} pieces (one piece per file is read)", pieces.len()),
-        });
+    Ok((kind, ctx))
+}
+
+/// The array named `n` among `arrays`.
+fn named<'x>(arrays: &'x [Array], n: &str) -> Option<&'x Array> {
+    arrays.iter().find(|a| a.name == n)
+}
+
+/// `offsets` (the end of each cell in `conn`) as cell starts and ends, checked to increase and
+/// stay within the `n_conn` connectivity entries.
+fn cell_offsets(path: &Path, at: usize, offs: &[u64], n_conn: usize) -> Result<Vec<usize>, InputError> {
+    let mut offsets = Vec::with_capacity(offs.len() + 1);
+    offsets.push(0usize);
+    for &o in offs {
+        if o < *offsets.last().unwrap_or(&0) as u64 || o > n_conn as u64 {
+            return Err(err(
+                path,
+                at,
+                format!("cell offset {o} is out of order or past the {n_conn} connectivity entries"),
+            ));
+        }
+        offsets.push(o as usize);
     }
-    let piece = pieces[0];
-    let pat = ctx.doc.elems[piece].at;
-    let mut time = None;
-    if let Some(fd) = ctx.child(ds, "FieldData") {
-        for a in ctx.arrays(Some(fd))? {
-            if a.name == "TimeValue" {
-                time = a.values.first().copied();
+    Ok(offsets)
+}
+
+/// The face stream of each polyhedron (type 42) from the `faces` and `faceoffsets` arrays;
+/// empty for other cells.
+fn polyhedron_faces(path: &Path, at: usize, arrays: &[Array], types: &[u8]) -> Result<Vec<Vec<u64>>, InputError> {
+    let fs = ids(
+        path,
+        at,
+        named(arrays, "faces").ok_or_else(|| err(path, at, "polyhedra need a faces array"))?,
+        "faces",
+    )?;
+    // faceoffsets: the end of each polyhedron's stream in `faces`, -1 for other cells.
+    let fo_a = named(arrays, "faceoffsets").ok_or_else(|| err(path, at, "polyhedra need a faceoffsets array"))?;
+    let fo: Vec<i64> = fo_a
+        .values
+        .iter()
+        .map(|&x| {
+            if x >= -1.0 && x.fract() == 0.0 && x < 9e15 {
+                Ok(x as i64)
+            } else {
+                Err(err(path, at, format!("faceoffsets: {x} is not a valid offset")))
+            }
+        })
+        .collect::<Result<_, _>>()?;
+    if fo.len() != types.len() {
+        return Err(err(path, at, "faceoffsets must have one entry per cell"));
+    }
+    let mut faces = Vec::new();
+    let mut start = 0usize;
+    for (i, &o) in fo.iter().enumerate() {
+        if types[i] != 42 {
+            faces.push(Vec::new());
+            continue;
+        }
+        let end = usize::try_from(o).map_err(|_| err(path, at, format!("polyhedron cell {i} has faceoffset {o}")))?;
+        let s = fs
+            .get(start..end)
+            .ok_or_else(|| err(path, at, format!("faceoffsets of cell {i} are out of range")))?;
+        faces.push(s.to_vec());
+        start = end;
+    }
+    Ok(faces)
+}
+
+impl Ctx<'_> {
+    /// The one `<Piece>` of the data set element `ds`.
+    fn single_piece(&self, ds: usize) -> Result<usize, InputError> {
+        let pieces = self.children(ds, "Piece");
+        if pieces.len() != 1 {
+            return Err(InputError::Unsupported {
+                path: self.doc.path.into(),
+                place: Place::Offset(self.doc.elems[ds].at as u64),
+                message: format!("{} pieces (one piece per file is read)", pieces.len()),
+            });
+        }
+        Ok(pieces[0])
+    }
+
+    /// The TimeValue of the data set's `<FieldData>`, if any.
+    fn field_time(&self, ds: usize) -> Result<Option<f64>, InputError> {
+        let mut time = None;
+        if let Some(fd) = self.child(ds, "FieldData") {
+            for a in self.arrays(Some(fd))? {
+                if a.name == "TimeValue" {
+                    time = a.values.first().copied();
+                }
             }
         }
+        Ok(time)
     }
-    let points = |ctx: &Ctx<'_>| -> Result<Vec<[f64; 3]>, InputError> {
-        let p = ctx
+
+    /// The piece's `<Points><DataArray>` (3 components).
+    fn points(&self, piece: usize) -> Result<Vec<[f64; 3]>, InputError> {
+        let path = self.doc.path;
+        let pat = self.doc.elems[piece].at;
+        let p = self
             .child(piece, "Points")
-            .and_then(|p| ctx.child(p, "DataArray"))
+            .and_then(|p| self.child(p, "DataArray"))
             .ok_or_else(|| err(path, pat, "the piece has no <Points><DataArray>"))?;
-        let a = ctx.array(p)?;
+        let a = self.array(p)?;
         if a.comps != 3 {
-            return Err(err(path, ctx.doc.elems[p].at, "points need 3 components"));
+            return Err(err(path, self.doc.elems[p].at, "points need 3 components"));
         }
         Ok(a.values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
-    };
-    let extent = |e: usize, key: &str| -> Result<[usize; 3], InputError> {
-        let el = &ctx.doc.elems[e];
+    }
+
+    /// Node counts per axis of the extent attribute `key` of element `e`, checked against the
+    /// limits.
+    fn extent(&self, e: usize, key: &str) -> Result<[usize; 3], InputError> {
+        let path = self.doc.path;
+        let el = &self.doc.elems[e];
         let s = el
             .attr(key)
             .ok_or_else(|| err(path, el.at, format!("no {key} attribute")))?;
@@ -632,215 +763,167 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
         if dims
             .iter()
             .try_fold(1u64, |a, &b| a.checked_mul(b as u64))
-            .is_none_or(|n| n > limits.max_mesh_items)
+            .is_none_or(|n| n > self.limits.max_mesh_items)
         {
             return Err(InputError::Limit {
                 path: path.into(),
                 place: Place::Offset(el.at as u64),
                 message: format!("{key} {s}"),
-                limit: limits.max_mesh_items,
+                limit: self.limits.max_mesh_items,
             });
         }
         Ok(dims)
-    };
-    let geometry = match kind.as_str() {
-        "ImageData" => {
-            let el = &ctx.doc.elems[ds];
-            let dims = extent(ds, "WholeExtent")?;
-            let ext = nums(path, el.at, el.attr("WholeExtent").unwrap_or(""), 6, "WholeExtent")?;
-            let o = nums(path, el.at, el.attr("Origin").unwrap_or("0 0 0"), 3, "Origin")?;
-            let s = nums(path, el.at, el.attr("Spacing").unwrap_or("1 1 1"), 3, "Spacing")?;
-            Geometry::Image {
-                dims,
-                origin: [o[0] + ext[0] * s[0], o[1] + ext[2] * s[1], o[2] + ext[4] * s[2]],
-                spacing: [s[0], s[1], s[2]],
-            }
+    }
+
+    /// ImageData: WholeExtent, Origin and Spacing of the data set element `ds`.
+    fn image_data(&self, ds: usize) -> Result<Geometry, InputError> {
+        let path = self.doc.path;
+        let el = &self.doc.elems[ds];
+        let dims = self.extent(ds, "WholeExtent")?;
+        let ext = nums(path, el.at, el.attr("WholeExtent").unwrap_or(""), 6, "WholeExtent")?;
+        let o = nums(path, el.at, el.attr("Origin").unwrap_or("0 0 0"), 3, "Origin")?;
+        let s = nums(path, el.at, el.attr("Spacing").unwrap_or("1 1 1"), 3, "Spacing")?;
+        Ok(Geometry::Image {
+            dims,
+            origin: [o[0] + ext[0] * s[0], o[1] + ext[2] * s[1], o[2] + ext[4] * s[2]],
+            spacing: [s[0], s[1], s[2]],
+        })
+    }
+
+    /// RectilinearGrid: the three DataArrays of `<Coordinates>`.
+    fn rectilinear(&self, piece: usize) -> Result<Geometry, InputError> {
+        let path = self.doc.path;
+        let pat = self.doc.elems[piece].at;
+        let c = self
+            .child(piece, "Coordinates")
+            .ok_or_else(|| err(path, pat, "the piece has no <Coordinates>"))?;
+        let a = self.arrays(Some(c))?;
+        if a.len() != 3 {
+            return Err(err(
+                path,
+                self.doc.elems[c].at,
+                format!("<Coordinates> needs 3 DataArrays, found {}", a.len()),
+            ));
         }
-        "RectilinearGrid" => {
-            let c = ctx
-                .child(piece, "Coordinates")
-                .ok_or_else(|| err(path, pat, "the piece has no <Coordinates>"))?;
-            let a = ctx.arrays(Some(c))?;
-            if a.len() != 3 {
-                return Err(err(
-                    path,
-                    ctx.doc.elems[c].at,
-                    format!("<Coordinates> needs 3 DataArrays, found {}", a.len()),
-                ));
-            }
-            let mut it = a.into_iter().map(|a| a.values);
-            let (x, y, z) = (
-                it.next().unwrap_or_default(),
-                it.next().unwrap_or_default(),
-                it.next().unwrap_or_default(),
-            );
-            Geometry::Rectilinear { coords: [x, y, z] }
+        let mut it = a.into_iter().map(|a| a.values);
+        let (x, y, z) = (
+            it.next().unwrap_or_default(),
+            it.next().unwrap_or_default(),
+            it.next().unwrap_or_default(),
+        );
+        Ok(Geometry::Rectilinear { coords: [x, y, z] })
+    }
+
+    /// StructuredGrid: the piece's Extent and one point per node.
+    fn structured(&self, piece: usize) -> Result<Geometry, InputError> {
+        let pat = self.doc.elems[piece].at;
+        let dims = self.extent(piece, "Extent")?;
+        let points = self.points(piece)?;
+        if points.len() != dims.iter().product::<usize>() {
+            return Err(err(
+                self.doc.path,
+                pat,
+                format!(
+                    "Extent gives {} points but <Points> has {}",
+                    dims.iter().product::<usize>(),
+                    points.len()
+                ),
+            ));
         }
-        "StructuredGrid" => {
-            let dims = extent(piece, "Extent")?;
-            let points = points(&ctx)?;
-            if points.len() != dims.iter().product::<usize>() {
-                return Err(err(
-                    path,
-                    pat,
-                    format!(
-                        "Extent gives {} points but <Points> has {}",
-                        dims.iter().product::<usize>(),
-                        points.len()
-                    ),
-                ));
-            }
-            Geometry::Structured { dims, points }
-        }
-        "UnstructuredGrid" => {
-            let points = points(&ctx)?;
-            let c = ctx
-                .child(piece, "Cells")
-                .ok_or_else(|| err(path, pat, "the piece has no <Cells>"))?;
-            let cat = ctx.doc.elems[c].at;
-            let arrays = ctx.arrays(Some(c))?;
-            let get = |n: &str| arrays.iter().find(|a| a.name == n);
-            let conn = ids(
+        Ok(Geometry::Structured { dims, points })
+    }
+
+    /// UnstructuredGrid: points, `<Cells>` connectivity, offsets and types, and the face
+    /// streams of polyhedra.
+    fn unstructured(&self, piece: usize) -> Result<Geometry, InputError> {
+        let path = self.doc.path;
+        let pat = self.doc.elems[piece].at;
+        let points = self.points(piece)?;
+        let c = self
+            .child(piece, "Cells")
+            .ok_or_else(|| err(path, pat, "the piece has no <Cells>"))?;
+        let cat = self.doc.elems[c].at;
+        let arrays = self.arrays(Some(c))?;
+        let get = |n: &str| named(&arrays, n);
+        let conn = ids(
+            path,
+            cat,
+            get("connectivity").ok_or_else(|| err(path, cat, "no connectivity array"))?,
+            "connectivity",
+        )?;
+        let offs = ids(
+            path,
+            cat,
+            get("offsets").ok_or_else(|| err(path, cat, "no offsets array"))?,
+            "offsets",
+        )?;
+        let types: Vec<u8> = ids(
+            path,
+            cat,
+            get("types").ok_or_else(|| err(path, cat, "no types array"))?,
+            "types",
+        )?
+        .into_iter()
+        .map(|t| t.min(255) as u8)
+        .collect();
+        if offs.len() != types.len() {
+            return Err(err(
                 path,
                 cat,
-                get("connectivity").ok_or_else(|| err(path, cat, "no connectivity array"))?,
+                format!("{} offsets for {} cell types", offs.len(), types.len()),
+            ));
+        }
+        let offsets = cell_offsets(path, cat, &offs, conn.len())?;
+        let mut faces = Vec::new();
+        if types.contains(&42) {
+            faces = polyhedron_faces(path, cat, &arrays, &types)?;
+        }
+        Ok(Geometry::Unstructured {
+            points,
+            types,
+            offsets,
+            conn,
+            faces,
+        })
+    }
+
+    /// PolyData: points and the `<Polys>` connectivity and offsets.
+    fn poly_data(&self, piece: usize) -> Result<Geometry, InputError> {
+        let path = self.doc.path;
+        let points = self.points(piece)?;
+        let mut polys = Vec::new();
+        if let Some(pe) = self.child(piece, "Polys") {
+            let at = self.doc.elems[pe].at;
+            let arrays = self.arrays(Some(pe))?;
+            let get = |n: &str| named(&arrays, n);
+            let conn = ids(
+                path,
+                at,
+                get("connectivity").ok_or_else(|| err(path, at, "no connectivity array"))?,
                 "connectivity",
             )?;
             let offs = ids(
                 path,
-                cat,
-                get("offsets").ok_or_else(|| err(path, cat, "no offsets array"))?,
+                at,
+                get("offsets").ok_or_else(|| err(path, at, "no offsets array"))?,
                 "offsets",
             )?;
-            let types: Vec<u8> = ids(
-                path,
-                cat,
-                get("types").ok_or_else(|| err(path, cat, "no types array"))?,
-                "types",
-            )?
-            .into_iter()
-            .map(|t| t.min(255) as u8)
-            .collect();
-            if offs.len() != types.len() {
-                return Err(err(
-                    path,
-                    cat,
-                    format!("{} offsets for {} cell types", offs.len(), types.len()),
-                ));
-            }
-            let mut offsets = Vec::with_capacity(offs.len() + 1);
-            offsets.push(0usize);
+            let mut start = 0usize;
             for &o in &offs {
-                if o < *offsets.last().unwrap_or(&0) as u64 || o > conn.len() as u64 {
-                    return Err(err(
+                let end = usize::try_from(o).map_err(|_| err(path, at, "polygon offset too large"))?;
+                let s = conn.get(start..end).ok_or_else(|| {
+                    err(
                         path,
-                        cat,
-                        format!(
-                            "cell offset {o} is out of order or past the {} connectivity entries",
-                            conn.len()
-                        ),
-                    ));
-                }
-                offsets.push(o as usize);
-            }
-            let mut faces = Vec::new();
-            if types.contains(&42) {
-                let fs = ids(
-                    path,
-                    cat,
-                    get("faces").ok_or_else(|| err(path, cat, "polyhedra need a faces array"))?,
-                    "faces",
-                )?;
-                // faceoffsets: the end of each polyhedron's stream in `faces`, -1 for other cells.
-                let fo_a = get("faceoffsets").ok_or_else(|| err(path, cat, "polyhedra need a faceoffsets array"))?;
-                let fo: Vec<i64> = fo_a
-                    .values
-                    .iter()
-                    .map(|&x| {
-                        if x >= -1.0 && x.fract() == 0.0 && x < 9e15 {
-                            Ok(x as i64)
-                        } else {
-                            Err(err(path, cat, format!("faceoffsets: {x} is not a valid offset")))
-                        }
-                    })
-                    .collect::<Result<_, _>>()?;
-                if fo.len() != types.len() {
-                    return Err(err(path, cat, "faceoffsets must have one entry per cell"));
-                }
-                let mut start = 0usize;
-                for (i, &o) in fo.iter().enumerate() {
-                    if types[i] != 42 {
-                        faces.push(Vec::new());
-                        continue;
-                    }
-                    let end = usize::try_from(o)
-                        .map_err(|_| err(path, cat, format!("polyhedron cell {i} has faceoffset {o}")))?;
-                    let s = fs
-                        .get(start..end)
-                        .ok_or_else(|| err(path, cat, format!("faceoffsets of cell {i} are out of range")))?;
-                    faces.push(s.to_vec());
-                    start = end;
-                }
-            }
-            Geometry::Unstructured {
-                points,
-                types,
-                offsets,
-                conn,
-                faces,
+                        at,
+                        format!("polygon offset {o} is out of order or past the connectivity"),
+                    )
+                })?;
+                polys.push(s.to_vec());
+                start = end;
             }
         }
-        "PolyData" => {
-            let points = points(&ctx)?;
-            let mut polys = Vec::new();
-            if let Some(pe) = ctx.child(piece, "Polys") {
-                let at = ctx.doc.elems[pe].at;
-                let arrays = ctx.arrays(Some(pe))?;
-                let get = |n: &str| arrays.iter().find(|a| a.name == n);
-                let conn = ids(
-                    path,
-                    at,
-                    get("connectivity").ok_or_else(|| err(path, at, "no connectivity array"))?,
-                    "connectivity",
-                )?;
-                let offs = ids(
-                    path,
-                    at,
-                    get("offsets").ok_or_else(|| err(path, at, "no offsets array"))?,
-                    "offsets",
-                )?;
-                let mut start = 0usize;
-                for &o in &offs {
-                    let end = usize::try_from(o).map_err(|_| err(path, at, "polygon offset too large"))?;
-                    let s = conn.get(start..end).ok_or_else(|| {
-                        err(
-                            path,
-                            at,
-                            format!("polygon offset {o} is out of order or past the connectivity"),
-                        )
-                    })?;
-                    polys.push(s.to_vec());
-                    start = end;
-                }
-            }
-            Geometry::Poly { points, polys }
-        }
-        other => {
-            return Err(InputError::Unsupported {
-                path: path.into(),
-                place: Place::Offset(r_at(&ctx, root)),
-                message: format!("VTKFile type '{other}'"),
-            })
-        }
-    };
-    let cell_data = ctx.arrays(ctx.child(piece, "CellData"))?;
-    let point_data = ctx.arrays(ctx.child(piece, "PointData"))?;
-    Ok(DataSet {
-        geometry,
-        cell_data,
-        point_data,
-        time,
-    })
+        Ok(Geometry::Poly { points, polys })
+    }
 }
 
 fn r_at(ctx: &Ctx<'_>, e: usize) -> u64 {

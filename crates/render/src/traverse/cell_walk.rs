@@ -128,163 +128,216 @@ struct Exit {
     n: [f64; 3],
 }
 
+// Stages of `CellWalker::new`.
+
+/// A face's plane in the owner's orientation: unit normal, offset `n·x`, face centre.
+type Plane = ([f64; 3], f64, [f64; 3]);
+
+/// The plane of every face, and whether the face is planar (all its points within
+/// `FLAT` × its size of the plane, and a non-zero area).
+fn face_planes(mesh: &PolyMesh, diag: f64) -> (Vec<Plane>, Vec<bool>) {
+    let n_faces = mesh.face_count();
+    let pts = mesh.points();
+    let mut planes = Vec::with_capacity(n_faces);
+    let mut planar = Vec::with_capacity(n_faces);
+    for f in 0..n_faces {
+        let (c, a) = mesh.face_centre_and_area(f);
+        let mag = norm(a);
+        let n = if mag > 0.0 { scale(a, 1.0 / mag) } else { [0.0; 3] };
+        let d = dot(n, c);
+        let tol = FLAT * mag.sqrt().max(1e-12 * diag);
+        let flat = mesh.face(f).iter().all(|&p| (dot(n, pts[p as usize]) - d).abs() <= tol);
+        planes.push((n, d, c));
+        planar.push(flat && mag > 0.0);
+    }
+    (planes, planar)
+}
+
+/// The sides of every cell, oriented out of it (cell `c`'s are `sides[side_off[c]..side_off[c + 1]]`),
+/// and which cells take the fast convex-clipping rule.
+struct CellSides {
+    side_off: Vec<u32>,
+    sides: Vec<Side>,
+    side_flip: Vec<bool>,
+    fast: Vec<bool>,
+}
+
+fn cell_sides(mesh: &PolyMesh, planes: &[Plane], planar: &[bool], diag: f64) -> CellSides {
+    let n_cells = mesh.cell_count();
+    let mut side_off = Vec::with_capacity(n_cells + 1);
+    let mut sides = Vec::new();
+    let mut side_flip = Vec::new();
+    let mut fast = Vec::with_capacity(n_cells);
+    let (owner, neighbour) = (mesh.owner(), mesh.neighbour());
+    side_off.push(0u32);
+    for c in 0..n_cells {
+        let cf = mesh.cell_faces(c);
+        let mut ok = true;
+        let first = sides.len();
+        for &f in cf {
+            let fu = f as usize;
+            let (n, d, _) = planes[fu];
+            let is_owner = owner[fu] as usize == c;
+            let next = if is_owner {
+                neighbour.get(fu).copied().unwrap_or(NO_CELL)
+            } else {
+                owner[fu]
+            };
+            let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
+            sides.push(Side { n, d, next, face: f });
+            side_flip.push(!is_owner);
+            ok &= planar[fu];
+        }
+        fast.push(ok && is_convex_and_distinct(mesh, c, &sides[first..], diag));
+        side_off.push(sides.len() as u32);
+    }
+    CellSides {
+        side_off,
+        sides,
+        side_flip,
+        fast,
+    }
+}
+
+/// For a cell with planar faces (its oriented sides `own`): convex, and no two of its faces in
+/// one plane.
+fn is_convex_and_distinct(mesh: &PolyMesh, c: usize, own: &[Side], diag: f64) -> bool {
+    let pts = mesh.points();
+    let cf = mesh.cell_faces(c);
+    let size = mesh.cell_volumes()[c].cbrt();
+    let tol = FLAT * size.max(1e-12 * diag);
+    // Convex: every point of the cell lies on the inner side of every face plane.
+    for s in own {
+        for &f in cf {
+            for &p in mesh.face(f as usize) {
+                if dot(s.n, pts[p as usize]) - s.d > tol {
+                    return false;
+                }
+            }
+        }
+    }
+    // Two faces in one plane (split faces, hanging nodes): a plane cannot tell which
+    // of them the ray crosses, so such cells intersect the face polygons instead.
+    !own.iter().enumerate().any(|(i, a)| {
+        own[i + 1..]
+            .iter()
+            .any(|b| dot(a.n, b.n) > 1.0 - FLAT && (a.d - b.d).abs() <= tol)
+    })
+}
+
+/// Triangles of the faces of slow cells (face `f`'s are `tris[tri_off[f]..tri_off[f + 1]]`),
+/// and a bound of every face when any cell is slow (else none).
+fn face_triangles(mesh: &PolyMesh, planes: &[Plane], fast: &[bool]) -> (Vec<u32>, Vec<Tri>, Vec<FaceBound>) {
+    let n_faces = mesh.face_count();
+    let pts = mesh.points();
+    let mut need = vec![false; n_faces];
+    for c in 0..mesh.cell_count() {
+        if !fast[c] {
+            for &f in mesh.cell_faces(c) {
+                need[f as usize] = true;
+            }
+        }
+    }
+    let any_slow = need.iter().any(|&x| x);
+    let mut tri_off = Vec::with_capacity(n_faces + 1);
+    let mut tris = Vec::new();
+    let mut bounds = Vec::with_capacity(if any_slow { n_faces } else { 0 });
+    tri_off.push(0u32);
+    for f in 0..n_faces {
+        let (fn_, _, fc) = planes[f];
+        let mut bound = FaceBound {
+            n: fn_,
+            warp: 0.0,
+            c: fc,
+            r: 0.0,
+        };
+        if need[f] {
+            let fp = mesh.face(f);
+            if fp.len() == 3 {
+                let [a, b, c] = [fp[0], fp[1], fp[2]].map(|p| pts[p as usize]);
+                tris.push(fan_triangle(a, b, c, &mut bound));
+            } else {
+                for i in 0..fp.len() {
+                    let (p1, p2) = (pts[fp[i] as usize], pts[fp[(i + 1) % fp.len()] as usize]);
+                    tris.push(fan_triangle(fc, p1, p2, &mut bound));
+                }
+            }
+        }
+        if any_slow {
+            bounds.push(bound);
+        }
+        tri_off.push(tris.len() as u32);
+    }
+    (tri_off, tris, bounds)
+}
+
+/// The triangle `p0 p1 p2` of a face with its barycentric constants; widens the face's
+/// `bound` (normal deviation, radius about the face centre) to hold it.
+fn fan_triangle(p0: [f64; 3], p1: [f64; 3], p2: [f64; 3], bound: &mut FaceBound) -> Tri {
+    let (e1, e2) = (sub(p1, p0), sub(p2, p0));
+    let a = cross(e1, e2);
+    let m = norm(a);
+    let n = if m > 0.0 { scale(a, 1.0 / m) } else { [0.0; 3] };
+    let (d00, d01, d11) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
+    let den = d00 * d11 - d01 * d01;
+    // A degenerate triangle gets NaN barycentrics: it never hits.
+    let inv_den = if den > 0.0 && den.is_finite() {
+        1.0 / den
+    } else {
+        f64::NAN
+    };
+    bound.warp = bound.warp.max(norm(sub(n, bound.n)));
+    for q in [p0, p1, p2] {
+        bound.r = bound.r.max(norm(sub(q, bound.c)));
+    }
+    Tri {
+        p0,
+        e1,
+        e2,
+        n,
+        d00,
+        d01,
+        d11,
+        inv_den,
+    }
+}
+
+/// The axis-aligned box of every cell's points.
+fn cell_boxes(mesh: &PolyMesh) -> Vec<([f64; 3], [f64; 3])> {
+    let pts = mesh.points();
+    (0..mesh.cell_count())
+        .map(|c| {
+            let mut b = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+            for &f in mesh.cell_faces(c) {
+                for &p in mesh.face(f as usize) {
+                    for a in 0..3 {
+                        b.0[a] = b.0[a].min(pts[p as usize][a]);
+                        b.1[a] = b.1[a].max(pts[p as usize][a]);
+                    }
+                }
+            }
+            b
+        })
+        .collect()
+}
+
 impl CellWalker {
     /// Prepares the walker: face planes and planarity, per-cell convexity, triangles of the
     /// faces of non-convex or warped cells, the k-d tree of cell centres.
     pub fn new(mesh: &PolyMesh) -> Self {
-        let n_faces = mesh.face_count();
         let n_cells = mesh.cell_count();
         let (lo, hi) = mesh.bounds();
         let diag = norm(sub(hi, lo)).max(f64::MIN_POSITIVE);
-        let pts = mesh.points();
-        // Face planes and planarity.
-        let mut planes = Vec::with_capacity(n_faces);
-        let mut planar = Vec::with_capacity(n_faces);
-        for f in 0..n_faces {
-            let (c, a) = mesh.face_centre_and_area(f);
-            let mag = norm(a);
-            let n = if mag > 0.0 { scale(a, 1.0 / mag) } else { [0.0; 3] };
-            let d = dot(n, c);
-            let tol = FLAT * mag.sqrt().max(1e-12 * diag);
-            let flat = mesh.face(f).iter().all(|&p| (dot(n, pts[p as usize]) - d).abs() <= tol);
-            planes.push((n, d, c));
-            planar.push(flat && mag > 0.0);
-        }
-        // Oriented sides per cell, convexity.
-        let mut side_off = Vec::with_capacity(n_cells + 1);
-        let mut sides = Vec::new();
-        let mut side_flip = Vec::new();
-        let mut fast = Vec::with_capacity(n_cells);
-        let (owner, neighbour) = (mesh.owner(), mesh.neighbour());
-        side_off.push(0u32);
-        for c in 0..n_cells {
-            let cf = mesh.cell_faces(c);
-            let mut ok = true;
-            let first = sides.len();
-            for &f in cf {
-                let fu = f as usize;
-                let (n, d, _) = planes[fu];
-                let is_owner = owner[fu] as usize == c;
-                let next = if is_owner {
-                    neighbour.get(fu).copied().unwrap_or(NO_CELL)
-                } else {
-                    owner[fu]
-                };
-                let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
-                sides.push(Side { n, d, next, face: f });
-                side_flip.push(!is_owner);
-                ok &= planar[fu];
-            }
-            // Convex: every point of the cell lies on the inner side of every face plane.
-            if ok {
-                let size = mesh.cell_volumes()[c].cbrt();
-                let tol = FLAT * size.max(1e-12 * diag);
-                'outer: for s in &sides[first..] {
-                    for &f in cf {
-                        for &p in mesh.face(f as usize) {
-                            if dot(s.n, pts[p as usize]) - s.d > tol {
-                                ok = false;
-                                break 'outer;
-                            }
-                        }
-                    }
-                }
-            }
-            // Two faces in one plane (split faces, hanging nodes): a plane cannot tell which
-            // of them the ray crosses, so such cells intersect the face polygons instead.
-            if ok {
-                let size = mesh.cell_volumes()[c].cbrt();
-                let tol = FLAT * size.max(1e-12 * diag);
-                let own = &sides[first..];
-                ok = !own.iter().enumerate().any(|(i, a)| {
-                    own[i + 1..]
-                        .iter()
-                        .any(|b| dot(a.n, b.n) > 1.0 - FLAT && (a.d - b.d).abs() <= tol)
-                });
-            }
-            fast.push(ok);
-            side_off.push(sides.len() as u32);
-        }
-        // Triangles of faces of slow cells.
-        let mut need = vec![false; n_faces];
-        for c in 0..n_cells {
-            if !fast[c] {
-                for &f in mesh.cell_faces(c) {
-                    need[f as usize] = true;
-                }
-            }
-        }
-        let any_slow = need.iter().any(|&x| x);
-        let mut tri_off = Vec::with_capacity(n_faces + 1);
-        let mut tris = Vec::new();
-        let mut bounds = Vec::with_capacity(if any_slow { n_faces } else { 0 });
-        tri_off.push(0u32);
-        for f in 0..n_faces {
-            let (fn_, _, fc) = planes[f];
-            let mut bound = FaceBound {
-                n: fn_,
-                warp: 0.0,
-                c: fc,
-                r: 0.0,
-            };
-            if need[f] {
-                let fp = mesh.face(f);
-                let mut push = |p0: [f64; 3], p1: [f64; 3], p2: [f64; 3]| {
-                    let (e1, e2) = (sub(p1, p0), sub(p2, p0));
-                    let a = cross(e1, e2);
-                    let m = norm(a);
-                    let n = if m > 0.0 { scale(a, 1.0 / m) } else { [0.0; 3] };
-                    let (d00, d01, d11) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
-                    let den = d00 * d11 - d01 * d01;
-                    // A degenerate triangle gets NaN barycentrics: it never hits.
-                    let inv_den = if den > 0.0 && den.is_finite() {
-                        1.0 / den
-                    } else {
-                        f64::NAN
-                    };
-                    bound.warp = bound.warp.max(norm(sub(n, fn_)));
-                    for q in [p0, p1, p2] {
-                        bound.r = bound.r.max(norm(sub(q, fc)));
-                    }
-                    tris.push(Tri {
-                        p0,
-                        e1,
-                        e2,
-                        n,
-                        d00,
-                        d01,
-                        d11,
-                        inv_den,
-                    });
-                };
-                if fp.len() == 3 {
-                    push(pts[fp[0] as usize], pts[fp[1] as usize], pts[fp[2] as usize]);
-                } else {
-                    for i in 0..fp.len() {
-                        push(fc, pts[fp[i] as usize], pts[fp[(i + 1) % fp.len()] as usize]);
-                    }
-                }
-            }
-            if any_slow {
-                bounds.push(bound);
-            }
-            tri_off.push(tris.len() as u32);
-        }
+        let (planes, planar) = face_planes(mesh, diag);
+        let CellSides {
+            side_off,
+            sides,
+            side_flip,
+            fast,
+        } = cell_sides(mesh, &planes, &planar, diag);
+        let (tri_off, tris, bounds) = face_triangles(mesh, &planes, &fast);
         let centres = mesh.cell_centres().to_vec();
-        let cell_box = (0..n_cells)
-            .map(|c| {
-                let mut b = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for &f in mesh.cell_faces(c) {
-                    for &p in mesh.face(f as usize) {
-                        for a in 0..3 {
-                            b.0[a] = b.0[a].min(pts[p as usize][a]);
-                            b.1[a] = b.1[a].max(pts[p as usize][a]);
-                        }
-                    }
-                }
-                b
-            })
-            .collect();
+        let cell_box = cell_boxes(mesh);
         let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&centres).ok();
         let max_steps = n_cells.saturating_mul(4).saturating_add(64);
         CellWalker {

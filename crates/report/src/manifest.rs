@@ -1,0 +1,200 @@
+//! `run.json`: what a run was made of and what it wrote, so a folder can be trusted: the
+//! version, the scene file (name and SHA-256), every input file (path relative to the scene
+//! file's folder, size, SHA-256), the settings as applied (the run's report: α_m used, source
+//! chosen, camera, table), every warning, and every file written (size, SHA-256; the ray table
+//! by size only, it carries its own checksum). No timestamps, no absolute paths, so equal runs
+//! give equal bytes. The same list tells a later run which files of the folder are sightline's.
+use crate::folder::normalize;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use sightline_job::{Plan, RunEnd, RunReport};
+use std::io::Read;
+use std::path::{Component, Path, PathBuf};
+
+/// The content of `run.json`.
+#[derive(Debug, Serialize)]
+pub struct Manifest<'a> {
+    /// The version of sightline.
+    pub sightline_version: &'static str,
+    /// The scene file, when the plan came from one.
+    pub scene: Option<FileEntry>,
+    /// The input files read.
+    pub inputs: Vec<FileEntry>,
+    /// The settings as applied and what the run found (`summary.json`).
+    pub settings: &'a RunReport,
+    /// Everything the user was told.
+    pub warnings: &'a [String],
+    /// Every file of the run folder but `run.json`, by name.
+    pub files: Vec<FileEntry>,
+}
+
+/// A file, its size and its SHA-256 (hex; `None` for the ray table).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FileEntry {
+    /// Name in the run folder, or path relative to the scene file's folder.
+    pub path: String,
+    /// Size (bytes).
+    pub bytes: u64,
+    /// SHA-256, lower-case hex.
+    pub sha256: Option<String>,
+}
+
+/// What a later run reads back of `run.json`.
+#[derive(Debug, Deserialize)]
+struct Written {
+    files: Vec<FileEntry>,
+}
+
+fn sha256_file(path: &Path) -> std::io::Result<(u64, String)> {
+    let mut f = std::fs::File::open(path)?;
+    let mut h = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    let mut n = 0u64;
+    loop {
+        let k = f.read(&mut buf)?;
+        if k == 0 {
+            break;
+        }
+        h.update(&buf[..k]);
+        n += k as u64;
+    }
+    let hex = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
+    Ok((n, hex))
+}
+
+/// `path` relative to `base` (both made absolute and normalised), with `..` where needed.
+fn relative(path: &Path, base: &Path) -> String {
+    let (p, b) = (normalize(path), normalize(base));
+    let pc: Vec<Component> = p.components().collect();
+    let bc: Vec<Component> = b.components().collect();
+    let common = pc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
+    let mut out = PathBuf::new();
+    for _ in common..bc.len() {
+        out.push("..");
+    }
+    for c in &pc[common..] {
+        out.push(c.as_os_str());
+    }
+    out.to_string_lossy().replace('\\', "/")
+}
+
+impl<'a> Manifest<'a> {
+    /// The manifest of the run staged in `dir`.
+    pub fn new(plan: &Plan, inputs: &[PathBuf], end: &RunEnd<'a>, dir: &Path) -> std::io::Result<Manifest<'a>> {
+        let base = plan
+            .origin
+            .as_ref()
+            .and_then(|p| p.parent().map(Path::to_path_buf))
+            .unwrap_or_else(|| PathBuf::from("."));
+        let scene = match &plan.origin {
+            Some(p) if p.is_file() => {
+                let (bytes, sha) = sha256_file(p)?;
+                Some(FileEntry {
+                    path: p
+                        .file_name()
+                        .map(|n| n.to_string_lossy().to_string())
+                        .unwrap_or_default(),
+                    bytes,
+                    sha256: Some(sha),
+                })
+            }
+            _ => None,
+        };
+        let inputs = inputs
+            .par_iter()
+            .map(|p| {
+                let (bytes, sha) = sha256_file(p)?;
+                Ok(FileEntry {
+                    path: relative(p, &base),
+                    bytes,
+                    sha256: Some(sha),
+                })
+            })
+            .collect::<std::io::Result<Vec<_>>>()?;
+        let mut names: Vec<String> = std::fs::read_dir(dir)?
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| n != "run.json" && n != crate::publish::STAGING_MARKER)
+            .collect();
+        names.sort();
+        let files = names
+            .par_iter()
+            .map(|n| {
+                let path = dir.join(n);
+                if n == "ray_table.bin" {
+                    let bytes = std::fs::metadata(&path)?.len();
+                    return Ok(FileEntry {
+                        path: n.clone(),
+                        bytes,
+                        sha256: None,
+                    });
+                }
+                let (bytes, sha) = sha256_file(&path)?;
+                Ok(FileEntry {
+                    path: n.clone(),
+                    bytes,
+                    sha256: Some(sha),
+                })
+            })
+            .collect::<std::io::Result<Vec<_>>>()?;
+        Ok(Manifest {
+            sightline_version: env!("CARGO_PKG_VERSION"),
+            scene,
+            inputs,
+            settings: end.report,
+            warnings: end.warnings,
+            files,
+        })
+    }
+}
+
+/// An output folder a run may replace: absent, empty, or holding only the files its `run.json`
+/// lists (and `run.json`). The error says which files are foreign and what to do.
+pub fn check_run_folder(dir: &Path) -> Result<(), String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    let present: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    if present.is_empty() {
+        return Ok(());
+    }
+    let listed: Vec<String> = std::fs::read_to_string(dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Written>(&t).ok())
+        .map(|w| w.files.into_iter().map(|f| f.path).collect())
+        .unwrap_or_default();
+    let mut foreign: Vec<&String> = present
+        .iter()
+        .filter(|n| *n != "run.json" && !listed.contains(n))
+        .collect();
+    if foreign.is_empty() {
+        return Ok(());
+    }
+    foreign.sort();
+    let shown: Vec<&str> = foreign.iter().take(3).map(|s| s.as_str()).collect();
+    Err(format!(
+        "holds {} file(s) sightline did not write ({}{}); a run replaces the whole folder, so choose another output.dir or pass --force",
+        foreign.len(),
+        shown.join(", "),
+        if foreign.len() > 3 { ", …" } else { "" }
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative;
+    use std::path::Path;
+
+    #[test]
+    fn relative_paths_climb_where_needed() {
+        assert_eq!(relative(Path::new("/a/b/c.smv"), Path::new("/a/b")), "c.smv");
+        assert_eq!(
+            relative(Path::new("/a/data/c.smv"), Path::new("/a/scenes")),
+            "../data/c.smv"
+        );
+    }
+}

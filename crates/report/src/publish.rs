@@ -1,0 +1,172 @@
+//! Publishing a run folder whole: one run, one folder, never a mix.
+//!
+//! A run is written into a staging folder beside its final folder, created exclusively with a
+//! unique name `.<name>.sightline-staging-<pid>-<random>` and marked inside by the file
+//! `.sightline-staging`. When the run has succeeded the staging folder is synced once and then
+//! swapped with the final folder in one `renameat2(RENAME_EXCHANGE)` (or renamed into place
+//! when there is none), so the final folder holds exactly one run's files at every instant;
+//! the old run is then removed. A staging folder is removed when its [`Staging`] is dropped
+//! unpublished, by [`abandon_all`] (the command calls it on SIGINT and SIGTERM), or by a later
+//! run once the process that made it is gone. Only marked folders of that name are removed.
+use crate::atomic::{defer_sync_under, stop_deferring, sync_tree};
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The marker file inside a staging folder.
+pub const STAGING_MARKER: &str = ".sightline-staging";
+
+/// Staging folders of this process that are not yet published.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// A staging folder for one run.
+#[derive(Debug)]
+pub struct Staging {
+    dir: PathBuf,
+    final_dir: PathBuf,
+    published: bool,
+}
+
+fn staging_prefix(final_dir: &Path) -> String {
+    let name = final_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    format!(".{name}.sightline-staging-")
+}
+
+impl Staging {
+    /// Creates the staging folder beside `final_dir` (creating its parent), after removing the
+    /// marked staging folders of processes that no longer run.
+    pub fn create(final_dir: &Path) -> io::Result<Staging> {
+        let parent = match final_dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent)?;
+        let prefix = staging_prefix(final_dir);
+        remove_stale(&parent, &prefix);
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("{prefix}{}-", std::process::id()))
+            .tempdir_in(&parent)?
+            .keep();
+        std::fs::write(
+            dir.join(STAGING_MARKER),
+            format!("sightline staging, pid {}\n", std::process::id()),
+        )?;
+        if let Ok(mut live) = LIVE.lock() {
+            live.push(dir.clone());
+        }
+        defer_sync_under(&dir);
+        Ok(Staging {
+            dir,
+            final_dir: final_dir.to_path_buf(),
+            published: false,
+        })
+    }
+
+    /// The staging folder.
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Syncs the staged run and swaps it into the final folder; removes the previous run.
+    pub fn publish(mut self) -> io::Result<()> {
+        std::fs::remove_file(self.dir.join(STAGING_MARKER))?;
+        sync_tree(&self.dir).map_err(io::Error::other)?;
+        if self.final_dir.exists() {
+            exchange(&self.dir, &self.final_dir)?;
+            // The staging path now holds the previous run: mark it, then remove it.
+            let _ = std::fs::write(self.dir.join(STAGING_MARKER), "previous run\n");
+            let _ = std::fs::remove_dir_all(&self.dir);
+        } else {
+            std::fs::rename(&self.dir, &self.final_dir)?;
+        }
+        if let Some(parent) = self.final_dir.parent() {
+            if let Ok(d) = std::fs::File::open(if parent.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                parent
+            }) {
+                let _ = d.sync_all();
+            }
+        }
+        self.published = true;
+        forget(&self.dir);
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.published {
+            let _ = std::fs::remove_dir_all(&self.dir);
+            forget(&self.dir);
+        }
+    }
+}
+
+fn forget(dir: &Path) {
+    stop_deferring(dir);
+    if let Ok(mut live) = LIVE.lock() {
+        live.retain(|d| d != dir);
+    }
+}
+
+/// Swaps two folders in one step.
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).map_err(io::Error::from)
+}
+
+/// Swaps two folders: without an atomic exchange, the old one is moved aside first.
+#[cfg(not(target_os = "linux"))]
+fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    let aside = a.with_extension("previous");
+    std::fs::rename(b, &aside)?;
+    std::fs::rename(a, b)?;
+    std::fs::rename(&aside, a)
+}
+
+/// Removes the marked staging folders named `prefix<pid>-…` in `parent` whose process is gone.
+fn remove_stale(parent: &Path, prefix: &str) {
+    let Ok(entries) = std::fs::read_dir(parent) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().to_string();
+        let Some(rest) = name.strip_prefix(prefix) else {
+            continue;
+        };
+        let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
+        let marked = entry.path().join(STAGING_MARKER).is_file();
+        if marked && pid.is_some_and(|p| p != std::process::id() && !process_alive(p)) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
+#[cfg(target_os = "linux")]
+fn process_alive(pid: u32) -> bool {
+    Path::new("/proc").join(pid.to_string()).exists()
+}
+
+#[cfg(not(target_os = "linux"))]
+fn process_alive(_pid: u32) -> bool {
+    true
+}
+
+/// Removes every unpublished staging folder of this process (for a signal handler: the final
+/// folders keep their previous runs). Returns how many were removed.
+pub fn abandon_all() -> usize {
+    let dirs: Vec<PathBuf> = LIVE.lock().map(|l| l.clone()).unwrap_or_default();
+    for d in &dirs {
+        // Workers may still be writing into it: try a few times.
+        for _ in 0..5 {
+            if std::fs::remove_dir_all(d).is_ok() || !d.exists() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    }
+    dirs.len()
+}
