@@ -1,8 +1,10 @@
-//! Issue 10: a saved ray table is verified before use. A table whose bytes were changed in any
-//! way (a weight scaled, a bit flipped, cut short, another camera's body under this key) is
-//! reported as damaged, rebuilt and rewritten; the results equal those of a clean run.
+//! Issue 10: a saved ray table is verified before use. Each of a catalogue of damaged tables
+//! (a weight scaled, a bit flipped, cut short, another camera's body under this key, and damage
+//! with the checksum recomputed, which the validation of the contents must catch) is reported
+//! as damaged, rebuilt and rewritten; the results equal those of a clean run.
 mod common;
 use common::*;
+use sha2::{Digest, Sha256};
 
 /// Runs a scene; stderr and the outputs (name, size, FNV-1a hash), without the table itself
 /// `summary.json` and `run.json` (which say whether the table was reused).
@@ -48,22 +50,10 @@ fn issue_10_a_damaged_ray_table_is_rebuilt_rewritten_and_said() {
     let mut grafted = original[..72].to_vec();
     grafted.extend_from_slice(&foreign[72..]);
 
-    let mid = original.len() / 2;
-    let mut flipped = original.clone();
-    flipped[mid] ^= 0x10;
-    let mut scaled = original.clone();
-    // The last weight of the table (just before the 60 × 40 hit records of 37 bytes) times ten.
-    let w_end = original.len() - 60 * 40 * 37;
-    let w = f32::from_le_bytes(original[w_end - 4..w_end].try_into().unwrap());
-    scaled[w_end - 4..w_end].copy_from_slice(&(w * 10.0).to_le_bytes());
-    let cut = original[..original.len() - 100].to_vec();
-    for (what, bytes) in [
-        ("flipped bit", flipped),
-        ("weight × 10", scaled),
-        ("cut short", cut),
-        ("grafted body", grafted),
-    ] {
-        std::fs::write(&table, &bytes).unwrap();
+    let cases = catalogue(&original, &grafted);
+    assert!(cases.len() >= 15, "{} corruptions", cases.len());
+    for (what, bytes) in &cases {
+        std::fs::write(&table, bytes).unwrap();
         let (err, outputs) = run(&scene);
         assert!(
             err.contains("saved ray table is damaged") && err.contains("rebuilt"),
@@ -75,4 +65,118 @@ fn issue_10_a_damaged_ray_table_is_rebuilt_rewritten_and_said() {
             "{what}: the table is rewritten"
         );
     }
+    eprintln!("{} cache corruptions detected and rebuilt", cases.len());
+}
+
+/// The checksum recomputed over a changed body, as someone editing the file would: the damage
+/// must then be caught by the validation of the contents.
+fn reseal(mut b: Vec<u8>) -> Vec<u8> {
+    let mut h = Sha256::new();
+    h.update(&b[8..40]);
+    h.update(&b[72..]);
+    let sum = h.finalize();
+    b[40..72].copy_from_slice(&sum);
+    b
+}
+
+fn u64_at(b: &[u8], o: usize) -> usize {
+    u64::from_le_bytes(b[o..o + 8].try_into().unwrap()) as usize
+}
+
+/// Damaged copies of a saved table (layout: crates/job/src/cache.rs and RayTable::to_bytes).
+fn catalogue(original: &[u8], grafted: &[u8]) -> Vec<(&'static str, Vec<u8>)> {
+    let o = original.to_vec();
+    // Body at 72: u64 table length, then the table: magic 8, key 32, location 1, samples,
+    // rays, entries (u64 each), offsets (rays + 1) × u64, ids × u32, weights × f32; then hits.
+    let (t, len) = (80, u64_at(&o, 72));
+    let rays = u64_at(&o, t + 49);
+    let entries = u64_at(&o, t + 57);
+    let offsets = t + 65;
+    let ids = offsets + (rays + 1) * 8;
+    let weights = ids + entries * 4;
+    let hits = t + len;
+    assert_eq!(hits + rays * 37, o.len(), "layout as documented");
+    let with = |f: &dyn Fn(&mut Vec<u8>)| {
+        let mut b = o.clone();
+        f(&mut b);
+        b
+    };
+    let set_f32 = |b: &mut Vec<u8>, at: usize, v: f32| b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    let set_f64 = |b: &mut Vec<u8>, at: usize, v: f64| b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    let mid = o.len() / 2;
+    vec![
+        ("a flipped bit", with(&|b| b[mid] ^= 0x10)),
+        (
+            "the last weight × 10",
+            with(&|b| {
+                let w = f32::from_le_bytes(b[hits - 4..hits].try_into().unwrap());
+                set_f32(b, hits - 4, w * 10.0)
+            }),
+        ),
+        ("cut short", o[..o.len() - 100].to_vec()),
+        ("another camera's body under this key", grafted.to_vec()),
+        ("empty", Vec::new()),
+        ("only the magic", o[..8].to_vec()),
+        ("another magic", with(&|b| b[0] = b'X')),
+        ("a zeroed checksum", with(&|b| b[40..72].fill(0))),
+        ("junk appended", [o.clone(), vec![7u8; 64]].concat()),
+        ("the last hit removed", o[..o.len() - 37].to_vec()),
+        (
+            "resealed: a NaN hit distance",
+            reseal(with(&|b| set_f64(b, hits, f64::NAN))),
+        ),
+        (
+            "resealed: a negative hit distance",
+            reseal(with(&|b| set_f64(b, hits + 37, -1.0))),
+        ),
+        (
+            "resealed: a negative weight",
+            reseal(with(&|b| set_f32(b, weights, -0.5))),
+        ),
+        (
+            "resealed: an infinite weight",
+            reseal(with(&|b| set_f32(b, weights + 4, f32::INFINITY))),
+        ),
+        (
+            "resealed: a NaN weight",
+            reseal(with(&|b| set_f32(b, weights + 8, f32::NAN))),
+        ),
+        (
+            "resealed: a sample id out of range",
+            reseal(with(&|b| b[ids..ids + 4].copy_from_slice(&u32::MAX.to_le_bytes()))),
+        ),
+        (
+            "resealed: row offsets not monotone",
+            reseal(with(&|b| {
+                b[offsets + 8..offsets + 16].copy_from_slice(&u64::MAX.to_le_bytes())
+            })),
+        ),
+        (
+            "resealed: a hit class that does not exist",
+            reseal(with(&|b| b[hits + 12] = 9)),
+        ),
+        (
+            "resealed: a hit on a surface that does not exist",
+            reseal(with(&|b| {
+                b[hits + 8..hits + 12].copy_from_slice(&u32::MAX.to_le_bytes())
+            })),
+        ),
+        (
+            "resealed: a NaN hit normal",
+            reseal(with(&|b| set_f64(b, hits + 13, f64::NAN))),
+        ),
+        ("resealed: another inner key", reseal(with(&|b| b[t + 8] ^= 1))),
+        (
+            "resealed: the table length too large",
+            reseal(with(&|b| b[72..80].copy_from_slice(&(len as u64 + 8).to_le_bytes()))),
+        ),
+        (
+            "resealed: another sample count",
+            reseal(with(&|b| {
+                let s = u64_at(b, t + 41) as u64 + 1;
+                b[t + 41..t + 49].copy_from_slice(&s.to_le_bytes())
+            })),
+        ),
+        ("resealed: another location", reseal(with(&|b| b[t + 40] = 1))),
+    ]
 }

@@ -112,8 +112,9 @@ pub fn encode_table(table: &RayTable, hits: &[Hit], key: &[u8; 32]) -> Vec<u8> {
     b
 }
 
-/// Reads what [`encode_table`] wrote, for a domain of `surfaces` surfaces and `samples` samples.
-pub fn decode_table(bytes: &[u8], key: &[u8; 32], surfaces: usize, samples: usize) -> Cached {
+/// Reads what [`encode_table`] wrote, for a domain of `surfaces` surfaces and `samples` samples
+/// of data at `location`.
+pub fn decode_table(bytes: &[u8], key: &[u8; 32], surfaces: usize, samples: usize, location: Location) -> Cached {
     if bytes.len() < 72 || &bytes[..8] != MAGIC {
         return Cached::Damaged("not a sightline ray table of this version".into());
     }
@@ -128,6 +129,10 @@ pub fn decode_table(bytes: &[u8], key: &[u8; 32], surfaces: usize, samples: usiz
         Ok((table, _)) if table.sample_count() != samples => Cached::Damaged(format!(
             "it holds {} samples, the data has {samples}",
             table.sample_count()
+        )),
+        Ok((table, _)) if table.location() != location => Cached::Damaged(format!(
+            "it holds {:?} data, the source has {location:?} data",
+            table.location()
         )),
         Ok((table, hits)) => Cached::Valid(table, hits),
         Err(why) => Cached::Damaged(why),

@@ -475,7 +475,7 @@ fn cached_table(plan: &Plan, cache: &dyn TableCache, domain: &Domain, location: 
         return Cached::Stale;
     };
     let samples = domain.sample_count(location).unwrap_or(0);
-    match decode_table(&bytes, &key, domain.surfaces().len(), samples) {
+    match decode_table(&bytes, &key, domain.surfaces().len(), samples, location) {
         Cached::Valid(_, hits) if hits.len() != plan.camera.pixel_count() => Cached::Damaged(format!(
             "it holds {} rays, the camera has {}",
             hits.len(),
