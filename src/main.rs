@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicI32, Ordering};
 
 #[derive(Parser)]
 #[command(
@@ -33,6 +34,10 @@ enum Command {
         /// Replace the output folder even when it holds files sightline did not write.
         #[arg(long)]
         force: bool,
+        /// Memory budget of the run, e.g. `8G`, `512M` or bytes (default: half the physical
+        /// memory). A ray table that would not fit is not kept: every frame is traced instead.
+        #[arg(long, value_parser = parse_size)]
+        memory_limit: Option<u64>,
     },
     /// Describe a case: meshes, obstructions, vents, slices, SMOKE3D and Plot3D entries, times.
     Inspect {
@@ -44,6 +49,9 @@ enum Command {
     },
 }
 
+/// The signal that stopped the run, 0 while none has.
+static STOPPED_BY: AtomicI32 = AtomicI32::new(0);
+
 /// On SIGINT or SIGTERM: remove the unpublished staging folders (the output folder keeps its
 /// previous run), say so in one line and exit with 128 + the signal number.
 fn handle_signals() {
@@ -53,6 +61,7 @@ fn handle_signals() {
     };
     std::thread::spawn(move || {
         if let Some(sig) = signals.forever().next() {
+            STOPPED_BY.store(sig, Ordering::SeqCst);
             sightline_report::abandon_all();
             let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
             eprintln!("sightline: stopped by {name}; the output folder keeps its previous run");
@@ -61,11 +70,43 @@ fn handle_signals() {
     });
 }
 
+/// A size in bytes: a number with an optional K, M, G or T suffix (powers of 1024).
+fn parse_size(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let (digits, unit) = match t.char_indices().find(|(_, c)| c.is_ascii_alphabetic()) {
+        Some((i, _)) => t.split_at(i),
+        None => (t, ""),
+    };
+    let shift = match unit.to_ascii_uppercase().trim_end_matches(['B', 'I']) {
+        "" => 0,
+        "K" => 10,
+        "M" => 20,
+        "G" => 30,
+        "T" => 40,
+        _ => return Err(format!("unknown unit in '{text}'; use K, M, G or T")),
+    };
+    let value: f64 = digits
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{text}' is not a size such as 8G or 512M"))?;
+    if !(value.is_finite() && value > 0.0) {
+        return Err(format!("'{text}' must be a positive size"));
+    }
+    Ok((value * (1u64 << shift) as f64) as u64)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     handle_signals();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(_) if STOPPED_BY.load(Ordering::SeqCst) != 0 => {
+            // The run failed because a signal removed its staging folder: the signal thread
+            // says so and exits with 128 + the signal.
+            loop {
+                std::thread::park();
+            }
+        }
         Err(e) => {
             eprintln!("error: {e}");
             let mut source = e.source();
@@ -86,11 +127,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             quiet,
             timings,
             force,
+            memory_limit,
         } => {
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
             }
-            let plan = sightline::scene::plan_from_file(&scene)?;
+            let mut plan = sightline::scene::plan_from_file(&scene)?;
+            plan.memory_limit_bytes = memory_limit.or(plan.memory_limit_bytes);
             let summary = sightline::render_with(&plan, &sightline::RunOptions { quiet, force })?;
             for w in &summary.warnings {
                 eprintln!("warning: {w}");

@@ -7,7 +7,7 @@
 use crate::error::RunError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sightline_input::Case;
-use sightline_job::{open, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Sink, SinkError};
+use sightline_job::{open_for, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Sink, SinkError};
 use sightline_report::{normalize, FolderSink};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -51,7 +51,7 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
 /// [`render`] with every option.
 pub fn render_with(plan: &Plan, options: &RunOptions) -> Result<RunSummary, RunError> {
     let clock = Instant::now();
-    let case = open(&plan.data, plan.origin.as_deref())?;
+    let case = open_for(plan)?;
     let opened = clock.elapsed().as_secs_f64();
     let mut summary = render_case_with(plan, case, options)?;
     for stage in &mut summary.stages {
@@ -87,9 +87,9 @@ pub fn render_case_with(plan: &Plan, case: Case, options: &RunOptions) -> Result
         out_dir: normalize(folder.dir()),
         frames: report.frames,
         source: format!("'{}' [{}], {}", info.label, info.units, info.kind.describe()),
-        warnings: job.warnings().to_vec(),
+        warnings: job.warnings(),
         table_reused: job.table_reused(),
-        table_entries: job.camera_view().table.entry_count(),
+        table_entries: job.camera_view().table.as_ref().map_or(0, |t| t.entry_count()),
         stages: vec![
             ("ray table", tables),
             ("frames", total - sink.finish_s),

@@ -68,14 +68,12 @@ fn issue_10_a_damaged_ray_table_is_rebuilt_rewritten_and_said() {
     eprintln!("{} cache corruptions detected and rebuilt", cases.len());
 }
 
-/// The checksum recomputed over a changed body, as someone editing the file would: the damage
+/// The checksum recomputed over changed contents, as someone editing the file would: the damage
 /// must then be caught by the validation of the contents.
 fn reseal(mut b: Vec<u8>) -> Vec<u8> {
-    let mut h = Sha256::new();
-    h.update(&b[8..40]);
-    h.update(&b[72..]);
-    let sum = h.finalize();
-    b[40..72].copy_from_slice(&sum);
+    let n = b.len() - 32;
+    let sum = Sha256::digest(&b[..n]);
+    b[n..].copy_from_slice(&sum);
     b
 }
 
@@ -83,19 +81,19 @@ fn u64_at(b: &[u8], o: usize) -> usize {
     u64::from_le_bytes(b[o..o + 8].try_into().unwrap()) as usize
 }
 
-/// Damaged copies of a saved table (layout: crates/job/src/cache.rs and RayTable::to_bytes).
+/// Damaged copies of a saved table (layout: crates/job/src/cache.rs and RayTable::write_to).
 fn catalogue(original: &[u8], grafted: &[u8]) -> Vec<(&'static str, Vec<u8>)> {
     let o = original.to_vec();
-    // Body at 72: u64 table length, then the table: magic 8, key 32, location 1, samples,
-    // rays, entries (u64 each), offsets (rays + 1) × u64, ids × u32, weights × f32; then hits.
-    let (t, len) = (80, u64_at(&o, 72));
-    let rays = u64_at(&o, t + 49);
-    let entries = u64_at(&o, t + 57);
-    let offsets = t + 65;
+    // Magic 8, key 32, then the table: location 1, samples, rays, entries (u64 each), offsets
+    // (rays + 1) × u64, ids × u32, weights × f32; then the hits (37 bytes each); checksum 32.
+    let t = 40;
+    let rays = u64_at(&o, t + 9);
+    let entries = u64_at(&o, t + 17);
+    let offsets = t + 25;
     let ids = offsets + (rays + 1) * 8;
     let weights = ids + entries * 4;
-    let hits = t + len;
-    assert_eq!(hits + rays * 37, o.len(), "layout as documented");
+    let hits = weights + entries * 4;
+    assert_eq!(hits + rays * 37 + 32, o.len(), "layout as documented");
     let with = |f: &dyn Fn(&mut Vec<u8>)| {
         let mut b = o.clone();
         f(&mut b);
@@ -103,7 +101,9 @@ fn catalogue(original: &[u8], grafted: &[u8]) -> Vec<(&'static str, Vec<u8>)> {
     };
     let set_f32 = |b: &mut Vec<u8>, at: usize, v: f32| b[at..at + 4].copy_from_slice(&v.to_le_bytes());
     let set_f64 = |b: &mut Vec<u8>, at: usize, v: f64| b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    let set_u64 = |b: &mut Vec<u8>, at: usize, v: u64| b[at..at + 8].copy_from_slice(&v.to_le_bytes());
     let mid = o.len() / 2;
+    let end = o.len();
     vec![
         ("a flipped bit", with(&|b| b[mid] ^= 0x10)),
         (
@@ -113,14 +113,15 @@ fn catalogue(original: &[u8], grafted: &[u8]) -> Vec<(&'static str, Vec<u8>)> {
                 set_f32(b, hits - 4, w * 10.0)
             }),
         ),
-        ("cut short", o[..o.len() - 100].to_vec()),
+        ("cut short", o[..end - 100].to_vec()),
+        ("the checksum cut off", o[..end - 32].to_vec()),
         ("another camera's body under this key", grafted.to_vec()),
         ("empty", Vec::new()),
         ("only the magic", o[..8].to_vec()),
         ("another magic", with(&|b| b[0] = b'X')),
-        ("a zeroed checksum", with(&|b| b[40..72].fill(0))),
+        ("a zeroed checksum", with(&|b| b[end - 32..].fill(0))),
         ("junk appended", [o.clone(), vec![7u8; 64]].concat()),
-        ("the last hit removed", o[..o.len() - 37].to_vec()),
+        ("the last hit removed", [&o[..end - 32 - 37], &o[end - 32..]].concat()),
         (
             "resealed: a NaN hit distance",
             reseal(with(&|b| set_f64(b, hits, f64::NAN))),
@@ -147,9 +148,11 @@ fn catalogue(original: &[u8], grafted: &[u8]) -> Vec<(&'static str, Vec<u8>)> {
         ),
         (
             "resealed: row offsets not monotone",
-            reseal(with(&|b| {
-                b[offsets + 8..offsets + 16].copy_from_slice(&u64::MAX.to_le_bytes())
-            })),
+            reseal(with(&|b| set_u64(b, offsets + 8, u64::MAX))),
+        ),
+        (
+            "resealed: a first row offset not 0",
+            reseal(with(&|b| set_u64(b, offsets, 1))),
         ),
         (
             "resealed: a hit class that does not exist",
@@ -165,18 +168,23 @@ fn catalogue(original: &[u8], grafted: &[u8]) -> Vec<(&'static str, Vec<u8>)> {
             "resealed: a NaN hit normal",
             reseal(with(&|b| set_f64(b, hits + 13, f64::NAN))),
         ),
-        ("resealed: another inner key", reseal(with(&|b| b[t + 8] ^= 1))),
         (
-            "resealed: the table length too large",
-            reseal(with(&|b| b[72..80].copy_from_slice(&(len as u64 + 8).to_le_bytes()))),
+            "resealed: one entry more than stored",
+            reseal(with(&|b| set_u64(b, t + 17, entries as u64 + 1))),
+        ),
+        (
+            "resealed: a huge entry count",
+            reseal(with(&|b| set_u64(b, t + 17, u64::MAX / 16))),
+        ),
+        (
+            "resealed: one ray more",
+            reseal(with(&|b| set_u64(b, t + 9, rays as u64 + 1))),
         ),
         (
             "resealed: another sample count",
-            reseal(with(&|b| {
-                let s = u64_at(b, t + 41) as u64 + 1;
-                b[t + 41..t + 49].copy_from_slice(&s.to_le_bytes())
-            })),
+            reseal(with(&|b| set_u64(b, t + 1, u64_at(b, t + 1) as u64 + 1))),
         ),
-        ("resealed: another location", reseal(with(&|b| b[t + 40] = 1))),
+        ("resealed: another location", reseal(with(&|b| b[t] = 1))),
+        ("resealed: a location that does not exist", reseal(with(&|b| b[t] = 5))),
     ]
 }

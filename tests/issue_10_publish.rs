@@ -42,7 +42,16 @@ fn whole_run(out: &Path) -> usize {
 fn no_staging_left(dir: &Path) {
     for e in std::fs::read_dir(dir).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().to_string();
-        assert!(!name.contains("sightline-staging"), "staging folder left: {name}");
+        if name.contains("sightline-staging") {
+            let inside: Vec<String> = std::fs::read_dir(dir.join(&name))
+                .map(|r| {
+                    r.map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+                        .take(5)
+                        .collect()
+                })
+                .unwrap_or_default();
+            panic!("staging folder left: {name}, holding {inside:?}");
+        }
     }
 }
 
@@ -128,7 +137,7 @@ fn issue_10_a_folder_with_foreign_files_is_refused_unless_forced() {
 }
 
 /// Starts a render of `frames` frames into `out` and kills it with `signal` after `delay`.
-fn render_killed(scene: &Path, signal: &str, delay: Duration) -> (Option<i32>, String, bool) {
+fn render_killed(scene: &Path, signal: &str, delay: Duration) -> (Option<i32>, String, bool, u32) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_sightline"))
         .args(["render", "-q", scene.to_str().unwrap()])
         .stdout(Stdio::null())
@@ -147,11 +156,13 @@ fn render_killed(scene: &Path, signal: &str, delay: Duration) -> (Option<i32>, S
     if !finished {
         let _ = Command::new("kill").args([signal, &child.id().to_string()]).status();
     }
+    let pid = child.id();
     let o = child.wait_with_output().unwrap();
     (
         o.status.code(),
         String::from_utf8_lossy(&o.stderr).to_string(),
         finished,
+        pid,
     )
 }
 
@@ -185,7 +196,7 @@ fn issue_10_signals_at_any_point_leave_the_old_run_or_the_new_one_whole() {
         std::fs::write(&scene, text).unwrap();
         let before = whole_run(&out);
         let delay = full.mul_f64((k as f64 + 0.5) / 14.0);
-        let (code, err, finished) = render_killed(&scene, signal, delay);
+        let (code, err, finished, pid) = render_killed(&scene, signal, delay);
         let after = whole_run(&out);
         let wanted = if k % 2 == 0 { 31 } else { 61 };
         assert!(
@@ -202,7 +213,13 @@ fn issue_10_signals_at_any_point_leave_the_old_run_or_the_new_one_whole() {
             let expect = if *signal == "-INT" { 130 } else { 143 };
             assert_eq!(code, Some(expect), "{signal}: {err}");
             assert!(err.contains("keeps its previous run"), "{signal}: {err}");
-            no_staging_left(dir.path());
+            // Its own staging folder is gone (one a SIGKILL left goes with the next run that
+            // gets as far as staging).
+            let own = format!(".out.sightline-staging-{pid}-");
+            for e in std::fs::read_dir(dir.path()).unwrap() {
+                let name = e.unwrap().file_name().to_string_lossy().to_string();
+                assert!(!name.starts_with(&own), "{signal}: its staging folder {name} is left");
+            }
         }
     }
     assert!(
@@ -210,4 +227,7 @@ fn issue_10_signals_at_any_point_leave_the_old_run_or_the_new_one_whole() {
         "kills landed before and after publishing: {old} old, {new} new"
     );
     assert!(interrupted > 0, "some SIGINT/SIGTERM interrupted a run");
+    // A last whole run clears what the SIGKILLs left.
+    assert!(sightline(&["render", "-q", scene.to_str().unwrap()]).status.success());
+    no_staging_left(dir.path());
 }

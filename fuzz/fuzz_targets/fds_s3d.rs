@@ -13,7 +13,10 @@ fuzz_target!(|data: &[u8]| {
     if std::fs::write(&p, data).is_err() {
         return;
     }
-    let limits = Limits { max_values: 1 << 20, max_mesh_items: 1 << 20 };
+    let limits = Limits::default()
+        .with_max_values(1 << 20)
+        .with_max_mesh_items(1 << 20)
+        .with_memory_limit(256 << 20);
     if let Ok(f) = Smoke3dFile::open(&p, None, &limits) {
         for i in 0..f.frames.len().min(64) {
             let _ = f.frame_bytes(i);

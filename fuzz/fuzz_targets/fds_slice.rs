@@ -9,7 +9,10 @@ fuzz_target!(|data: &[u8]| {
     if std::fs::write(&p, data).is_err() {
         return;
     }
-    let limits = Limits { max_values: 1 << 20, max_mesh_items: 1 << 20 };
+    let limits = Limits::default()
+        .with_max_values(1 << 20)
+        .with_max_mesh_items(1 << 20)
+        .with_memory_limit(256 << 20);
     if let Ok(f) = SliceFile::open(&p, None, &limits) {
         for i in 0..f.times.len().min(64) {
             let _ = f.read_frame(i);

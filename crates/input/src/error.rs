@@ -1,15 +1,32 @@
 //! The one error type of the input crate, split by whose fault it is, and the limits on what a
-//! header may claim.
-use std::path::PathBuf;
+//! header may claim and on the memory a run may take.
+use crate::budget::{human_bytes, Budget, Reservation};
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// Limits checked before any allocation a file header asks for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Limits checked before any allocation a file header asks for, and the run's memory budget.
+///
+/// One `Limits` (and so one [`Budget`]) per run: clones share the budget, so every reader of
+/// the run charges the same counter. Built with [`Limits::default`] and the `with_*` methods:
+///
+/// ```
+/// use sightline_input::Limits;
+/// let limits = Limits::default().with_memory_limit(8 << 30); // --memory-limit 8G
+/// assert_eq!(limits.memory_budget_bytes(), 8 << 30);
+/// let per_file = Limits::default().with_max_values(1 << 20).with_max_mesh_items(1 << 20);
+/// assert_eq!(per_file.max_values, 1 << 20);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Limits {
     /// Largest number of values one frame (or one array) may hold.
     pub max_values: u64,
     /// Largest number of cells, nodes, points or faces in a mesh.
     pub max_mesh_items: u64,
+    /// The memory budget of the run, charged by every reader before it allocates: meshes
+    /// (cells summed over all meshes, node/face/point arrays), decompressed bytes, arrays and
+    /// frame buffers. Default: [`Budget::from_system`] (half of what the process may use).
+    pub budget: Budget,
 }
 
 impl Default for Limits {
@@ -18,7 +35,60 @@ impl Default for Limits {
         Limits {
             max_values: 1 << 28,
             max_mesh_items: 1 << 28,
+            budget: Budget::from_system(),
         }
+    }
+}
+
+impl Limits {
+    /// These limits with a fresh memory budget of `bytes` (what `--memory-limit` sets).
+    pub fn with_memory_limit(self, bytes: u64) -> Self {
+        self.with_budget(Budget::new(bytes))
+    }
+
+    /// These limits charging `budget` (to share one budget with other parts of a run, such as
+    /// the ray table).
+    pub fn with_budget(mut self, budget: Budget) -> Self {
+        self.budget = budget;
+        self
+    }
+
+    /// These limits with `max_values` set.
+    pub fn with_max_values(mut self, n: u64) -> Self {
+        self.max_values = n;
+        self
+    }
+
+    /// These limits with `max_mesh_items` set.
+    pub fn with_max_mesh_items(mut self, n: u64) -> Self {
+        self.max_mesh_items = n;
+        self
+    }
+
+    /// The memory budget's limit, bytes.
+    pub fn memory_budget_bytes(&self) -> u64 {
+        self.budget.limit()
+    }
+
+    /// Charges `bytes` for `what` (read from `path` at `place`) to the run's budget, before
+    /// allocating them; the bytes return when the reservation is dropped. An
+    /// [`InputError::Budget`] naming the file, the request and the budget otherwise.
+    pub fn reserve(&self, path: &Path, place: Place, bytes: u64, what: &str) -> Result<Reservation, InputError> {
+        let r = self.budget.reservation();
+        self.grow(&r, path, place, bytes, what)?;
+        Ok(r)
+    }
+
+    /// Charges `bytes` more to `r` (see [`Limits::reserve`]).
+    pub fn grow(&self, r: &Reservation, path: &Path, place: Place, bytes: u64, what: &str) -> Result<(), InputError> {
+        r.grow(bytes).map_err(|e| InputError::Budget {
+            path: path.to_path_buf(),
+            place,
+            what: what.to_string(),
+            requested: e.requested,
+            used: e.used,
+            limit: e.limit,
+        })
     }
 }
 
@@ -45,6 +115,7 @@ impl std::fmt::Display for Place {
 
 /// Why input could not be read.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum InputError {
     /// The file could not be opened or read.
     #[error("{path}: {source}")]
@@ -97,6 +168,28 @@ pub enum InputError {
         /// What was claimed.
         message: String,
         /// The limit that was exceeded.
+        limit: u64,
+    },
+    /// Reading would take more memory than the run's budget has left (the data may be fine:
+    /// the machine, or the limit the user set, is too small for it).
+    #[error(
+        "{path}, {place}: {what} needs {} but the memory budget is {} ({} already in use); raise --memory-limit or use a coarser output",
+        human_bytes(*.requested),
+        human_bytes(*.limit),
+        human_bytes(*.used)
+    )]
+    Budget {
+        /// The file.
+        path: PathBuf,
+        /// Where its claim is.
+        place: Place,
+        /// What needs the memory, e.g. `mesh 3 ('MESH_03', 600 x 600 x 600 cells)`.
+        what: String,
+        /// Bytes asked for.
+        requested: u64,
+        /// Bytes already charged to the budget.
+        used: u64,
+        /// The budget (bytes).
         limit: u64,
     },
     /// The caller asked for something the case does not have (an unknown quantity, a field

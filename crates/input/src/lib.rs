@@ -9,6 +9,15 @@
 //! (byte offset or line) and says what was expected. Values come out in SI units (kg/m³, 1/m),
 //! in the domain's global sample order, time in s.
 //!
+//! Memory: every reader charges the run's [`Budget`] (in [`Limits`]) before it allocates what a
+//! file asks for (meshes summed over all meshes, decompressed bytes, arrays, frame buffers), so
+//! a case too large for the machine ends in [`InputError::Budget`] instead of an abort. The
+//! domain stays charged for the run; a frame is charged while [`FrameReader::read`] decodes it
+//! and released when it returns (a caller that keeps frames, or builds a ray table, charges
+//! them itself on the same budget: `limits.budget.try_reserve(bytes)`). Frames are returned as
+//! read; [`clamp_negative`] clamps the negative values a CFD solver leaves in densities and
+//! mass fractions and counts them, for the caller's warning.
+//!
 //! Formats: FDS (`.smv` with 3-D slices, SMOKE3D, Plot3D) in [`fds`], OpenFOAM cases in
 //! [`openfoam`], legacy and XML VTK in [`vtk`].
 //!
@@ -26,11 +35,13 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod budget;
 mod error;
 pub mod fds;
 pub mod openfoam;
 pub mod vtk;
 
+pub use budget::{Budget, BudgetExceeded, Reservation};
 pub use error::{InputError, Limits, Place};
 use sightline_field::{Domain, Location, SmokeFrame, SmokeQuantity};
 use std::path::PathBuf;
@@ -147,6 +158,37 @@ impl Default for FieldOptions {
             patch_classes: Vec::new(),
             limits: Limits::default(),
         }
+    }
+}
+
+/// Sets every negative value of `frame` to 0 and returns how many there were.
+///
+/// CFD solvers leave small negative densities, mass fractions and soot concentrations
+/// (undershoots of their advection schemes), and a negative extinction coefficient would make
+/// a transmittance above 1. They are clamped, not rejected; the caller reports the count (per
+/// frame, or summed over the run). Both arrays of a density × mass-fraction frame are clamped.
+/// `-0.0` and NaN are left alone (readers reject non-finite values).
+///
+/// ```
+/// use sightline_field::SmokeFrame;
+/// let mut f = SmokeFrame::SootDensity(vec![1e-3, -2e-6, 0.0, -1e-9]);
+/// assert_eq!(sightline_input::clamp_negative(&mut f), 2);
+/// assert_eq!(f, SmokeFrame::SootDensity(vec![1e-3, 0.0, 0.0, 0.0]));
+/// ```
+pub fn clamp_negative(frame: &mut SmokeFrame) -> usize {
+    fn clamp(v: &mut [f32]) -> usize {
+        let mut n = 0;
+        for x in v.iter_mut() {
+            if *x < 0.0 {
+                *x = 0.0;
+                n += 1;
+            }
+        }
+        n
+    }
+    match frame {
+        SmokeFrame::SootDensity(v) | SmokeFrame::FuelConcentration(v) | SmokeFrame::Extinction(v) => clamp(v),
+        SmokeFrame::DensityAndMassFraction { density, mass_fraction } => clamp(density) + clamp(mass_fraction),
     }
 }
 

@@ -188,7 +188,7 @@ fn stretched_3d_slice_assembles_consistently() {
         .windows(3)
         .any(|w| ((w[2] - w[1]) - (w[1] - w[0])).abs() > 1.0)));
     let mut warnings = Vec::new();
-    let (mm, _) = fds::build_domain(&smv, &mut warnings).unwrap();
+    let (mm, _) = fds::build_domain(&smv, &Limits::default(), &mut warnings).unwrap();
     let mut pieces = Vec::new();
     for e in &smv.slices {
         assert_eq!(e.is_3d(), Some(true));
@@ -362,7 +362,7 @@ fn plot3d_named_quantity() {
     };
     let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
     let mut w = Vec::new();
-    let (mm, _) = fds::build_domain(&smv, &mut w).unwrap();
+    let (mm, _) = fds::build_domain(&smv, &Limits::default(), &mut w).unwrap();
     let opts = FdsOptions {
         missing_mesh_as_clear: true,
         ..FdsOptions::default()
@@ -528,7 +528,7 @@ fn obstruction_cells_match_xyz_iblank() {
         let Some(smv_path) = real(c) else { return };
         let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
         let mut w = Vec::new();
-        let (mm, _) = fds::build_domain(&smv, &mut w).unwrap();
+        let (mm, _) = fds::build_domain(&smv, &Limits::default(), &mut w).unwrap();
         for (m, g) in mm.meshes().iter().enumerate() {
             let b = std::fs::read(smv_path.with_file_name(format!("{prefix}_{}.xyz", m + 1))).unwrap();
             let [cx, cy, cz] = g.cells();

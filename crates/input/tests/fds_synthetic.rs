@@ -575,7 +575,7 @@ fn smoke3d_quantisation_report() {
     });
     let smv = fds::parse_smv_file(&smv_path, &Limits::default()).unwrap();
     let mut warnings = Vec::new();
-    let (mm, _) = fds::build_domain(&smv, &mut warnings).unwrap();
+    let (mm, _) = fds::build_domain(&smv, &Limits::default(), &mut warnings).unwrap();
     let r = fds::open_smoke3d(&smv, &mm, &FdsOptions::default(), &mut warnings)
         .unwrap()
         .unwrap();

@@ -55,6 +55,12 @@ fn every_bad_file_gives_a_clear_error() {
         ("owner_huge_count", Limit, "4000000000"),
         ("owner_list_short", Malformed, "count is wrong"),
         ("owner_ten_for_eleven", Malformed, "10 owner entries for 11 faces"),
+        // Issue 10: a uniform list claiming more owners than faces, refused before allocation.
+        (
+            "owner_uniform_beyond_faces",
+            Limit,
+            "claims 200000000 owner cells but the faces file holds 11",
+        ),
         ("points.gz", Malformed, "gzip"),
         ("points_arch_label16", Unsupported, "label=16"),
         ("points_short_block", Malformed, "12 points"),
@@ -62,6 +68,8 @@ fn every_bad_file_gives_a_clear_error() {
         ("points_unclosed_comment", Malformed, "comment"),
         ("points_unknown_format", Malformed, "binery"),
         ("rho_binary_short", Malformed, "field values"),
+        // Issue 10: 2 KB of gzip inflating past what a field of 2 cells and 11 faces can hold.
+        ("rho_gzip_bomb", Limit, "gzip bomb"),
         (
             "rho_huge_uniform_list",
             Malformed,
@@ -244,7 +252,7 @@ mod mutations {
                 let n = data.len();
                 data[pos % n] = byte;
             }
-            let lim = Limits { max_values: 1 << 16, max_mesh_items: 1 << 16 };
+            let lim = Limits::default().with_max_values(1 << 16).with_max_mesh_items(1 << 16);
             if kind == "field" {
                 if let Ok(f) = parse_field_bytes(Path::new(kind), data, 2, 0, &lim) {
                     prop_assert_eq!(f.values.len(), 2 * f.comps);

@@ -37,6 +37,8 @@ fn every_bad_file_gives_a_clear_error() {
         ("binary_points_short.vtk", Malformed, "truncated"),
         ("cells_size_wrong.vtk", Malformed, "cell"),
         ("huge_points.vtk", Limit, "4000000000"),
+        // Issue 10: headers claiming a 640³ grid beside 8 values fail before the grid exists.
+        ("legacy_huge_dimensions.vtk", Malformed, "262144000 points"),
         ("missing_point.vtk", Malformed, "point 99"),
         ("not_vtk.vtk", Malformed, "# vtk DataFile Version"),
         ("points_beyond_file.vtk", Malformed, "truncated"),
@@ -48,6 +50,8 @@ fn every_bad_file_gives_a_clear_error() {
         ("xml_appended_short.vtu", Malformed, "shorter"),
         ("xml_bad_base64.vtu", Malformed, "base64"),
         ("xml_binary_short.vtu", Malformed, "shorter"),
+        ("xml_image_huge_extent.vti", Malformed, "262144000 points"),
+        ("xml_number_of_points_huge.vtu", Limit, "NumberOfPoints=\"300000000\""),
         ("xml_offsets_bad.vtu", Malformed, "offset 99"),
         ("xml_unclosed.vtu", Malformed, "never closed"),
         ("xml_zlib_garbage.vtu", Malformed, "corrupt"),
@@ -222,7 +226,7 @@ mod mutations {
                 let n = data.len();
                 data[pos % n] = byte;
             }
-            let lim = Limits { max_values: 1 << 16, max_mesh_items: 1 << 16 };
+            let lim = Limits::default().with_max_values(1 << 16).with_max_mesh_items(1 << 16);
             if let Ok(ds) = parse_bytes(Path::new("m"), &data, &lim) {
                 for a in ds.cell_data.iter().chain(&ds.point_data) {
                     prop_assert!(a.values.len() as u64 <= lim.max_values);

@@ -1,19 +1,22 @@
 //! The saved ray table: a key that hashes everything the table depends on (camera, method,
-//! data location, mesh geometry and solids), the byte layout of `ray_table.bin`, and the
-//! [`TableCache`] a front-end offers the job to load a table saved by an earlier run.
+//! data location, mesh geometry and solids), the layout of `ray_table.bin`, written and read
+//! streaming, and the [`TableCache`] a front-end offers the job to load a table saved by an
+//! earlier run.
 //!
-//! Layout, little-endian: the magic `SLCACHE3`, the key (32 bytes), the SHA-256 of key and body
-//! (32 bytes), then the body: `u64` length of the table bytes, the table
-//! ([`RayTable::to_bytes`]), then per pixel its hit: `t` f64, surface u32, class u8, normal
-//! 3 × f64. A cache is used only when its key matches, its checksum holds and its contents are
-//! valid (ids in range, finite non-negative weights, finite hits on known surfaces); anything
-//! else is reported as damaged, and the job rebuilds and rewrites it.
+//! Layout, little-endian: the magic `SLCACHE4`, the key (32 bytes), the table
+//! ([`RayTable::write_to`]), per pixel its hit (`t` f64, surface u32, class u8, normal 3 × f64),
+//! then the SHA-256 of everything before it. A cache is used only when its key matches, its
+//! size is what its counts say, its contents are valid (ids in range, finite non-negative
+//! weights, finite hits on known surfaces) and its checksum holds; anything else is reported as
+//! damaged, and the job rebuilds and rewrites it. Reading allocates only the table itself, after
+//! the counts were checked against the file's length.
 use sha2::{Digest, Sha256};
 use sightline_field::{Domain, Location, SurfaceClass};
 use sightline_render::camera::Camera;
 use sightline_render::table::RayTable;
 use sightline_render::traverse::Method;
 use sightline_render::Hit;
+use std::io::{Read, Write};
 
 /// SHA-256 of the table's inputs.
 pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &Domain) -> [u8; 32] {
@@ -63,14 +66,14 @@ pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &D
 /// Where a job may find a ray table saved by an earlier run (the job itself reads and writes no
 /// files; a folder of files is one such cache).
 pub trait TableCache {
-    /// The bytes saved by an earlier run, if any ([`encode_table`]'s layout); the job checks
-    /// the key inside them.
-    fn load(&self) -> Option<Vec<u8>>;
+    /// A reader of the bytes an earlier run saved ([`SavedTable::write_to`]'s layout) and their
+    /// length, if there are any.
+    fn open(&self) -> Option<(Box<dyn Read>, u64)>;
 }
 
 const HIT_BYTES: usize = 8 + 4 + 1 + 24;
 
-const MAGIC: &[u8; 8] = b"SLCACHE3";
+const MAGIC: &[u8; 8] = b"SLCACHE4";
 
 /// What a saved table turned out to be.
 #[derive(Debug)]
@@ -83,81 +86,160 @@ pub enum Cached {
     Damaged(String),
 }
 
-fn checksum(key: &[u8; 32], body: &[u8]) -> [u8; 32] {
-    let mut h = Sha256::new();
-    h.update(key);
-    h.update(body);
-    h.finalize().into()
+/// A table and its hits, ready to be saved under its key.
+#[derive(Debug, Clone, Copy)]
+pub struct SavedTable<'a> {
+    /// The key of [`table_key`].
+    pub key: [u8; 32],
+    /// The table.
+    pub table: &'a RayTable,
+    /// One hit per ray.
+    pub hits: &'a [Hit],
 }
 
-/// Serialises a table and its hits.
-pub fn encode_table(table: &RayTable, hits: &[Hit], key: &[u8; 32]) -> Vec<u8> {
-    let t = table.to_bytes(key);
-    let mut body = Vec::with_capacity(8 + t.len() + hits.len() * HIT_BYTES);
-    body.extend_from_slice(&(t.len() as u64).to_le_bytes());
-    body.extend_from_slice(&t);
-    for hit in hits {
-        body.extend_from_slice(&hit.t.to_le_bytes());
-        body.extend_from_slice(&hit.surface.to_le_bytes());
-        body.push(hit.class.code());
-        for c in hit.normal {
-            body.extend_from_slice(&c.to_le_bytes());
-        }
+/// A writer that hashes what passes through it.
+struct Hashing<'w> {
+    inner: &'w mut dyn Write,
+    hash: Sha256,
+}
+
+impl Write for Hashing<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hash.update(&buf[..n]);
+        Ok(n)
     }
-    let mut b = Vec::with_capacity(72 + body.len());
-    b.extend_from_slice(MAGIC);
-    b.extend_from_slice(key);
-    b.extend_from_slice(&checksum(key, &body));
-    b.extend_from_slice(&body);
-    b
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
-/// Reads what [`encode_table`] wrote, for a domain of `surfaces` surfaces and `samples` samples
-/// of data at `location`.
-pub fn decode_table(bytes: &[u8], key: &[u8; 32], surfaces: usize, samples: usize, location: Location) -> Cached {
-    if bytes.len() < 72 || &bytes[..8] != MAGIC {
+/// A reader that hashes what passes through it.
+struct HashingRead<'r> {
+    inner: &'r mut dyn Read,
+    hash: Sha256,
+}
+
+impl Read for HashingRead<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.hash.update(&buf[..n]);
+        Ok(n)
+    }
+}
+
+impl SavedTable<'_> {
+    /// Bytes [`SavedTable::write_to`] writes.
+    pub fn encoded_len(&self) -> u64 {
+        8 + 32 + self.table.encoded_len() + (self.hits.len() * HIT_BYTES) as u64 + 32
+    }
+
+    /// Streams the table into `w` (no copy of it is made), checksum last.
+    pub fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        let mut h = Hashing {
+            inner: w,
+            hash: Sha256::new(),
+        };
+        h.write_all(MAGIC)?;
+        h.write_all(&self.key)?;
+        self.table.write_to(&mut h)?;
+        let mut buf = Vec::with_capacity(HIT_BYTES * 1024);
+        for chunk in self.hits.chunks(1024) {
+            buf.clear();
+            for hit in chunk {
+                buf.extend_from_slice(&hit.t.to_le_bytes());
+                buf.extend_from_slice(&hit.surface.to_le_bytes());
+                buf.push(hit.class.code());
+                for c in hit.normal {
+                    buf.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            h.write_all(&buf)?;
+        }
+        let sum: [u8; 32] = h.hash.finalize().into();
+        w.write_all(&sum)
+    }
+}
+
+/// What the job expects of a saved table.
+#[derive(Debug, Clone, Copy)]
+pub struct Expected {
+    /// The key of [`table_key`].
+    pub key: [u8; 32],
+    /// Rays (pixels of the camera).
+    pub rays: usize,
+    /// Samples of the data.
+    pub samples: usize,
+    /// Where the data lives.
+    pub location: Location,
+    /// Surfaces of the domain.
+    pub surfaces: usize,
+}
+
+/// Reads a saved table of `len` bytes from `r`, checked against what is `expected`.
+pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
+    let mut head = [0u8; 40];
+    if len < 40 + 25 + 32 || r.read_exact(&mut head).is_err() || &head[..8] != MAGIC {
         return Cached::Damaged("not a sightline ray table of this version".into());
     }
-    if &bytes[8..40] != key {
+    if head[8..40] != expected.key {
         return Cached::Stale;
     }
-    let body = &bytes[72..];
-    if bytes[40..72] != checksum(key, body) {
+    let mut h = HashingRead {
+        inner: r,
+        hash: Sha256::new(),
+    };
+    h.hash.update(head);
+    let body = len - 40 - 32 - (expected.rays * HIT_BYTES) as u64;
+    let table = match RayTable::read_from(&mut h, body) {
+        Ok(t) => t,
+        Err(e) => return Cached::Damaged(e.to_string()),
+    };
+    if table.ray_count() != expected.rays {
+        return Cached::Damaged(format!(
+            "it holds {} rays, the camera has {}",
+            table.ray_count(),
+            expected.rays
+        ));
+    }
+    if table.sample_count() != expected.samples {
+        return Cached::Damaged(format!(
+            "it holds {} samples, the data has {}",
+            table.sample_count(),
+            expected.samples
+        ));
+    }
+    if table.location() != expected.location {
+        return Cached::Damaged(format!(
+            "it holds {:?} data, the source has {:?} data",
+            table.location(),
+            expected.location
+        ));
+    }
+    if table.encoded_len() != body {
+        return Cached::Damaged("its length disagrees with its counts".into());
+    }
+    let hits = match read_hits(&mut h, expected) {
+        Ok(hits) => hits,
+        Err(why) => return Cached::Damaged(why),
+    };
+    let sum: [u8; 32] = h.hash.finalize().into();
+    let mut stored = [0u8; 32];
+    if r.read_exact(&mut stored).is_err() || stored != sum {
         return Cached::Damaged("its checksum does not match its contents".into());
     }
-    match decode_body(body, key, surfaces) {
-        Ok((table, _)) if table.sample_count() != samples => Cached::Damaged(format!(
-            "it holds {} samples, the data has {samples}",
-            table.sample_count()
-        )),
-        Ok((table, _)) if table.location() != location => Cached::Damaged(format!(
-            "it holds {:?} data, the source has {location:?} data",
-            table.location()
-        )),
-        Ok((table, hits)) => Cached::Valid(table, hits),
-        Err(why) => Cached::Damaged(why),
+    if r.read(&mut [0u8; 1]).map_or(true, |n| n != 0) {
+        return Cached::Damaged("bytes after its checksum".into());
     }
+    Cached::Valid(table, hits)
 }
 
-fn decode_body(bytes: &[u8], key: &[u8; 32], surfaces: usize) -> Result<(RayTable, Vec<Hit>), String> {
-    let len = bytes.get(..8).ok_or("short file")?;
-    let len = u64::from_le_bytes(len.try_into().map_err(|_| "short file")?) as usize;
-    let body = bytes
-        .get(8..8usize.checked_add(len).ok_or("bad length")?)
-        .ok_or("short file")?;
-    let table = RayTable::from_bytes(body, key)
-        .map_err(|e| e.to_string())?
-        .ok_or("the table inside has another key")?;
-    if (0..table.ray_count()).any(|r| table.row(r).1.iter().any(|w| *w < 0.0)) {
-        return Err("a negative weight".into());
-    }
-    let rest = &bytes[8 + len..];
-    if rest.len() != table.ray_count() * HIT_BYTES {
-        return Err("hit records disagree with the ray count".into());
-    }
+fn read_hits(r: &mut dyn Read, expected: &Expected) -> Result<Vec<Hit>, String> {
     let f64_at = |c: &[u8], o: usize| f64::from_le_bytes(c[o..o + 8].try_into().unwrap_or([0; 8]));
-    let mut hits = Vec::with_capacity(table.ray_count());
-    for c in rest.chunks_exact(HIT_BYTES) {
+    let mut hits = Vec::with_capacity(expected.rays);
+    let mut c = [0u8; HIT_BYTES];
+    for _ in 0..expected.rays {
+        r.read_exact(&mut c).map_err(|_| "hit records cut short".to_string())?;
         let class = match c[12] {
             0 => SurfaceClass::Wall,
             1 => SurfaceClass::Obstruction,
@@ -165,18 +247,18 @@ fn decode_body(bytes: &[u8], key: &[u8; 32], surfaces: usize) -> Result<(RayTabl
             _ => return Err("bad hit class".into()),
         };
         let hit = Hit {
-            t: f64_at(c, 0),
+            t: f64_at(&c, 0),
             surface: u32::from_le_bytes(c[8..12].try_into().unwrap_or([0; 4])),
             class,
-            normal: [f64_at(c, 13), f64_at(c, 21), f64_at(c, 29)],
+            normal: [f64_at(&c, 13), f64_at(&c, 21), f64_at(&c, 29)],
         };
         if !(hit.t.is_finite() && hit.t >= 0.0 && hit.normal.iter().all(|v| v.is_finite())) {
             return Err("a hit that is not finite".into());
         }
-        if hit.surface as usize >= surfaces {
+        if hit.surface as usize >= expected.surfaces {
             return Err("a hit on an unknown surface".into());
         }
         hits.push(hit);
     }
-    Ok((table, hits))
+    Ok(hits)
 }

@@ -43,11 +43,21 @@ impl Format {
     }
 }
 
-/// Opens the case `data` names, whatever its format. `origin` names the settings' file in
-/// messages.
+/// Opens the case `data` names, whatever its format, under the default memory budget (half the
+/// memory this process may use). `origin` names the settings' file in messages.
 pub fn open(data: &DataSpec, origin: Option<&Path>) -> Result<Case, JobError> {
+    open_with(data, origin, Limits::default())
+}
+
+/// Opens the case of `plan` under the plan's memory budget ([`crate::job::memory_budget`]).
+pub fn open_for(plan: &crate::plan::Plan) -> Result<Case, JobError> {
+    let limits = Limits::default().with_memory_limit(crate::job::memory_budget(plan));
+    open_with(&plan.data, plan.origin.as_deref(), limits)
+}
+
+/// [`open`] with the readers' limits and budget given.
+pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Result<Case, JobError> {
     let path = &data.path;
-    let limits = Limits::default();
     if Format::of(path) == Format::Fds {
         let prefer = data.source.map(|s| match s {
             SourceChoice::Slice3d => SourceKind::FdsSlice3d,

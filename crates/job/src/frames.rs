@@ -30,7 +30,8 @@ pub fn nearest(times: &[f64], t: f64) -> usize {
 }
 
 /// The frames a plan asks for, given the source's frame times.
-pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, JobError> {
+/// Frames selected twice are kept once; `notes` says how many were dropped.
+pub fn select_frames(plan: &Plan, times: &[f64], notes: &mut Vec<String>) -> Result<Vec<FramePick>, JobError> {
     let err = |key: &str, message: String| plan.bad(key, message);
     if times.is_empty() {
         return Err(err(
@@ -97,6 +98,22 @@ pub fn select_frames(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, JobEr
             out
         }
     };
+    // A time asked for twice (or two times whose nearest frame is the same) is rendered once.
+    let asked = picks.len();
+    let mut seen = std::collections::HashSet::new();
+    let mut picks: Vec<FramePick> = picks
+        .into_iter()
+        .filter(|p| seen.insert((p.index, p.blend.map(|(i, w)| (i, w.to_bits())), p.time_s.to_bits())))
+        .collect();
+    for (ordinal, p) in picks.iter_mut().enumerate() {
+        p.ordinal = ordinal;
+    }
+    if picks.len() < asked {
+        notes.push(format!(
+            "{} of the {asked} requested times give a frame already selected; each frame is rendered once",
+            asked - picks.len()
+        ));
+    }
     if picks.is_empty() {
         return Err(err(
             "frames",
@@ -139,29 +156,47 @@ mod tests {
         }
     }
 
+    fn select_frames_for(plan: &Plan, times: &[f64]) -> Result<Vec<FramePick>, JobError> {
+        select_frames(plan, times, &mut Vec::new())
+    }
+
+    #[test]
+    fn issue_10_repeated_times_are_rendered_once() {
+        let mut notes = Vec::new();
+        let many = vec![7.4; 100_000];
+        let p = select_frames(&plan(times(&many, false)), &TIMES, &mut notes).unwrap();
+        assert_eq!(p.len(), 1);
+        let p = select_frames(&plan(times(&[7.4, 5.0, 11.0, 10.0], false)), &TIMES, &mut notes).unwrap();
+        assert_eq!(
+            p.iter().map(|p| (p.ordinal, p.index)).collect::<Vec<_>>(),
+            vec![(0, 1), (1, 2)]
+        );
+        assert!(notes[0].starts_with("99999 of the 100000 requested times"), "{notes:?}");
+    }
+
     const TIMES: [f64; 6] = [0.0, 5.0, 10.0, 15.0, 20.0, 25.0];
 
     #[test]
     fn range_and_stride() {
-        let p = select_frames(&plan(range(4.0, 21.0, 2)), &TIMES).unwrap();
+        let p = select_frames_for(&plan(range(4.0, 21.0, 2)), &TIMES).unwrap();
         assert_eq!(
             p.iter().map(|p| (p.ordinal, p.index)).collect::<Vec<_>>(),
             vec![(0, 1), (1, 3)]
         );
-        assert_eq!(select_frames(&plan(FrameSpec::all()), &TIMES).unwrap().len(), 6);
-        assert!(select_frames(&plan(range(30.0, 40.0, 1)), &TIMES).is_err());
+        assert_eq!(select_frames_for(&plan(FrameSpec::all()), &TIMES).unwrap().len(), 6);
+        assert!(select_frames_for(&plan(range(30.0, 40.0, 1)), &TIMES).is_err());
     }
 
     #[test]
     fn nearest_times_and_interpolation() {
-        let p = select_frames(&plan(times(&[7.4, 7.6, 100.0], false)), &TIMES).unwrap();
+        let p = select_frames_for(&plan(times(&[7.4, 7.6, 100.0], false)), &TIMES).unwrap();
         assert_eq!(p.iter().map(|p| p.index).collect::<Vec<_>>(), vec![1, 2, 5]);
         assert_eq!(p[0].time_s, 5.0);
-        let p = select_frames(&plan(times(&[7.5, 10.0], true)), &TIMES).unwrap();
+        let p = select_frames_for(&plan(times(&[7.5, 10.0], true)), &TIMES).unwrap();
         assert_eq!((p[0].index, p[0].blend), (1, Some((2, 0.5))));
         assert_eq!(p[0].time_s, 7.5);
         assert_eq!((p[1].index, p[1].blend), (2, None));
-        assert!(select_frames(&plan(times(&[30.0], true)), &TIMES).is_err());
+        assert!(select_frames_for(&plan(times(&[30.0], true)), &TIMES).is_err());
     }
 
     #[test]

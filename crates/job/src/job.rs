@@ -6,7 +6,7 @@
 //! frame is independent and each ray sums in a fixed order, so results do not depend on the
 //! thread count. Only the frames in flight are in memory (a batch of about two per thread).
 //! The job reads the case and writes nothing: results go to a [`Sink`].
-use crate::cache::{decode_table, encode_table, table_key, Cached, TableCache};
+use crate::cache::{read_table, table_key, Cached, Expected, SavedTable, TableCache};
 use crate::error::JobError;
 use crate::frames::{nearest, select_frames, FramePick};
 use crate::plan::Plan;
@@ -14,7 +14,7 @@ use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
 use crate::sink::{Contour, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
-use sightline_analysis::maps::{slug, MapView};
+use sightline_analysis::maps::{slug, MapGrid, MapView, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
 use sightline_analysis::{ImageStats, LineOfSight, TargetResult};
 use sightline_field::{Domain, Location, SmokeFrame};
@@ -22,15 +22,17 @@ use sightline_input::{Case, FrameReader, SourceInfo};
 use sightline_render::camera::Camera;
 use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene, Palette, Rgb};
 use sightline_render::optics::opacity;
-use sightline_render::table::{RayTable, TableError};
+use sightline_render::table::{optical_depth_direct, RayTable, TableError};
 use sightline_render::traverse::{TraceError, Tracer};
 use sightline_render::Hit;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// What the camera sees of one geometry state.
 #[derive(Debug, Clone)]
 pub struct CameraView {
-    /// The camera's ray table.
-    pub table: RayTable,
+    /// The camera's ray table; `None` when it would not fit the memory budget and every frame
+    /// is traced without one.
+    pub table: Option<RayTable>,
     /// Node data only: the same rays as a cell table in traversal order (for distances).
     pub distance_table: Option<RayTable>,
     /// Where each pixel's line of sight ends.
@@ -60,6 +62,8 @@ pub struct Job {
     palette: Palette,
     warnings: Vec<String>,
     table_reused: bool,
+    /// Negative values read and clamped to 0 (densities, mass fractions, extinction).
+    clamped: AtomicUsize,
 }
 
 impl std::fmt::Debug for Job {
@@ -86,11 +90,13 @@ impl Job {
             .position(|s| std::ptr::addr_eq(s.as_ref(), reader))
             .unwrap_or(0);
         let info = reader.info().clone();
-        let picks = select_frames(&plan, &info.times)?;
+        let mut frame_notes = Vec::new();
+        let picks = select_frames(&plan, &info.times, &mut frame_notes)?;
         if info.location == Location::Node && matches!(case.domain, Domain::Polyhedral(_)) {
             return Err(TableError::NodesOnPolyhedral.into());
         }
         let mut warnings = std::mem::take(&mut case.warnings);
+        warnings.append(&mut frame_notes);
         let mut palette = plan.look.palette.clone();
         (palette.per_surface, palette.per_vent) = surface_colours(&plan, &case.domain)?;
 
@@ -119,6 +125,10 @@ impl Job {
         }
         let mut states = Vec::with_capacity(removed_sets.len());
         let mut table_reused = false;
+        let mut budget = TableBudget {
+            table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&case.domain, info.location)),
+            notes: Vec::new(),
+        };
         for (i, removed) in removed_sets.iter().enumerate() {
             let changed = match &case.domain {
                 Domain::Rectilinear(mm) if !removed.is_empty() => Some(Domain::Rectilinear(mm.without_solids(removed))),
@@ -139,10 +149,13 @@ impl Job {
                 }
             };
             table_reused |= cached.is_some();
-            let camera = camera_view(&plan, domain, info.location, &palette, cached)?;
+            let camera = camera_view(&plan, domain, info.location, &palette, cached, &mut budget)?;
+            let kept = camera.table.as_ref().map_or(0, |t| t.size_bytes() as u64);
+            budget.table_bytes = budget.table_bytes.saturating_sub(kept);
             let maps = map_views(&plan, domain, info.location)?;
             states.push(GeometryState { changed, camera, maps });
         }
+        warnings.append(&mut budget.notes);
         if states.len() > 1 {
             warnings.push(format!(
                 "obstructions change during the run: {} geometry states, one ray table each",
@@ -167,6 +180,7 @@ impl Job {
             palette,
             warnings,
             table_reused,
+            clamped: AtomicUsize::new(0),
         })
     }
 
@@ -206,9 +220,17 @@ impl Job {
         &self.picks
     }
 
-    /// Things the user should know (from the reader and from the job).
-    pub fn warnings(&self) -> &[String] {
-        &self.warnings
+    /// Things the user should know (from the reader and from the job, including how many
+    /// negative values the frames read so far held).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = self.warnings.clone();
+        let clamped = self.clamped.load(Ordering::Relaxed);
+        if clamped > 0 {
+            w.push(format!(
+                "{clamped} negative values in the smoke data (densities, mass fractions or extinction) were read as 0"
+            ));
+        }
+        w
     }
 
     /// Whether the camera table came from the cache.
@@ -226,16 +248,19 @@ impl Job {
         &self.states[0].maps
     }
 
-    /// The first state's camera table and hits in the cache's layout, to save for a later run
+    /// The first state's camera table and hits with their key, to save for a later run
     /// (`None` when the plan does not reuse tables).
-    pub fn table_bytes(&self) -> Option<Vec<u8>> {
+    pub fn saved_table(&self) -> Option<SavedTable<'_>> {
         if !self.plan.output.reuse_table {
             return None;
         }
         let view = &self.states[0].camera;
         let domain = self.states[0].changed.as_ref().unwrap_or(&self.case.domain);
-        let key = table_key(&self.plan.camera, self.plan.method, self.source().location, domain);
-        Some(encode_table(&view.table, &view.hits, &key))
+        Some(SavedTable {
+            key: table_key(&self.plan.camera, self.plan.method, self.source().location, domain),
+            table: view.table.as_ref()?,
+            hits: &view.hits,
+        })
     }
 
     /// Moves the observer: rebuilds the camera tables of every geometry state and keeps the
@@ -244,11 +269,20 @@ impl Job {
         let mut plan = self.plan.clone();
         plan.camera = camera;
         let location = self.source().location;
+        let mut budget = TableBudget {
+            table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&self.case.domain, location)),
+            notes: Vec::new(),
+        };
         let mut views = Vec::with_capacity(self.states.len());
         for s in &self.states {
             let domain = s.changed.as_ref().unwrap_or(&self.case.domain);
-            views.push(camera_view(&plan, domain, location, &self.palette, None)?);
+            let view = camera_view(&plan, domain, location, &self.palette, None, &mut budget)?;
+            budget.table_bytes = budget
+                .table_bytes
+                .saturating_sub(view.table.as_ref().map_or(0, |t| t.size_bytes() as u64));
+            views.push(view);
         }
+        self.warnings.append(&mut budget.notes);
         for (s, v) in self.states.iter_mut().zip(views) {
             s.camera = v;
         }
@@ -271,10 +305,16 @@ impl Job {
             time_s: pick.time_s,
             source,
         };
-        let frame = reader.read(pick.index)?;
+        let read = |index: usize| -> Result<SmokeFrame, JobError> {
+            let mut frame = reader.read(index)?;
+            let clamped = sightline_input::clamp_negative(&mut frame);
+            self.clamped.fetch_add(clamped, Ordering::Relaxed);
+            Ok(frame)
+        };
+        let frame = read(pick.index)?;
         let mut alpha = self.plan.optics.alpha(&frame).map_err(optics_err)?;
         if let Some((other, w)) = pick.blend {
-            let alpha2 = self.plan.optics.alpha(&reader.read(other)?).map_err(optics_err)?;
+            let alpha2 = self.plan.optics.alpha(&read(other)?).map_err(optics_err)?;
             for (a, b) in alpha.iter_mut().zip(alpha2) {
                 *a = ((1.0 - w) * f64::from(*a) + w * f64::from(b)) as f32;
             }
@@ -307,21 +347,41 @@ impl Job {
         // whose rows are in traversal order; for node data the distances come from the cell
         // table of the same rays, fed each cell's mean of its 8 node values.
         let domain = state.changed.as_ref().unwrap_or(&self.case.domain);
+        let Some(table) = &view.table else {
+            // Over the memory budget: traced for this frame, no distances.
+            let tracer = Tracer::new(domain, self.plan.method).map_err(|e| camera_error(&self.plan, e))?;
+            let tau = optical_depth_direct(&tracer, &self.plan.camera, self.source().location, &alpha)?;
+            return self.finish_frame(pick, state, &alpha, tau, None);
+        };
         let (tau, reach) = match (&view.distance_table, domain) {
             (Some(cells), Domain::Rectilinear(mm)) => {
-                let tau = view.table.optical_depth(&alpha)?;
+                let tau = table.optical_depth(&alpha)?;
                 let means = mm.node_to_cell_mean(&alpha).ok_or(TableError::FrameSize {
                     found: alpha.len(),
                     expected: mm.node_count(),
                 })?;
                 (tau, Some(cells.distance_to_optical_depth(&means, c)?))
             }
-            _ if view.table.is_ordered() => {
-                let (tau, reach) = view.table.optical_depth_and_distance(&alpha, c)?;
+            _ if table.is_ordered() => {
+                let (tau, reach) = table.optical_depth_and_distance(&alpha, c)?;
                 (tau, Some(reach))
             }
-            _ => (view.table.optical_depth(&alpha)?, None),
+            _ => (table.optical_depth(&alpha)?, None),
         };
+        self.finish_frame(pick, state, &alpha, tau, reach)
+    }
+
+    /// A frame's results from its τ per pixel and, where known, the distance per pixel at which
+    /// τ reaches C.
+    fn finish_frame(
+        &self,
+        pick: &FramePick,
+        state: &GeometryState,
+        alpha: &[f32],
+        tau: Vec<f64>,
+        reach: Option<Vec<Option<f64>>>,
+    ) -> Result<FrameResult, JobError> {
+        let view = &state.camera;
         let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
         let stats = ImageStats::of(&op, self.plan.output.obscured_threshold);
         let visibility = reach.map(|r| {
@@ -338,7 +398,7 @@ impl Job {
         let maps = state
             .maps
             .iter()
-            .map(|m| m.frame(&alpha))
+            .map(|m| m.frame(alpha))
             .collect::<Result<Vec<_>, _>>()?;
         let images = self.plan.wants_images().then(|| FrameImages {
             view: composite(&view.clear.colour, &op, self.palette.smoke),
@@ -415,7 +475,8 @@ impl Job {
                     visibility_factor: view.visibility_factor,
                 })
                 .collect(),
-            table_bytes: if self.table_reused { None } else { self.table_bytes() },
+            table_to_save: if self.table_reused { None } else { self.saved_table() },
+            table_reused: self.table_reused,
         };
         sink.begin(&start).map_err(JobError::Sink)?;
         let batch = 2 * rayon::current_num_threads().max(1);
@@ -437,17 +498,18 @@ impl Job {
             &self.plan,
             &self.case,
             self.source(),
-            &view.table,
+            view.table.as_ref(),
             &view.hits,
             &view.clear,
             self.table_reused,
             &rows,
         );
         let contours = self.contours()?;
+        let warnings = self.warnings();
         sink.finish(&RunEnd {
             report: &report,
             contours: &contours,
-            warnings: &self.warnings,
+            warnings: &warnings,
         })
         .map_err(JobError::Sink)?;
         Ok(report)
@@ -470,19 +532,17 @@ fn camera_error(plan: &Plan, e: TraceError) -> JobError {
 
 /// The cached camera table, checked against this camera, method and geometry.
 fn cached_table(plan: &Plan, cache: &dyn TableCache, domain: &Domain, location: Location) -> Cached {
-    let key = table_key(&plan.camera, plan.method, location, domain);
-    let Some(bytes) = cache.load() else {
+    let Some((mut reader, len)) = cache.open() else {
         return Cached::Stale;
     };
-    let samples = domain.sample_count(location).unwrap_or(0);
-    match decode_table(&bytes, &key, domain.surfaces().len(), samples, location) {
-        Cached::Valid(_, hits) if hits.len() != plan.camera.pixel_count() => Cached::Damaged(format!(
-            "it holds {} rays, the camera has {}",
-            hits.len(),
-            plan.camera.pixel_count()
-        )),
-        other => other,
-    }
+    let expected = Expected {
+        key: table_key(&plan.camera, plan.method, location, domain),
+        rays: plan.camera.pixel_count(),
+        samples: domain.sample_count(location).unwrap_or(0),
+        location,
+        surfaces: domain.surfaces().len(),
+    };
+    read_table(&mut reader, len, &expected)
 }
 
 /// The camera's table (traced after checking the eye, unless `cached`), clear scene and target
@@ -493,26 +553,39 @@ fn camera_view(
     location: Location,
     palette: &Palette,
     cached: Option<(RayTable, Vec<Hit>)>,
+    budget: &mut TableBudget,
 ) -> Result<CameraView, JobError> {
     let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
+    let camera = &plan.camera;
+    let trace_error = |e: TableError| match e {
+        TableError::Trace { source, .. }
+            if matches!(source, TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) =>
+        {
+            camera_error(plan, source)
+        }
+        other => other.into(),
+    };
     let (table, hits) = match cached {
         // Same camera, geometry and method: the eye was valid when it was built.
-        Some(t) => t,
+        Some((table, hits)) => (Some(table), hits),
         None => {
             // Validate the eye once: the centre ray must start in gas inside the domain.
-            let camera = &plan.camera;
             let centre = camera.ray(camera.width() / 2, camera.height() / 2);
             tracer
                 .trace(&centre, &mut Vec::new())
                 .map_err(|e| camera_error(plan, e))?;
-            RayTable::build(&tracer, camera, location).map_err(|e| match e {
-                TableError::Trace { source, .. }
-                    if matches!(source, TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) =>
-                {
-                    camera_error(plan, source)
-                }
-                other => other.into(),
-            })?
+            let estimate = table_estimate_bytes(&tracer, camera, location);
+            if estimate > budget.table_bytes {
+                budget.notes.push(format!(
+                    "the ray table would need about {:.1} MB, over the {:.1} MB left of the memory budget: every frame is traced without a table (slower; no visibility distances)",
+                    estimate as f64 / 1e6,
+                    budget.table_bytes as f64 / 1e6
+                ));
+                (None, hits_only(&tracer, camera).map_err(trace_error)?)
+            } else {
+                let (table, hits) = RayTable::build(&tracer, camera, location).map_err(trace_error)?;
+                (Some(table), hits)
+            }
         }
     };
     let signs: Vec<_> = plan
@@ -529,8 +602,10 @@ fn camera_view(
         .collect();
     // Node data: distances along the rays need rows in traversal order, which the node table
     // (merged per node) does not keep; a cell table of the same rays gives them.
-    let distance_table = match (location, domain) {
-        (Location::Node, Domain::Rectilinear(_)) => Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0),
+    let distance_table = match (location, domain, &table) {
+        (Location::Node, Domain::Rectilinear(_), Some(_)) => {
+            Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0)
+        }
         _ => None,
     };
     Ok(CameraView {
@@ -542,10 +617,88 @@ fn camera_view(
     })
 }
 
+/// Memory a case holds and the frames in flight need (bytes), as the readers charge it: a
+/// rectilinear cell about 16 bytes, a polyhedral one about 200 (its faces and points); per frame
+/// in flight (two per thread) a few f32 arrays per sample. What the tables may take is the
+/// budget less this.
+fn case_bytes(domain: &Domain, location: Location) -> u64 {
+    let samples = domain.sample_count(location).unwrap_or(0) as u64;
+    let threads = rayon::current_num_threads().max(1) as u64;
+    let per_cell = match domain {
+        Domain::Rectilinear(_) => 16,
+        Domain::Polyhedral(_) => 200,
+    };
+    domain.cell_count() as u64 * per_cell + samples * 4 * 4 * 2 * threads
+}
+
+/// What the camera tables may still take of the memory budget, and what was decided.
+#[derive(Debug)]
+struct TableBudget {
+    /// Bytes left for tables.
+    table_bytes: u64,
+    /// Messages for the user.
+    notes: Vec<String>,
+}
+
+/// Bytes a camera table would take, from the segments of a sample of at most 4096 rays: each
+/// entry is an id and a weight (8 bytes; node rows hold up to 8 entries per segment), each row
+/// an offset and a hit (8 + 48 bytes). An estimate, within the spread of the sampled rows.
+fn table_estimate_bytes(tracer: &Tracer, camera: &Camera, location: Location) -> u64 {
+    let n = camera.pixel_count();
+    let step = n.div_ceil(4096).max(1);
+    let mut segs = Vec::new();
+    let (mut sampled, mut segments) = (0u64, 0u64);
+    for p in (0..n).step_by(step) {
+        if tracer.trace(&camera.ray_of_pixel(p), &mut segs).is_ok() {
+            segments += segs.len() as u64;
+        }
+        sampled += 1;
+    }
+    let per_segment = if location == Location::Node { 8 } else { 1 };
+    let entries = segments * per_segment * n as u64 / sampled.max(1);
+    entries * 8 + n as u64 * (8 + 48)
+}
+
+/// Where every pixel's line of sight ends, without keeping its segments.
+fn hits_only(tracer: &Tracer, camera: &Camera) -> Result<Vec<Hit>, TableError> {
+    (0..camera.pixel_count())
+        .into_par_iter()
+        .map_init(Vec::new, |segs, p| {
+            tracer
+                .trace(&camera.ray_of_pixel(p), segs)
+                .map_err(|source| TableError::Trace {
+                    col: p % camera.width(),
+                    row: p / camera.width(),
+                    source,
+                })
+        })
+        .collect()
+}
+
+/// The memory budget of a run (bytes): the plan's, else half of what this process may use
+/// (physical memory, cgroup and address-space limits; `sightline_input::budget::system_budget_bytes`).
+pub fn memory_budget(plan: &Plan) -> u64 {
+    plan.memory_limit_bytes
+        .unwrap_or_else(sightline_input::budget::system_budget_bytes)
+}
+
 /// Every map of the plan in `domain`.
 fn map_views(plan: &Plan, domain: &Domain, location: Location) -> Result<Vec<MapView>, JobError> {
     if plan.maps.is_empty() {
         return Ok(Vec::new());
+    }
+    // Points summed over all maps, before any line of sight is cast.
+    let (lo, hi) = domain.bounds();
+    let mut points = 0usize;
+    for (i, spec) in plan.maps.iter().enumerate() {
+        let grid = MapGrid::place(spec, lo, hi).map_err(|e| plan.bad(plan.map_key(i), e.to_string()))?;
+        points = points.saturating_add(grid.nx * grid.ny);
+    }
+    if points > MAX_MAP_POINTS {
+        return Err(plan.bad(
+            "map",
+            format!("the maps hold {points} points in all, more than {MAX_MAP_POINTS}; use a larger spacing_m or smaller areas"),
+        ));
     }
     let tracer = Tracer::new(domain, plan.method).map_err(|e| plan.bad("trace", e.to_string()))?;
     let mut out = Vec::with_capacity(plan.maps.len());

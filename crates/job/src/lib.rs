@@ -49,7 +49,7 @@ pub mod report;
 pub mod result;
 pub mod sink;
 
-pub use case::{inspect, open, select_source, CaseReport, Format};
+pub use case::{inspect, open, open_for, open_with, select_source, CaseReport, Format};
 pub use error::JobError;
 pub use frames::FramePick;
 pub use job::{CameraView, Job};

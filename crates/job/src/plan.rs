@@ -39,6 +39,8 @@ pub struct Plan {
     pub look: Look,
     /// Figures for reports.
     pub figures: FiguresSpec,
+    /// The memory budget of the run (bytes); `None`: half the physical memory.
+    pub memory_limit_bytes: Option<u64>,
 }
 
 /// `[data]`: the case and which smoke source of it.
@@ -275,6 +277,7 @@ impl Plan {
             output: OutputSpec::default(),
             look: Look::default(),
             figures: FiguresSpec::default(),
+            memory_limit_bytes: None,
         }
     }
 

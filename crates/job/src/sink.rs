@@ -43,9 +43,11 @@ pub struct RunStart<'a> {
     pub hit_class: Vec<u8>,
     /// The floor maps, in plan order.
     pub maps: Vec<MapLayout>,
-    /// A freshly built camera table in the cache's layout, to keep for a later run; `None` when
-    /// it came from the cache or the plan does not reuse tables.
-    pub table_bytes: Option<Vec<u8>>,
+    /// A freshly built camera table, to keep for a later run ([`crate::cache::SavedTable::write_to`]);
+    /// `None` when it came from the cache or the plan does not reuse tables.
+    pub table_to_save: Option<crate::cache::SavedTable<'a>>,
+    /// Whether the camera table came from the cache (the sink keeps its copy).
+    pub table_reused: bool,
 }
 
 /// Where a floor map's points are.

@@ -119,6 +119,29 @@ fn node_weights(mm: &MultiMesh, ray: &Ray, seg: &Segment, out: &mut Vec<(u32, f6
     out.extend_from_slice(&w);
 }
 
+/// Reads `count` items of `size` bytes through `buf`, handing each to `take`.
+fn read_chunks(
+    r: &mut dyn std::io::Read,
+    buf: &mut [u8],
+    count: usize,
+    size: usize,
+    mut take: impl FnMut(&[u8]) -> Result<(), TableError>,
+) -> Result<(), TableError> {
+    let per = buf.len() / size;
+    let mut left = count;
+    while left > 0 {
+        let n = left.min(per);
+        let chunk = &mut buf[..n * size];
+        r.read_exact(chunk)
+            .map_err(|e| TableError::Corrupt(format!("cannot be read: {e}")))?;
+        for item in chunk.chunks_exact(size) {
+            take(item)?;
+        }
+        left -= n;
+    }
+    Ok(())
+}
+
 /// Sorts `pairs` by id and sums the weights of equal ids, in place.
 fn merge_ids(pairs: &mut Vec<(u32, f64)>) {
     pairs.sort_unstable_by_key(|p| p.0);
@@ -367,92 +390,104 @@ impl RayTable {
         Ok(per_ray.into_iter().unzip())
     }
 
-    /// Serialises the table with a caller-given key (a hash of what it was built from).
-    pub fn to_bytes(&self, key: &[u8; 32]) -> Vec<u8> {
-        let mut b = Vec::with_capacity(64 + self.size_bytes());
-        b.extend_from_slice(b"SLRAYTB1");
-        b.extend_from_slice(key);
-        b.push(match self.location {
-            Location::Cell => 0,
-            Location::Node => 1,
-        });
-        b.extend_from_slice(&(self.samples as u64).to_le_bytes());
-        b.extend_from_slice(&(self.ray_count() as u64).to_le_bytes());
-        b.extend_from_slice(&(self.ids.len() as u64).to_le_bytes());
-        for o in &self.offsets {
-            b.extend_from_slice(&o.to_le_bytes());
-        }
-        for i in &self.ids {
-            b.extend_from_slice(&i.to_le_bytes());
-        }
-        for w in &self.weights {
-            b.extend_from_slice(&w.to_le_bytes());
-        }
-        b
+    /// Bytes [`RayTable::write_to`] writes.
+    pub fn encoded_len(&self) -> u64 {
+        25 + 8 * self.offsets.len() as u64 + 8 * self.ids.len() as u64
     }
 
-    /// Reads a table written by [`RayTable::to_bytes`]; `None` when its key differs from `key`
-    /// (the table is stale), an error when the bytes are damaged.
-    pub fn from_bytes(bytes: &[u8], key: &[u8; 32]) -> Result<Option<RayTable>, TableError> {
+    /// Writes the table, little-endian: location u8 (0 cell, 1 node), samples, rays and entries
+    /// as u64, the row offsets (rays + 1 × u64), the ids (u32) and the weights (f32). Streams in
+    /// chunks: no second copy of the table is made.
+    pub fn write_to(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        w.write_all(&[match self.location {
+            Location::Cell => 0,
+            Location::Node => 1,
+        }])?;
+        for n in [self.samples, self.ray_count(), self.ids.len()] {
+            w.write_all(&(n as u64).to_le_bytes())?;
+        }
+        let mut buf = Vec::with_capacity(1 << 16);
+        for chunk in self.offsets.chunks(8192) {
+            buf.clear();
+            chunk.iter().for_each(|o| buf.extend_from_slice(&o.to_le_bytes()));
+            w.write_all(&buf)?;
+        }
+        for chunk in self.ids.chunks(16384) {
+            buf.clear();
+            chunk.iter().for_each(|i| buf.extend_from_slice(&i.to_le_bytes()));
+            w.write_all(&buf)?;
+        }
+        for chunk in self.weights.chunks(16384) {
+            buf.clear();
+            chunk.iter().for_each(|x| buf.extend_from_slice(&x.to_le_bytes()));
+            w.write_all(&buf)?;
+        }
+        Ok(())
+    }
+
+    /// Reads what [`RayTable::write_to`] wrote, which may be at most `max_bytes` long: the sizes
+    /// are checked against that before anything is allocated, and the contents are validated
+    /// while they are read (row offsets from 0, increasing, ending at the entry count; ids below
+    /// the sample count; weights finite and non-negative).
+    pub fn read_from(r: &mut dyn std::io::Read, max_bytes: u64) -> Result<RayTable, TableError> {
         let corrupt = |m: &str| TableError::Corrupt(m.to_string());
-        if bytes.len() < 8 + 32 + 1 + 24 || &bytes[..8] != b"SLRAYTB1" {
-            return Err(corrupt("bad magic or short header"));
-        }
-        if &bytes[8..40] != key {
-            return Ok(None);
-        }
-        let location = match bytes[40] {
+        let io = |e: std::io::Error| TableError::Corrupt(format!("cannot be read: {e}"));
+        let mut head = [0u8; 25];
+        r.read_exact(&mut head).map_err(io)?;
+        let location = match head[0] {
             0 => Location::Cell,
             1 => Location::Node,
             _ => return Err(corrupt("bad location")),
         };
-        let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap_or([0; 8]));
-        let (samples, rays, entries) = (u64_at(41), u64_at(49), u64_at(57));
-        let need = 65u64
-            .checked_add(
-                rays.checked_add(1)
-                    .and_then(|r| r.checked_mul(8))
-                    .ok_or_else(|| corrupt("size overflow"))?,
-            )
-            .and_then(|s| s.checked_add(entries.checked_mul(8)?))
+        let u64_at = |o: usize| u64::from_le_bytes(head[o..o + 8].try_into().unwrap_or([0; 8]));
+        let (samples, rays, entries) = (u64_at(1), u64_at(9), u64_at(17));
+        let need = rays
+            .checked_add(1)
+            .and_then(|r| r.checked_mul(8))
+            .and_then(|o| o.checked_add(entries.checked_mul(8)?))
+            .and_then(|n| n.checked_add(25))
             .ok_or_else(|| corrupt("size overflow"))?;
-        if need != bytes.len() as u64 {
+        if need > max_bytes || samples > u64::from(u32::MAX) + 1 {
             return Err(corrupt("sizes disagree with the file length"));
         }
-        let mut o = 65usize;
+        let mut buf = vec![0u8; 1 << 16];
         let mut offsets = Vec::with_capacity(rays as usize + 1);
-        for _ in 0..=rays {
-            offsets.push(u64_at(o));
-            o += 8;
-        }
-        if offsets[0] != 0 || offsets.windows(2).any(|w| w[1] < w[0]) || offsets[rays as usize] != entries {
+        read_chunks(r, &mut buf, rays as usize + 1, 8, |c| {
+            let o = u64::from_le_bytes(c.try_into().unwrap_or([0; 8]));
+            if o > entries || offsets.last().is_some_and(|&p| o < p) || (offsets.is_empty() && o != 0) {
+                return Err(corrupt("row offsets are not monotone"));
+            }
+            offsets.push(o);
+            Ok(())
+        })?;
+        if offsets.last() != Some(&entries) {
             return Err(corrupt("row offsets are not monotone"));
         }
         let mut ids = Vec::with_capacity(entries as usize);
-        for _ in 0..entries {
-            let id = u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap_or([0; 4]));
-            if id as u64 >= samples {
+        read_chunks(r, &mut buf, entries as usize, 4, |c| {
+            let id = u32::from_le_bytes(c.try_into().unwrap_or([0; 4]));
+            if u64::from(id) >= samples {
                 return Err(corrupt("sample id out of range"));
             }
             ids.push(id);
-            o += 4;
-        }
+            Ok(())
+        })?;
         let mut weights = Vec::with_capacity(entries as usize);
-        for _ in 0..entries {
-            let w = f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap_or([0; 4]));
-            if !w.is_finite() {
-                return Err(corrupt("weight not finite"));
+        read_chunks(r, &mut buf, entries as usize, 4, |c| {
+            let w = f32::from_le_bytes(c.try_into().unwrap_or([0; 4]));
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(corrupt("a weight that is negative or not finite"));
             }
             weights.push(w);
-            o += 4;
-        }
-        Ok(Some(RayTable {
+            Ok(())
+        })?;
+        Ok(RayTable {
             offsets,
             ids,
             weights,
             location,
             samples: samples as usize,
-        }))
+        })
     }
 }
 

@@ -283,11 +283,26 @@ fn table_round_trips_and_rejects_stale_keys() {
     .unwrap();
     let tr = Tracer::new(&d, Method::Exact).unwrap();
     let (table, _) = RayTable::build(&tr, &cam, Location::Cell).unwrap();
-    let key = [7u8; 32];
-    let bytes = table.to_bytes(&key);
-    assert_eq!(RayTable::from_bytes(&bytes, &key).unwrap().as_ref(), Some(&table));
-    assert_eq!(RayTable::from_bytes(&bytes, &[8u8; 32]).unwrap(), None);
-    assert!(RayTable::from_bytes(&bytes[..bytes.len() - 3], &key).is_err());
+    let mut bytes = Vec::new();
+    table.write_to(&mut bytes).unwrap();
+    assert_eq!(bytes.len() as u64, table.encoded_len());
+    let n = bytes.len() as u64;
+    assert_eq!(RayTable::read_from(&mut bytes.as_slice(), n).unwrap(), table);
+    assert!(
+        RayTable::read_from(&mut &bytes[..bytes.len() - 3], n).is_err(),
+        "cut short"
+    );
+    assert!(
+        RayTable::read_from(&mut bytes.as_slice(), n - 1).is_err(),
+        "longer than allowed"
+    );
+    let mut negative = bytes.clone();
+    let last = negative.len() - 4;
+    negative[last..].copy_from_slice(&(-1.0f32).to_le_bytes());
+    assert!(
+        RayTable::read_from(&mut negative.as_slice(), n).is_err(),
+        "a negative weight"
+    );
 }
 
 fn grid_strategy() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>)> {

@@ -43,6 +43,9 @@ impl AtomicFile {
             Some(n) => n.to_string_lossy().into_owned(),
             None => return Err(ReportError::input(path, "the output path has no file name")),
         };
+        if crate::publish::stopped() {
+            return Err(ReportError::input(path, "the run was stopped"));
+        }
         let prefix = format!(".{name}.");
         let mut builder = tempfile::Builder::new();
         builder.prefix(&prefix).suffix(".tmp");

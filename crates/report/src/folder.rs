@@ -485,8 +485,10 @@ impl FolderSink {
 
 impl TableCache for FolderSink {
     /// `ray_table.bin` of the run already in the output folder.
-    fn load(&self) -> Option<Vec<u8>> {
-        std::fs::read(self.final_dir.join("ray_table.bin")).ok()
+    fn open(&self) -> Option<(Box<dyn std::io::Read>, u64)> {
+        let f = std::fs::File::open(self.final_dir.join("ray_table.bin")).ok()?;
+        let len = f.metadata().ok()?.len();
+        Some((Box::new(std::io::BufReader::with_capacity(1 << 20, f)), len))
     }
 }
 
@@ -499,9 +501,9 @@ impl Sink for FolderSink {
         self.inputs = start.inputs.clone();
         let camera = &self.plan.camera;
         let (w, h) = (camera.width(), camera.height());
-        if let Some(bytes) = &start.table_bytes {
-            atomic::atomic_write(self.out("ray_table.bin"), |f| f.write_all(bytes))?;
-        } else if self.plan.output.reuse_table {
+        if let Some(saved) = &start.table_to_save {
+            atomic::atomic_write(self.out("ray_table.bin"), |f| saved.write_to(f))?;
+        } else if start.table_reused {
             // The table came from this folder's cache: it goes on into the new run.
             let old = self.final_dir.join("ray_table.bin");
             if std::fs::hard_link(&old, self.out("ray_table.bin")).is_err() {

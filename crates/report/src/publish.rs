@@ -5,12 +5,14 @@
 //! `.sightline-staging`. When the run has succeeded the staging folder is synced once and then
 //! swapped with the final folder in one `renameat2(RENAME_EXCHANGE)` (or renamed into place
 //! when there is none), so the final folder holds exactly one run's files at every instant;
-//! the old run is then removed. A staging folder is removed when its [`Staging`] is dropped
+//! the old run is then removed (renamed `…sightline-trash-…` first, so a removal cut short is
+//! still recognised). A staging folder is removed when its [`Staging`] is dropped
 //! unpublished, by [`abandon_all`] (the command calls it on SIGINT and SIGTERM), or by a later
 //! run once the process that made it is gone. Only marked folders of that name are removed.
 use crate::atomic::{defer_sync_under, stop_deferring, sync_tree};
 use std::io;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// The marker file inside a staging folder.
@@ -18,6 +20,9 @@ pub const STAGING_MARKER: &str = ".sightline-staging";
 
 /// Staging folders of this process that are not yet published.
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Set once [`abandon_all`] ran: nothing is published after it.
+static ABANDONED: AtomicBool = AtomicBool::new(false);
 
 /// A staging folder for one run.
 #[derive(Debug)]
@@ -46,17 +51,21 @@ impl Staging {
         std::fs::create_dir_all(&parent)?;
         let prefix = staging_prefix(final_dir);
         remove_stale(&parent, &prefix);
+        // Created and registered under the lock, so a signal either sees it or stops it.
+        let mut live = LIVE.lock().map_err(|_| io::Error::other("staging registry poisoned"))?;
+        if ABANDONED.load(Ordering::SeqCst) {
+            return Err(io::Error::other("the run was stopped"));
+        }
         let dir = tempfile::Builder::new()
             .prefix(&format!("{prefix}{}-", std::process::id()))
             .tempdir_in(&parent)?
             .keep();
+        live.push(dir.clone());
         std::fs::write(
             dir.join(STAGING_MARKER),
             format!("sightline staging, pid {}\n", std::process::id()),
         )?;
-        if let Ok(mut live) = LIVE.lock() {
-            live.push(dir.clone());
-        }
+        drop(live);
         defer_sync_under(&dir);
         Ok(Staging {
             dir,
@@ -70,18 +79,29 @@ impl Staging {
         &self.dir
     }
 
-    /// Syncs the staged run and swaps it into the final folder; removes the previous run.
+    /// Syncs the staged run and swaps it into the final folder; removes the previous run. The
+    /// swap happens under the lock [`abandon_all`] takes, so a signal never removes a folder
+    /// that is being published.
     pub fn publish(mut self) -> io::Result<()> {
+        let mut live = LIVE.lock().map_err(|_| io::Error::other("staging registry poisoned"))?;
+        if ABANDONED.load(Ordering::SeqCst) || !self.dir.exists() {
+            return Err(io::Error::other("the run was stopped before it was published"));
+        }
         std::fs::remove_file(self.dir.join(STAGING_MARKER))?;
         sync_tree(&self.dir).map_err(io::Error::other)?;
-        if self.final_dir.exists() {
+        let replaced = self.final_dir.exists();
+        if replaced {
             exchange(&self.dir, &self.final_dir)?;
-            // The staging path now holds the previous run: mark it, then remove it.
+            // The staging path now holds the previous run: mark it for removal; it stays in
+            // the registry until removed, so a signal removes it too.
             let _ = std::fs::write(self.dir.join(STAGING_MARKER), "previous run\n");
-            let _ = std::fs::remove_dir_all(&self.dir);
         } else {
             std::fs::rename(&self.dir, &self.final_dir)?;
+            live.retain(|d| d != &self.dir);
         }
+        self.published = true;
+        drop(live);
+        stop_deferring(&self.dir);
         if let Some(parent) = self.final_dir.parent() {
             if let Ok(d) = std::fs::File::open(if parent.as_os_str().is_empty() {
                 Path::new(".")
@@ -91,8 +111,10 @@ impl Staging {
                 let _ = d.sync_all();
             }
         }
-        self.published = true;
-        forget(&self.dir);
+        if replaced {
+            discard(&self.dir);
+            forget(&self.dir);
+        }
         Ok(())
     }
 }
@@ -100,10 +122,31 @@ impl Staging {
 impl Drop for Staging {
     fn drop(&mut self) {
         if !self.published {
-            let _ = std::fs::remove_dir_all(&self.dir);
+            discard(&self.dir);
             forget(&self.dir);
         }
     }
+}
+
+/// The name a folder gets just before it is removed: `…sightline-trash-<pid>-…`, so one whose
+/// removal a crash cut short (its marker perhaps already gone) is still known as sightline's.
+fn trash_name(dir: &Path) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    dir.with_file_name(name.replacen("sightline-staging-", "sightline-trash-", 1))
+}
+
+/// Removes a staging folder: renamed to its trash name first, then deleted.
+fn discard(dir: &Path) -> bool {
+    let trash = trash_name(dir);
+    let target = if std::fs::rename(dir, &trash).is_ok() {
+        trash
+    } else {
+        dir.to_path_buf()
+    };
+    std::fs::remove_dir_all(&target).is_ok() || !target.exists()
 }
 
 fn forget(dir: &Path) {
@@ -129,16 +172,21 @@ fn exchange(a: &Path, b: &Path) -> io::Result<()> {
     std::fs::rename(&aside, a)
 }
 
-/// Removes the marked staging folders named `prefix<pid>-…` in `parent` whose process is gone.
+/// Removes, in `parent`, the marked staging folders named `prefix<pid>-…` and the trash folders
+/// of processes that are gone.
 fn remove_stale(parent: &Path, prefix: &str) {
     let Ok(entries) = std::fs::read_dir(parent) else { return };
+    let trash_prefix = prefix.replacen("sightline-staging-", "sightline-trash-", 1);
     for entry in entries.flatten() {
         let name = entry.file_name().to_string_lossy().to_string();
-        let Some(rest) = name.strip_prefix(prefix) else {
+        let (rest, marked) = if let Some(rest) = name.strip_prefix(prefix) {
+            (rest, entry.path().join(STAGING_MARKER).is_file())
+        } else if let Some(rest) = name.strip_prefix(&trash_prefix) {
+            (rest, true)
+        } else {
             continue;
         };
         let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
-        let marked = entry.path().join(STAGING_MARKER).is_file();
         if marked && pid.is_some_and(|p| p != std::process::id() && !process_alive(p)) {
             let _ = std::fs::remove_dir_all(entry.path());
         }
@@ -155,18 +203,27 @@ fn process_alive(_pid: u32) -> bool {
     true
 }
 
-/// Removes every unpublished staging folder of this process (for a signal handler: the final
-/// folders keep their previous runs). Returns how many were removed.
+/// Whether [`abandon_all`] ran: writers refuse new files from then on.
+pub(crate) fn stopped() -> bool {
+    ABANDONED.load(Ordering::SeqCst)
+}
+
+/// Removes every unpublished staging folder of this process and lets no run publish after it
+/// (for a signal handler: the final folders keep their previous runs). Waits for a publish in
+/// progress to finish its swap. Returns how many folders were removed.
 pub fn abandon_all() -> usize {
-    let dirs: Vec<PathBuf> = LIVE.lock().map(|l| l.clone()).unwrap_or_default();
-    for d in &dirs {
-        // Workers may still be writing into it: try a few times.
-        for _ in 0..5 {
-            if std::fs::remove_dir_all(d).is_ok() || !d.exists() {
+    let Ok(mut live) = LIVE.lock() else { return 0 };
+    ABANDONED.store(true, Ordering::SeqCst);
+    for d in live.iter() {
+        // Workers may still be finishing a file in it (new files are refused): try again.
+        for _ in 0..100 {
+            if discard(d) {
                 break;
             }
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
     }
-    dirs.len()
+    let n = live.len();
+    live.clear();
+    n
 }

@@ -13,13 +13,24 @@
 //! * Index box `i1..i2` (nodes) blocks cells `i1..i2−1` (0-based). A thin obstruction (one
 //!   zero-width axis) is thickened to one cell on its upper side (the lower side at the mesh's
 //!   upper end), so rays cannot slip through partitions; the error is at most one cell.
+//! * Obstructions are marked in `.smv` order, a cell keeping the last one that covers it. When
+//!   the boxes overlap little (their volumes sum to at most [`DIRECT_FILL_FACTOR`] × the mesh's
+//!   cells) each box is filled directly; otherwise a sweep over compressed coordinates marks
+//!   every cell once ([`mark_by_sweep`]), so 20,000 boxes spanning a 200³ mesh cost about as
+//!   much as the mesh, not 20,000 times it.
+//! * The meshes are charged to the run's memory budget (4 bytes per cell for the blockers, 8
+//!   per node coordinate), summed over all meshes, before any grid is allocated.
 //! * A vent is an opening when its surface is `OPEN` (or its surface index is unknown and its
 //!   colour index is negative, FDS's mark for OPEN/MIRROR), it is planar, and it lies on the
 //!   outer boundary (no mesh just beyond it). Each becomes an [`Opening`] with its own Surface of
 //!   class Opening. Other vents do not change the traversal and are not turned into surfaces.
 use super::smv::{Smv, SmvMesh, SmvObst, SmvVent};
-use crate::error::InputError;
-use sightline_field::{MultiMesh, Opening, RectGrid, Surface, SurfaceClass, Vent};
+use crate::error::{InputError, Limits, Place};
+use sightline_field::{MultiMesh, Opening, RectGrid, Surface, SurfaceClass, Vent, GAS};
+
+/// Boxes whose volumes sum to at most this many times the mesh's cells are filled one by one
+/// (cost: their volume); above it, [`mark_by_sweep`] (cost: about 10 × the cells).
+pub const DIRECT_FILL_FACTOR: u64 = 4;
 
 /// Counts of what the domain builder did, for summaries.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -41,8 +52,14 @@ fn is_open_vent(smv: &Smv, v: &SmvVent) -> bool {
     }
 }
 
-/// Builds the domain of a parsed `.smv`.
-pub fn build_domain(smv: &Smv, warnings: &mut Vec<String>) -> Result<(MultiMesh, DomainStats), InputError> {
+/// Builds the domain of a parsed `.smv`, charging its meshes to the budget of `limits` first
+/// (kept for the run: the domain lives as long as the case).
+pub fn build_domain(
+    smv: &Smv,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<(MultiMesh, DomainStats), InputError> {
+    charge_meshes(smv, limits)?.keep();
     let mut grids = Vec::with_capacity(smv.meshes.len());
     let mut surfaces: Vec<Surface> = Vec::new();
     let mut stats = DomainStats::default();
@@ -57,6 +74,31 @@ pub fn build_domain(smv: &Smv, warnings: &mut Vec<String>) -> Result<(MultiMesh,
     })?;
     mm.set_vents(vents);
     Ok((mm, stats))
+}
+
+/// Charges the blockers and node coordinates of every mesh, mesh by mesh, before any is
+/// allocated: the error names the first GRID that does not fit and the cells summed so far.
+fn charge_meshes(smv: &Smv, limits: &Limits) -> Result<crate::Reservation, InputError> {
+    let r = limits.budget.reservation();
+    let n = smv.meshes.len();
+    let mut cells_so_far = 0u64;
+    for (mi, m) in smv.meshes.iter().enumerate() {
+        let c = m.cells.iter().fold(1u64, |a, &b| a.saturating_mul(b as u64));
+        cells_so_far = cells_so_far.saturating_add(c);
+        let nodes: u64 = m.cells.iter().map(|&c| c as u64 + 1).sum();
+        let bytes = c.saturating_mul(4).saturating_add(nodes.saturating_mul(8));
+        let what = format!(
+            "mesh {} of {n} ('{}', {} x {} x {} cells; {cells_so_far} cells in meshes 1..={})",
+            mi + 1,
+            m.id,
+            m.cells[0],
+            m.cells[1],
+            m.cells[2],
+            mi + 1
+        );
+        limits.grow(&r, &smv.path, Place::Line(m.line), bytes, &what)?;
+    }
+    Ok(r)
 }
 
 /// The grid of mesh `mi` with the cells of each of its obstruction pieces blocked by a new
@@ -76,8 +118,9 @@ fn mesh_grid(
             }
         })?;
     let cells = g.cells();
+    let first = surfaces.len() as u32;
+    let mut boxes = Vec::with_capacity(m.obsts.len());
     for (oi, o) in m.obsts.iter().enumerate() {
-        let s = surfaces.len() as u32;
         let name = o.id.clone().unwrap_or_else(|| format!("OBST {}.{}", mi + 1, oi + 1));
         let colour = match o.rgba {
             Some(c) => Some([c[0], c[1], c[2]]),
@@ -96,17 +139,233 @@ fn mesh_grid(
         if thin {
             stats.thin_obstructions += 1;
         }
+        boxes.push(r);
+    }
+    if !boxes.is_empty() {
+        let volume: u64 = boxes.iter().map(box_volume).fold(0, u64::saturating_add);
+        let mut set = |c: usize, b: u32| g.set_blocker(c, b);
+        if volume <= DIRECT_FILL_FACTOR.saturating_mul(cells.iter().product::<usize>() as u64) {
+            mark_directly(cells, &boxes, first, &mut set);
+        } else {
+            mark_by_sweep(cells, &boxes, first, &mut set);
+        }
+        stats.solid_cells += g.blockers().iter().filter(|&&b| b != GAS).count();
+    }
+    Ok(g)
+}
+
+/// A cell range per axis, `lo..hi` (cells, 0-based).
+type CellBox = [(usize, usize); 3];
+
+fn box_volume(b: &CellBox) -> u64 {
+    b.iter().map(|r| (r.1 - r.0) as u64).product()
+}
+
+/// Marks `boxes` in a mesh of `cells` in order through `set(cell, surface)` (a cell keeps the
+/// last box that covers it; box `n` is surface `first + n`), one box at a time: cost Σ box
+/// volumes. The reference for [`mark_by_sweep`].
+fn mark_directly(cells: [usize; 3], boxes: &[CellBox], first: u32, set: &mut impl FnMut(usize, u32)) {
+    let [nx, ny, _] = cells;
+    for (n, r) in boxes.iter().enumerate() {
+        let s = first + n as u32;
         for k in r[2].0..r[2].1 {
             for j in r[1].0..r[1].1 {
+                let row = nx * (j + ny * k);
                 for i in r[0].0..r[0].1 {
-                    let c = g.cell_index(i, j, k);
-                    g.set_blocker(c, s);
-                    stats.solid_cells += 1;
+                    set(row + i, s);
                 }
             }
         }
     }
-    Ok(g)
+}
+
+/// The same blockers as [`mark_directly`], at a cost independent of how much the boxes
+/// overlap: O(cells + boxes · log³) time, O(plane) extra memory.
+///
+/// Method: each axis is cut at the boxes' bounds (compressed coordinates; every compressed
+/// cell is covered by the same boxes). The axis with the most pieces is swept with a segment
+/// tree over its pieces: a box is stored at the O(log) tree nodes that tile its range. A
+/// depth-first walk carries a 2-D "max" segment tree over the other two axes (box `n` stored
+/// as value `n + 1` at the O(log²) nodes tiling its rectangle, max so the last box wins); at a
+/// leaf (one piece of the swept axis) the tree is pushed down to its leaves, which hold the
+/// last box over each compressed cell of that slab, and the slab's cells are written.
+fn mark_by_sweep(cells: [usize; 3], boxes: &[CellBox], first: u32, set: &mut impl FnMut(usize, u32)) {
+    let [nx, ny, _] = cells;
+    let boxes: Vec<(usize, &CellBox)> = boxes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.iter().all(|r| r.0 < r.1))
+        .collect();
+    // Compressed coordinates: the cuts of each axis and each cell's piece.
+    let mut cuts: [Vec<usize>; 3] = Default::default();
+    for a in 0..3 {
+        let c = &mut cuts[a];
+        c.push(0);
+        c.push(cells[a]);
+        for (_, b) in &boxes {
+            c.push(b[a].0);
+            c.push(b[a].1);
+        }
+        c.sort_unstable();
+        c.dedup();
+    }
+    let piece = |a: usize, x: usize| cuts[a].partition_point(|&c| c <= x) - 1;
+    let pieces = [cuts[0].len() - 1, cuts[1].len() - 1, cuts[2].len() - 1];
+    // The swept axis has the most pieces; the 2-D tree covers the other two (rows u, columns
+    // v, v the faster-varying axis in memory).
+    let s = (0..3).max_by_key(|&a| pieces[a]).unwrap_or(2);
+    let (u, v) = match s {
+        0 => (2, 1),
+        1 => (2, 0),
+        _ => (1, 0),
+    };
+    let (ns, nu, nv) = (pieces[s], pieces[u], pieces[v]);
+    // Compressed ranges, indexed by box number (empty boxes get an empty range and are never
+    // stored).
+    let mut cb = vec![[(0usize, 0usize); 3]; boxes.last().map_or(0, |b| b.0 + 1)];
+    // Boxes at the nodes of the swept axis' segment tree (node 1 = all pieces).
+    let mut at: Vec<Vec<u32>> = vec![Vec::new(); 4 * ns.max(1)];
+    for &(n, b) in &boxes {
+        for a in 0..3 {
+            cb[n][a] = (piece(a, b[a].0), piece(a, b[a].1 - 1) + 1);
+        }
+        store(&mut at, 1, 0, ns, cb[n][s].0, cb[n][s].1, n as u32);
+    }
+    // Piece of every cell index along u and v, for writing the slabs.
+    let piece_of = |a: usize| -> Vec<usize> { (0..cells[a]).map(|x| piece(a, x)).collect() };
+    let (pu, pv) = (piece_of(u), piece_of(v));
+    let width = 2 * nv;
+    let plane = 2 * nu * width;
+    let depth = usize::BITS as usize - ns.leading_zeros() as usize + 2;
+    let mut levels = vec![0u32; plane * (depth + 1)];
+    let mut scratch = vec![0u32; plane];
+    let mut walk = Walk {
+        at: &at,
+        cb: &cb,
+        axes: (u, v),
+        tree: (nu, nv),
+        levels: &mut levels,
+        scratch: &mut scratch,
+    };
+    let mut slab = |lo: usize, leaf: &[u32]| {
+        // Write the cells of piece `lo` of the swept axis.
+        for x in cuts[s][lo]..cuts[s][lo + 1] {
+            for (yu, &cu) in pu.iter().enumerate() {
+                let row = &leaf[(nu + cu) * width + nv..(nu + cu) * width + 2 * nv];
+                for (yv, &cv) in pv.iter().enumerate() {
+                    let val = row[cv];
+                    if val > 0 {
+                        let mut ijk = [0usize; 3];
+                        ijk[s] = x;
+                        ijk[u] = yu;
+                        ijk[v] = yv;
+                        set(ijk[0] + nx * (ijk[1] + ny * ijk[2]), first + val - 1);
+                    }
+                }
+            }
+        }
+    };
+    walk.run(1, 0, ns, 0, &mut slab);
+}
+
+/// Stores box `n` at the nodes of the segment tree over `lo..hi` that tile `a..b`.
+fn store(at: &mut [Vec<u32>], node: usize, lo: usize, hi: usize, a: usize, b: usize, n: u32) {
+    if b <= lo || hi <= a {
+        return;
+    }
+    if a <= lo && hi <= b {
+        at[node].push(n);
+        return;
+    }
+    let mid = (lo + hi) / 2;
+    store(at, 2 * node, lo, mid, a, b, n);
+    store(at, 2 * node + 1, mid, hi, a, b, n);
+}
+
+/// The depth-first walk of [`mark_by_sweep`]: `levels[d]` is the 2-D tree at depth `d`
+/// (rows: `2 nu` nodes of the u tree; each row `2 nv` nodes of the v tree; iterative segment
+/// trees, leaves at `n..2n`).
+struct Walk<'w> {
+    at: &'w [Vec<u32>],
+    cb: &'w [[(usize, usize); 3]],
+    axes: (usize, usize),
+    tree: (usize, usize),
+    levels: &'w mut [u32],
+    scratch: &'w mut [u32],
+}
+
+impl Walk<'_> {
+    fn run(&mut self, node: usize, lo: usize, hi: usize, d: usize, slab: &mut dyn FnMut(usize, &[u32])) {
+        let (nu, nv) = self.tree;
+        let width = 2 * nv;
+        let plane = 2 * nu * width;
+        let (parent, rest) = self.levels.split_at_mut((d + 1) * plane);
+        let cur = &mut rest[..plane];
+        cur.copy_from_slice(&parent[d * plane..]);
+        // Apply this node's boxes: chmax over the O(log²) nodes tiling each rectangle.
+        for &n in &self.at[node] {
+            let r = &self.cb[n as usize];
+            let (ru, rv) = (r[self.axes.0], r[self.axes.1]);
+            let val = n + 1;
+            let (mut a, mut b) = (ru.0 + nu, ru.1 + nu);
+            while a < b {
+                if a & 1 == 1 {
+                    chmax_row(&mut cur[a * width..(a + 1) * width], rv, nv, val);
+                    a += 1;
+                }
+                if b & 1 == 1 {
+                    b -= 1;
+                    chmax_row(&mut cur[b * width..(b + 1) * width], rv, nv, val);
+                }
+                a >>= 1;
+                b >>= 1;
+            }
+        }
+        if hi - lo == 1 {
+            // Push down: along u for every column, then along v within the leaf rows.
+            let sc = &mut *self.scratch;
+            sc.copy_from_slice(cur);
+            for p in 1..nu {
+                for c in 1..width {
+                    let x = sc[p * width + c];
+                    for child in [2 * p, 2 * p + 1] {
+                        let y = &mut sc[child * width + c];
+                        *y = (*y).max(x);
+                    }
+                }
+            }
+            for row in nu..2 * nu {
+                let r = &mut sc[row * width..(row + 1) * width];
+                for p in 1..nv {
+                    let x = r[p];
+                    r[2 * p] = r[2 * p].max(x);
+                    r[2 * p + 1] = r[2 * p + 1].max(x);
+                }
+            }
+            slab(lo, sc);
+            return;
+        }
+        let mid = (lo + hi) / 2;
+        self.run(2 * node, lo, mid, d + 1, slab);
+        self.run(2 * node + 1, mid, hi, d + 1, slab);
+    }
+}
+
+/// chmax of `val` over the v-tree nodes tiling `rv` in one row of the 2-D tree.
+fn chmax_row(row: &mut [u32], rv: (usize, usize), nv: usize, val: u32) {
+    let (mut a, mut b) = (rv.0 + nv, rv.1 + nv);
+    while a < b {
+        if a & 1 == 1 {
+            row[a] = row[a].max(val);
+            a += 1;
+        }
+        if b & 1 == 1 {
+            b -= 1;
+            row[b] = row[b].max(val);
+        }
+        a >>= 1;
+        b >>= 1;
+    }
 }
 
 /// Index box → cell ranges per axis (validated inside the mesh by the parser), and whether it
@@ -227,4 +486,71 @@ fn painted_vents(smv: &Smv) -> Vec<Vent> {
         }
     }
     vents
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn blockers(cells: [usize; 3], boxes: &[CellBox], sweep: bool) -> Vec<u32> {
+        let mut out = vec![GAS; cells.iter().product()];
+        let mut set = |c: usize, b: u32| out[c] = b;
+        if sweep {
+            mark_by_sweep(cells, boxes, 7, &mut set);
+        } else {
+            mark_directly(cells, boxes, 7, &mut set);
+        }
+        out
+    }
+
+    /// A small deterministic generator (xorshift), so the cases are the same on every run.
+    struct Rng(u64);
+    impl Rng {
+        fn below(&mut self, n: usize) -> usize {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 % n as u64) as usize
+        }
+    }
+
+    #[test]
+    fn sweep_marks_like_direct_filling() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for case in 0..400 {
+            let cells = [1 + rng.below(9), 1 + rng.below(9), 1 + rng.below(9)];
+            let n = rng.below(40);
+            let boxes: Vec<CellBox> = (0..n)
+                .map(|_| {
+                    let mut b = [(0, 0); 3];
+                    for a in 0..3 {
+                        let lo = rng.below(cells[a]);
+                        // Mostly non-empty ranges, a few empty ones.
+                        let hi = if rng.below(20) == 0 {
+                            lo
+                        } else {
+                            lo + 1 + rng.below(cells[a] - lo)
+                        };
+                        b[a] = (lo, hi);
+                    }
+                    b
+                })
+                .collect();
+            assert_eq!(
+                blockers(cells, &boxes, true),
+                blockers(cells, &boxes, false),
+                "case {case}: {cells:?} {boxes:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn sweep_handles_stacked_full_boxes() {
+        let cells = [5, 4, 3];
+        let boxes: Vec<CellBox> = (0..50).map(|_| [(0, 5), (0, 4), (0, 3)]).collect();
+        let b = blockers(cells, &boxes, true);
+        assert!(b.iter().all(|&x| x == 7 + 49));
+        let none = blockers(cells, &[], true);
+        assert!(none.iter().all(|&x| x == GAS));
+    }
 }

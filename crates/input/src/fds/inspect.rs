@@ -285,7 +285,7 @@ impl ScanBudget {
 pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, InputError> {
     let smv = parse_smv_file(smv_path, &options.limits)?;
     let mut messages = Vec::new();
-    let (domain, stats) = build_domain(&smv, &mut messages)?;
+    let (domain, stats) = build_domain(&smv, &options.limits, &mut messages)?;
     let meshes = inspect_meshes(&smv, &domain);
     let mut files = Vec::new();
     let mut budget = ScanBudget {

@@ -76,7 +76,7 @@ pub struct FdsOptions {
 pub fn open(smv_path: &Path, options: &FdsOptions) -> Result<Case, InputError> {
     let smv = parse_smv_file(smv_path, &options.limits)?;
     let mut warnings = Vec::new();
-    let (domain, _stats) = build_domain(&smv, &mut warnings)?;
+    let (domain, _stats) = build_domain(&smv, &options.limits, &mut warnings)?;
     let sources = open_sources(&smv, &domain, options, &mut warnings)?;
     if sources.is_empty() {
         warnings.push(format!(

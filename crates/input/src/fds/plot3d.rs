@@ -28,6 +28,8 @@ pub struct Plot3dFile {
     endian: Endian,
     /// Nodes per axis.
     pub nodes: [usize; 3],
+    /// The limits (and memory budget) quantities are read under.
+    limits: Limits,
 }
 
 impl Plot3dFile {
@@ -91,6 +93,7 @@ impl Plot3dFile {
             path: path.to_path_buf(),
             endian,
             nodes,
+            limits: limits.clone(),
         })
     }
 
@@ -112,8 +115,14 @@ impl Plot3dFile {
                 message: format!("Plot3D quantity {q} requested; there are 5"),
             });
         }
-        let mut f = BinFile::open(&self.path, None)?;
         let off = DATA_OFFSET + (q * n * 4) as u64;
+        let _charge = self.limits.reserve(
+            &self.path,
+            Place::Offset(off),
+            8 * n as u64,
+            &format!("quantity {} ({n} values of 4 bytes, read and decoded)", q + 1),
+        )?;
+        let mut f = BinFile::open(&self.path, None)?;
         let mut buf = vec![0u8; n * 4];
         f.read_at(off, &mut buf, "a Plot3D quantity")?;
         let mut out = Vec::with_capacity(n);
@@ -303,6 +312,18 @@ impl FrameReader for Plot3dReader {
             .dumps
             .get(index)
             .ok_or_else(|| InputError::no_frame(&format!("Plot3D '{}'", self.info.label), index, self.dumps.len()))?;
+        let _charge = match d.files.first() {
+            Some((_, f)) => Some(f.limits.reserve(
+                &f.path,
+                Place::File,
+                4 * self.total as u64,
+                &format!(
+                    "frame {index} of Plot3D '{}' ({} node values of 4 bytes)",
+                    self.info.label, self.total
+                ),
+            )?),
+            None => None,
+        };
         let mut out = vec![0f32; self.total];
         for (mesh, file) in &d.files {
             let v = file.read_quantity(self.quantity_index)?;

@@ -47,6 +47,8 @@ pub struct SliceFile {
     pub times: Vec<f64>,
     /// Bytes after the last complete frame (a partly written frame), ignored.
     pub trailing_bytes: u64,
+    /// The limits (and memory budget) frames are read under.
+    limits: Limits,
 }
 
 fn text30(b: &[u8]) -> String {
@@ -184,6 +186,7 @@ impl SliceFile {
             frame_bytes,
             times,
             trailing_bytes: trailing,
+            limits: limits.clone(),
         })
     }
 
@@ -203,8 +206,15 @@ impl SliceFile {
                 ),
             });
         }
-        let mut file = BinFile::open(&self.path, None)?;
         let o = self.frame_offset(f) + 12;
+        // The record buffer and the values: 8 bytes per value while decoding.
+        let _charge = self.limits.reserve(
+            &self.path,
+            Place::Offset(o),
+            8 * self.values as u64,
+            &format!("frame {f} ({} values of 4 bytes, read and decoded)", self.values),
+        )?;
+        let mut file = BinFile::open(&self.path, None)?;
         let mut buf = Vec::new();
         file.record(
             self.endian,
@@ -510,6 +520,19 @@ impl FrameReader for Slice3dReader {
                 self.frames,
             ));
         }
+        let arrays = 1 + usize::from(self.second.is_some());
+        let _charge = match self.first.first() {
+            Some(p) => Some(p.file.limits.reserve(
+                &p.file.path,
+                Place::File,
+                4 * (arrays * self.total) as u64,
+                &format!(
+                    "frame {index} of 3-D slice '{}' ({arrays} x {} samples of 4 bytes)",
+                    self.info.label, self.total
+                ),
+            )?),
+            None => None,
+        };
         let mut a = vec![0f32; self.total];
         for p in &self.first {
             p.scatter(index, self.first_scale, &mut a)?;

@@ -72,6 +72,8 @@ pub struct Smoke3dFile {
     pub frames: Vec<FrameEntry>,
     /// Bytes after the last complete frame, ignored.
     pub trailing_bytes: u64,
+    /// The limits (and memory budget) frames are decoded under.
+    limits: Limits,
 }
 
 impl Smoke3dFile {
@@ -103,6 +105,7 @@ impl Smoke3dFile {
             n_in: n_in as usize,
             frames,
             trailing_bytes: trailing,
+            limits: limits.clone(),
         })
     }
 
@@ -115,6 +118,16 @@ impl Smoke3dFile {
                 self.frames.len()
             ),
         })?;
+        // The decoded bytes and the RLE record, charged before either is allocated.
+        let _charge = self.limits.reserve(
+            &self.path,
+            Place::Offset(e.data_offset),
+            self.n_in as u64 + e.n_out as u64,
+            &format!(
+                "frame {f} (t = {} s: {} node bytes from {} RLE bytes)",
+                e.time, self.n_in, e.n_out
+            ),
+        )?;
         if e.n_out == 0 {
             return Ok(vec![0u8; self.n_in]);
         }
@@ -343,7 +356,17 @@ impl FrameScanner<'_> {
 
 /// Decodes FDS run-length encoding (§4.2): byte 255 is followed by a value and a count; any
 /// other byte is a literal. The output must be exactly `expected` bytes.
+///
+/// A run of 3 bytes yields at most 255, so `n` input bytes decode to at most 85·n + 2; an input
+/// too short for `expected` fails before anything is allocated.
 pub fn decode_rle(input: &[u8], expected: usize) -> Result<Vec<u8>, String> {
+    let most = input.len().saturating_mul(85).saturating_add(2);
+    if most < expected {
+        return Err(format!(
+            "{} RLE bytes decode to at most {most} values, fewer than the {expected} of the grid",
+            input.len()
+        ));
+    }
     let mut out = Vec::with_capacity(expected);
     let mut i = 0;
     while i < input.len() {
@@ -622,6 +645,18 @@ impl FrameReader for Smoke3dReader {
                 self.frames,
             ));
         }
+        let _charge = match self.pieces.first() {
+            Some(p) => Some(p.file.limits.reserve(
+                &p.file.path,
+                Place::File,
+                4 * self.total as u64,
+                &format!(
+                    "frame {index} of SMOKE3D '{}' ({} node values of 4 bytes)",
+                    self.info.label, self.total
+                ),
+            )?),
+            None => None,
+        };
         let mut out = vec![0f32; self.total];
         for p in &self.pieces {
             let bytes = p.file.frame_bytes(index)?;

@@ -6,7 +6,7 @@
 use super::lexer::{Lexer, Source, Tok};
 use super::list;
 use super::mesh::skip_entry;
-use crate::{InputError, Limits};
+use crate::{InputError, Limits, Reservation};
 
 /// The internal field of a volume field file.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,8 +24,9 @@ pub(crate) fn parse_internal_field(
     n_cells: usize,
     want: usize,
     limits: &Limits,
+    ledger: &Reservation,
 ) -> Result<InternalField, InputError> {
-    let mut lx = Lexer::new(src, limits)?;
+    let mut lx = Lexer::new(src, limits, ledger)?;
     let comps = match lx.header.class.as_str() {
         "volScalarField" => 1,
         "volVectorField" => 3,
@@ -92,6 +93,7 @@ pub(crate) fn parse_internal_field(
                     limit: limits.max_values,
                 });
             }
+            lx.reserve(8 * total, &format!("a uniform field of {n_cells} cells"))?;
             let mut out = Vec::with_capacity(total as usize);
             for _ in 0..n_cells {
                 out.extend_from_slice(&v);

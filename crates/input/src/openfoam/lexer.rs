@@ -1,10 +1,13 @@
 //! Tokeniser for OpenFOAM files (FoamFile header, dictionaries, ASCII and binary lists).
 //!
 //! Invariant: the lexer never reads past the end of its buffer and never allocates what a
-//! list header claims before checking the count against the bytes left and the [`Limits`].
+//! list header claims before checking the count against the bytes left and the [`Limits`], and
+//! charging its bytes to the run's memory budget (through the caller's [`Reservation`]). A file
+//! is charged before it is read; a gzipped one is inflated in steps, each charged before the
+//! buffer grows, so a small file that inflates beyond the budget stops there.
 //! Errors name the file and the place: a line for text, a byte offset (in the decompressed
 //! contents for `.gz` files) inside a binary body. No units here.
-use crate::{InputError, Limits, Place};
+use crate::{InputError, Limits, Place, Reservation};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -66,7 +69,24 @@ pub(crate) struct Source {
     pub path: PathBuf,
     pub data: Vec<u8>,
     pub compressed: bool,
+    /// The budget charge for `data` (returned when the source is dropped).
+    pub _charge: Reservation,
 }
+
+impl Source {
+    /// Bytes already in memory (tests, fuzzing): not charged.
+    pub fn in_memory(path: &Path, data: Vec<u8>, limits: &Limits) -> Source {
+        Source {
+            path: path.to_path_buf(),
+            data,
+            compressed: false,
+            _charge: limits.budget.reservation(),
+        }
+    }
+}
+
+/// Inflation step: bytes read from the decoder at a time.
+const INFLATE_CHUNK: usize = 1 << 16;
 
 /// Largest decompressed size accepted for one file under `limits`.
 fn max_file_bytes(limits: &Limits) -> u64 {
@@ -79,6 +99,24 @@ fn max_file_bytes(limits: &Limits) -> u64 {
 
 /// Reads a file, gunzipping it when its name ends in `.gz` or it starts with the gzip magic.
 pub(crate) fn load(path: &Path, limits: &Limits) -> Result<Source, InputError> {
+    load_capped(path, limits, None)
+}
+
+/// [`load`], with a tighter bound on the decompressed size when the caller knows one: `(bytes,
+/// what the file is)`, e.g. what a field of the mesh's cells and faces can take.
+pub(crate) fn load_capped(path: &Path, limits: &Limits, known: Option<(u64, String)>) -> Result<Source, InputError> {
+    let len = std::fs::metadata(path).map_err(|e| InputError::io(path, e))?.len();
+    if let Some((cap, what)) = &known {
+        if len > *cap {
+            return Err(InputError::Limit {
+                path: path.to_path_buf(),
+                place: Place::File,
+                message: format!("the file has {len} bytes, more than {what} can take"),
+                limit: *cap,
+            });
+        }
+    }
+    let charge = limits.reserve(path, Place::File, len, &format!("reading the file ({len} bytes)"))?;
     let raw = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
     let gz_name = path.extension().is_some_and(|e| e == "gz");
     if !(gz_name || raw.starts_with(&[0x1f, 0x8b])) {
@@ -86,34 +124,73 @@ pub(crate) fn load(path: &Path, limits: &Limits) -> Result<Source, InputError> {
             path: path.to_path_buf(),
             data: raw,
             compressed: false,
+            _charge: charge,
         });
     }
-    let cap = max_file_bytes(limits);
-    let mut out = Vec::new();
-    let mut dec = flate2::read::MultiGzDecoder::new(&raw[..]).take(cap.saturating_add(1));
-    if let Err(e) = dec.read_to_end(&mut out) {
-        return Err(InputError::malformed(
-            path,
-            Place::Offset(out.len() as u64),
-            format!(
-                "gzip data is corrupt or truncated after {} decompressed bytes ({e}); re-extract or \
-                 recompress the file",
-                out.len()
-            ),
-        ));
+    let global = max_file_bytes(limits);
+    let (cap, too_big) = match known {
+        Some((b, what)) if b < global => (
+            b,
+            format!("the decompressed file is larger than {what} can be (a gzip bomb, or the file of another mesh)"),
+        ),
+        _ => (
+            global,
+            "the decompressed file is larger than the limits allow".to_string(),
+        ),
+    };
+    let mut out: Vec<u8> = Vec::new();
+    let mut chunk = vec![0u8; INFLATE_CHUNK];
+    let mut dec = flate2::read::MultiGzDecoder::new(&raw[..]);
+    loop {
+        let n = match dec.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => {
+                return Err(InputError::malformed(
+                    path,
+                    Place::Offset(out.len() as u64),
+                    format!(
+                        "gzip data is corrupt or truncated after {} decompressed bytes ({e}); re-extract or \
+                         recompress the file",
+                        out.len()
+                    ),
+                ))
+            }
+        };
+        if (out.len() + n) as u64 > cap {
+            return Err(InputError::Limit {
+                path: path.to_path_buf(),
+                place: Place::File,
+                message: too_big,
+                limit: cap,
+            });
+        }
+        if out.len() + n > out.capacity() {
+            // Grow by doubling (at least 1 MiB, at most to the cap), charged first.
+            let want = (out.capacity() * 2).max(out.len() + n).max(1 << 20).min(cap as usize);
+            let more = want - out.capacity();
+            limits.grow(
+                &charge,
+                path,
+                Place::File,
+                more as u64,
+                &format!(
+                    "decompressing the gzip file ({len} compressed bytes, {} inflated so far)",
+                    out.len()
+                ),
+            )?;
+            out.reserve_exact(want - out.len());
+        }
+        out.extend_from_slice(&chunk[..n]);
     }
-    if out.len() as u64 > cap {
-        return Err(InputError::Limit {
-            path: path.to_path_buf(),
-            place: Place::File,
-            message: "the decompressed file is larger than the limits allow".into(),
-            limit: cap,
-        });
-    }
+    drop(raw);
+    charge.shrink(len);
     Ok(Source {
         path: path.to_path_buf(),
         data: out,
         compressed: true,
+        _charge: charge,
     })
 }
 
@@ -123,7 +200,9 @@ pub(crate) struct Lexer<'a> {
     pub data: &'a [u8],
     pub pos: usize,
     pub header: Header,
-    pub limits: Limits,
+    pub limits: &'a Limits,
+    /// Where the lists read are charged (the caller decides how long they stay charged).
+    ledger: &'a Reservation,
     compressed: bool,
     body_start: usize,
 }
@@ -133,14 +212,16 @@ fn is_punct(c: u8) -> bool {
 }
 
 impl<'a> Lexer<'a> {
-    /// A lexer over `src`, with the header read (a file without `FoamFile` header is ASCII).
-    pub fn new(src: &'a Source, limits: &Limits) -> Result<Self, InputError> {
+    /// A lexer over `src`, with the header read (a file without `FoamFile` header is ASCII);
+    /// the lists it reads are charged to `ledger`.
+    pub fn new(src: &'a Source, limits: &'a Limits, ledger: &'a Reservation) -> Result<Self, InputError> {
         let mut lx = Lexer {
             path: &src.path,
             data: &src.data,
             pos: 0,
             header: Header::default(),
-            limits: *limits,
+            limits,
+            ledger,
             compressed: src.compressed,
             body_start: usize::MAX,
         };
@@ -289,6 +370,12 @@ impl<'a> Lexer<'a> {
     pub fn check_count(&self, n: u64, min_bytes: u64, limit: u64, what: &str) -> Result<usize, InputError> {
         let left = (self.data.len() - self.pos.min(self.data.len())) as u64;
         InputError::check_claim(self.path, self.place(self.pos), n, min_bytes, left, limit, what)
+    }
+
+    /// Charges `bytes` for `what` to the ledger, before they are allocated.
+    pub fn reserve(&self, bytes: u64, what: &str) -> Result<(), InputError> {
+        self.limits
+            .grow(self.ledger, self.path, self.place(self.pos), bytes, what)
     }
 
     /// Takes `len` raw bytes (a binary block).

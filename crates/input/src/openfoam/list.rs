@@ -1,11 +1,20 @@
 //! OpenFOAM lists: `N ( … )` in ASCII or binary, `N{value}` (uniform), `( … )` without a count,
 //! of scalars, vectors (`(x y z)`) and labels.
 //!
-//! Invariant: the count is checked against the limits and the bytes left before the list is
-//! allocated; a binary block is exactly `N × components × width` bytes between `(` and `)`.
+//! Invariant: the count is checked against the limits and the bytes left, and its memory (8
+//! bytes per scalar, 4 per label) charged to the lexer's ledger, before the list is allocated;
+//! lists without a count are charged as they grow. A binary block is exactly
+//! `N × components × width` bytes between `(` and `)`.
 //! Values are returned as written (no unit conversion); vectors flattened `x y z x y z …`.
 use super::lexer::{Lexer, Tok};
 use crate::InputError;
+
+/// Values a list without a count is charged for at a time.
+const UNCOUNTED_STEP: usize = 4096;
+
+/// Label lists shorter than this (a face's points) are not charged one by one: their bytes
+/// fit in the file's own and the face list charges their copy.
+const SMALL_LIST: usize = 256;
 
 /// Reads a list of `comps`-component scalars (1 = scalar, 3 = vector), flattened.
 pub(crate) fn scalars(lx: &mut Lexer<'_>, comps: usize, what: &str, limit: u64) -> Result<Vec<f64>, InputError> {
@@ -25,6 +34,7 @@ pub(crate) fn scalars(lx: &mut Lexer<'_>, comps: usize, what: &str, limit: u64) 
     if let Tok::Punct(b'{') = lx.peek()? {
         lx.next()?;
         let n = lx.check_count(n, 0, cap, what)?;
+        lx.reserve(8 * (n * comps) as u64, &format!("the uniform list of {n} {what}"))?;
         let v = element(lx, comps, what)?;
         lx.expect_punct(b'}', &format!("closing the uniform list of {what}"))?;
         let mut out = Vec::with_capacity(n * comps);
@@ -37,6 +47,7 @@ pub(crate) fn scalars(lx: &mut Lexer<'_>, comps: usize, what: &str, limit: u64) 
     if lx.header.binary {
         let w = lx.header.arch.scalar_bytes;
         let n = lx.check_count(n, (w * comps) as u64, cap, what)?;
+        lx.reserve(8 * (n * comps) as u64, &format!("the list of {n} {what}"))?;
         let bytes = lx.raw(n * w * comps, what)?;
         let out: Vec<f64> = bytes.chunks_exact(w).map(|b| lx.scalar_at(b)).collect();
         lx.expect_punct(b')', &format!("after the binary block of {n} {what}"))?;
@@ -44,6 +55,7 @@ pub(crate) fn scalars(lx: &mut Lexer<'_>, comps: usize, what: &str, limit: u64) 
     }
     let min = if comps == 1 { 2 } else { 2 + 2 * comps as u64 };
     let n = lx.check_count(n, min, cap, what)?;
+    lx.reserve(8 * (n * comps) as u64, &format!("the list of {n} {what}"))?;
     let mut out = Vec::with_capacity(n * comps);
     for i in 0..n {
         if comps == 1 {
@@ -71,6 +83,9 @@ fn scalars_uncounted(lx: &mut Lexer<'_>, comps: usize, what: &str, limit: u64) -
                 message: format!("the list of {what} is longer than the limits allow"),
                 limit,
             });
+        }
+        if out.len() % UNCOUNTED_STEP == 0 {
+            lx.reserve(8 * UNCOUNTED_STEP as u64, &format!("the list of {what} (no count)"))?;
         }
         out.extend_from_slice(&element(lx, comps, what)?);
     }
@@ -115,6 +130,7 @@ pub(crate) fn labels(lx: &mut Lexer<'_>, what: &str, limit: u64) -> Result<Vec<u
         if let Tok::Punct(b'{') = lx.peek()? {
             lx.next()?;
             let n = lx.check_count(n, 0, limit, what)?;
+            lx.reserve(4 * n as u64, &format!("the uniform list of {n} {what}"))?;
             let at = lx.pos;
             let v = lx.count(what)?;
             let v = to_u32(lx, at, v, what)?;
@@ -131,6 +147,9 @@ pub(crate) fn labels(lx: &mut Lexer<'_>, what: &str, limit: u64) -> Result<Vec<u
                 return Ok(out);
             }
             lx.check_count(out.len() as u64 + 1, 0, limit, what)?;
+            if out.len() % UNCOUNTED_STEP == 0 {
+                lx.reserve(4 * UNCOUNTED_STEP as u64, &format!("the list of {what} (no count)"))?;
+            }
             let at = lx.pos;
             let v = lx.count(what)?;
             out.push(to_u32(lx, at, v, what)?);
@@ -139,6 +158,9 @@ pub(crate) fn labels(lx: &mut Lexer<'_>, what: &str, limit: u64) -> Result<Vec<u
     if lx.header.binary {
         let w = lx.header.arch.label_bytes;
         let n = lx.check_count(n, w as u64, limit, what)?;
+        if n >= SMALL_LIST {
+            lx.reserve(4 * n as u64, &format!("the list of {n} {what}"))?;
+        }
         let start = lx.pos;
         let bytes = lx.raw(n * w, what)?;
         let mut out = Vec::with_capacity(n);
@@ -149,6 +171,9 @@ pub(crate) fn labels(lx: &mut Lexer<'_>, what: &str, limit: u64) -> Result<Vec<u
         return Ok(out);
     }
     let n = lx.check_count(n, 2, limit, what)?;
+    if n >= SMALL_LIST {
+        lx.reserve(4 * n as u64, &format!("the list of {n} {what}"))?;
+    }
     let mut out = Vec::with_capacity(n);
     for _ in 0..n {
         let at = lx.pos;

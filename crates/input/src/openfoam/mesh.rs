@@ -6,7 +6,7 @@
 //! `PolyMesh::new` itself. Coordinates in m, OpenFOAM's frame.
 use super::lexer::{Lexer, Source, Tok};
 use super::list;
-use crate::{InputError, Limits};
+use crate::{InputError, Limits, Reservation};
 
 /// One entry of the `boundary` file.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,8 +22,8 @@ pub struct BoundaryEntry {
 }
 
 /// Reads a `points` file (vectorField).
-pub(crate) fn parse_points(src: &Source, limits: &Limits) -> Result<Vec<[f64; 3]>, InputError> {
-    let mut lx = Lexer::new(src, limits)?;
+pub(crate) fn parse_points(src: &Source, limits: &Limits, ledger: &Reservation) -> Result<Vec<[f64; 3]>, InputError> {
+    let mut lx = Lexer::new(src, limits, ledger)?;
     let flat = list::scalars(&mut lx, 3, "points", limits.max_mesh_items.saturating_mul(3))?;
     let pts: Vec<[f64; 3]> = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     if let Some(i) = pts.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
@@ -33,8 +33,12 @@ pub(crate) fn parse_points(src: &Source, limits: &Limits) -> Result<Vec<[f64; 3]
 }
 
 /// Reads a `faces` file (faceList or faceCompactList) into offsets and point ids.
-pub(crate) fn parse_faces(src: &Source, limits: &Limits) -> Result<(Vec<u32>, Vec<u32>), InputError> {
-    let mut lx = Lexer::new(src, limits)?;
+pub(crate) fn parse_faces(
+    src: &Source,
+    limits: &Limits,
+    ledger: &Reservation,
+) -> Result<(Vec<u32>, Vec<u32>), InputError> {
+    let mut lx = Lexer::new(src, limits, ledger)?;
     let lim = limits.max_mesh_items;
     if lx.header.class == "faceCompactList" {
         let offsets = list::labels(&mut lx, "face offsets", lim.saturating_add(1))?;
@@ -67,6 +71,8 @@ pub(crate) fn parse_faces(src: &Source, limits: &Limits) -> Result<(Vec<u32>, Ve
     };
     let n = lx.check_count(n, min, lim, "faces")?;
     lx.expect_punct(b'(', "opening the face list")?;
+    // Offsets, and 4 point ids per face (quadrilaterals); more is charged after the loop.
+    lx.reserve(4 * (n as u64 + 1) + 16 * n as u64, &format!("the list of {n} faces"))?;
     let mut offsets = Vec::with_capacity(n + 1);
     offsets.push(0u32);
     let mut pts = Vec::with_capacity(n * 4);
@@ -76,19 +82,59 @@ pub(crate) fn parse_faces(src: &Source, limits: &Limits) -> Result<(Vec<u32>, Ve
         let end = u32::try_from(pts.len()).map_err(|_| lx.err("too many face points"))?;
         offsets.push(end);
     }
+    if pts.capacity() > 4 * n {
+        lx.reserve(
+            4 * (pts.capacity() - 4 * n) as u64,
+            &format!("the point ids of {n} faces"),
+        )?;
+    }
     lx.expect_punct(b')', &format!("closing the list of {n} faces"))?;
     Ok((offsets, pts))
 }
 
-/// Reads an `owner` or `neighbour` file.
-pub(crate) fn parse_labels(src: &Source, what: &str, limits: &Limits) -> Result<Vec<u32>, InputError> {
-    let mut lx = Lexer::new(src, limits)?;
+/// Reads an `owner` or `neighbour` file; `most` entries at most (the face count, when known).
+/// A count above `most` is refused before the list is allocated, after the usual checks
+/// against the limits and the bytes left (so a truncated file is still reported as such).
+pub(crate) fn parse_labels(
+    src: &Source,
+    what: &str,
+    most: Option<u64>,
+    limits: &Limits,
+    ledger: &Reservation,
+) -> Result<Vec<u32>, InputError> {
+    let mut lx = Lexer::new(src, limits, ledger)?;
+    if let Some(most) = most {
+        let save = lx.pos;
+        if let Tok::Num(_) = lx.peek()? {
+            let at = lx.pos;
+            let n = lx.count(&format!("(size of the list of {what})"))?;
+            let min = match lx.peek()? {
+                Tok::Punct(b'{') => 0,
+                _ if lx.header.binary => lx.header.arch.label_bytes as u64,
+                _ => 2,
+            };
+            lx.check_count(n, min, limits.max_mesh_items, what)?;
+            if n > most {
+                return Err(InputError::Limit {
+                    path: src.path.clone(),
+                    place: lx.place(at),
+                    message: format!("the file claims {n} {what} but the faces file holds {most} faces"),
+                    limit: most,
+                });
+            }
+        }
+        lx.pos = save;
+    }
     list::labels(&mut lx, what, limits.max_mesh_items)
 }
 
 /// Reads the `boundary` file.
-pub(crate) fn parse_boundary(src: &Source, limits: &Limits) -> Result<Vec<BoundaryEntry>, InputError> {
-    let mut lx = Lexer::new(src, limits)?;
+pub(crate) fn parse_boundary(
+    src: &Source,
+    limits: &Limits,
+    ledger: &Reservation,
+) -> Result<Vec<BoundaryEntry>, InputError> {
+    let mut lx = Lexer::new(src, limits, ledger)?;
     let n = lx.count("(number of patches)")?;
     let n = lx.check_count(n, 8, 1 << 20, "patches")?;
     lx.expect_punct(b'(', "opening the patch list")?;

@@ -14,6 +14,11 @@
 //! conditions does not stop the case from opening. Both the plain and the `.gz` form of every
 //! file are read (the plain one wins when both exist), ASCII or binary with any
 //! `arch "LSB;label=32|64;scalar=32|64"` (MSB too). Decomposed cases (`processor*`) are not read.
+//!
+//! Memory: the mesh files, their lists and the [`PolyMesh`] built from them are charged to the
+//! run's budget ([`Limits::budget`]) before they are allocated and stay charged for the run; a
+//! frame's files and arrays are charged while it is read. A gzipped field may inflate to at
+//! most [`FIELD_BYTES_PER_ITEM`] bytes per cell and face of the mesh.
 use crate::{Case, FrameReader, InputError, Limits, Place, SourceInfo, SourceKind};
 use sightline_field::{Domain, Location, Patch, PolyMesh, SmokeFrame, Surface, SurfaceClass};
 use std::path::{Path, PathBuf};
@@ -25,6 +30,18 @@ mod mesh;
 
 pub use field::InternalField;
 pub use mesh::BoundaryEntry;
+
+/// Largest decompressed size of a field file per cell and face of its mesh: an ASCII value
+/// takes at most ~25 bytes, and a boundary patch holds a few lists (`value`, `refValue`, …) of
+/// one value per face.
+pub const FIELD_BYTES_PER_ITEM: u64 = 256;
+
+/// Bytes [`PolyMesh::new`] adds per cell (cell face offsets, centre, volume) and per face
+/// (patch index, and two cell-face entries), kept; and per face while it is built (centres and
+/// areas).
+const POLY_BYTES_PER_CELL: u64 = 4 + 24 + 8;
+const POLY_BYTES_PER_FACE: u64 = 4 + 8;
+const POLY_SCRATCH_PER_FACE: u64 = 48;
 
 /// What to read from an OpenFOAM case: the shared [`crate::FieldOptions`].
 pub type FoamOptions = crate::FieldOptions;
@@ -66,27 +83,21 @@ pub fn parse_field_bytes(
     want: usize,
     limits: &Limits,
 ) -> Result<InternalField, InputError> {
-    let src = lexer::Source {
-        path: path.to_path_buf(),
-        data,
-        compressed: false,
-    };
-    field::parse_internal_field(&src, n_cells, want, limits)
+    let src = lexer::Source::in_memory(path, data, limits);
+    let ledger = limits.budget.reservation();
+    field::parse_internal_field(&src, n_cells, want, limits, &ledger)
 }
 
 /// Parses a `polyMesh` file from bytes (`kind`: `points`, `faces`, `owner`, `neighbour` or
 /// `boundary`) and returns the number of items read. Entry point for tests and fuzzing.
 pub fn parse_mesh_bytes(path: &Path, kind: &str, data: Vec<u8>, limits: &Limits) -> Result<usize, InputError> {
-    let src = lexer::Source {
-        path: path.to_path_buf(),
-        data,
-        compressed: false,
-    };
+    let src = lexer::Source::in_memory(path, data, limits);
+    let l = limits.budget.reservation();
     match kind {
-        "points" => mesh::parse_points(&src, limits).map(|v| v.len()),
-        "faces" => mesh::parse_faces(&src, limits).map(|v| v.0.len().saturating_sub(1)),
-        "owner" | "neighbour" => mesh::parse_labels(&src, kind, limits).map(|v| v.len()),
-        "boundary" => mesh::parse_boundary(&src, limits).map(|v| v.len()),
+        "points" => mesh::parse_points(&src, limits, &l).map(|v| v.len()),
+        "faces" => mesh::parse_faces(&src, limits, &l).map(|v| v.0.len().saturating_sub(1)),
+        "owner" | "neighbour" => mesh::parse_labels(&src, kind, None, limits, &l).map(|v| v.len()),
+        "boundary" => mesh::parse_boundary(&src, limits, &l).map(|v| v.len()),
         other => Err(InputError::Request {
             message: format!("unknown polyMesh file kind '{other}'"),
         }),
@@ -94,7 +105,7 @@ pub fn parse_mesh_bytes(path: &Path, kind: &str, data: Vec<u8>, limits: &Limits)
 }
 
 /// Reads `constant/polyMesh` of `case_dir` into a mesh (patch classes by type, then by
-/// `overrides`).
+/// `overrides`). The mesh stays charged to the budget of `limits` (it lives for the run).
 pub fn read_mesh(
     case_dir: &Path,
     overrides: &[(String, SurfaceClass)],
@@ -120,12 +131,23 @@ pub fn read_mesh(
     let owner_path = need_file(&dir, "owner", case_dir)?;
     let neighbour_path = need_file(&dir, "neighbour", case_dir)?;
     let boundary_path = need_file(&dir, "boundary", case_dir)?;
-    let points = mesh::parse_points(&lexer::load(&points_path, limits)?, limits)?;
-    let (offsets, face_points) = mesh::parse_faces(&lexer::load(&faces_path, limits)?, limits)?;
-    let owner = mesh::parse_labels(&lexer::load(&owner_path, limits)?, "owner cells", limits)?;
-    let neighbour = mesh::parse_labels(&lexer::load(&neighbour_path, limits)?, "neighbour cells", limits)?;
-    let boundary = mesh::parse_boundary(&lexer::load(&boundary_path, limits)?, limits)?;
+    let ledger = limits.budget.reservation();
+    let l = &ledger;
+    let points = mesh::parse_points(&lexer::load(&points_path, limits)?, limits, l)?;
+    let (offsets, face_points) = mesh::parse_faces(&lexer::load(&faces_path, limits)?, limits, l)?;
+    // One owner per face, at most one neighbour per face: a longer claim is refused before the
+    // list is allocated.
     let n_faces = offsets.len().saturating_sub(1);
+    let most = Some(n_faces as u64);
+    let owner = mesh::parse_labels(&lexer::load(&owner_path, limits)?, "owner cells", most, limits, l)?;
+    let neighbour = mesh::parse_labels(
+        &lexer::load(&neighbour_path, limits)?,
+        "neighbour cells",
+        most,
+        limits,
+        l,
+    )?;
+    let boundary = mesh::parse_boundary(&lexer::load(&boundary_path, limits)?, limits, l)?;
     if let Some((i, &p)) = face_points
         .iter()
         .enumerate()
@@ -188,6 +210,20 @@ pub fn read_mesh(
             surface: i as u32,
         });
     }
+    let what = format!("the mesh of {n_cells} cells and {n_faces} faces (cell centres, volumes and faces)");
+    limits.grow(
+        &ledger,
+        &dir,
+        Place::File,
+        n_cells * POLY_BYTES_PER_CELL + n_faces as u64 * POLY_BYTES_PER_FACE,
+        &what,
+    )?;
+    let scratch = limits.reserve(
+        &dir,
+        Place::File,
+        n_faces as u64 * POLY_SCRATCH_PER_FACE,
+        &format!("building {what}"),
+    )?;
     let mut poly =
         PolyMesh::new(points, offsets, face_points, owner, neighbour, patches, surfaces).map_err(|source| {
             InputError::Mesh {
@@ -195,6 +231,7 @@ pub fn read_mesh(
                 source,
             }
         })?;
+    drop(scratch);
     for (name, class) in overrides {
         if poly.set_patch_class(name, *class).is_err() {
             let names: Vec<&str> = boundary.iter().map(|b| b.name.as_str()).collect();
@@ -207,6 +244,7 @@ pub fn read_mesh(
             });
         }
     }
+    ledger.keep();
     Ok((poly, warnings))
 }
 
@@ -233,13 +271,30 @@ struct FoamSource {
     /// Per frame: the files to read (one, or density then mass fraction).
     frames: Vec<Vec<PathBuf>>,
     n_cells: usize,
+    n_faces: usize,
     limits: Limits,
 }
 
 impl FoamSource {
     fn read_scalar(&self, path: &Path) -> Result<Vec<f32>, InputError> {
-        let src = lexer::load(path, &self.limits)?;
-        let f = field::parse_internal_field(&src, self.n_cells, 1, &self.limits)?;
+        let items = (self.n_cells + self.n_faces) as u64;
+        let known = (
+            FIELD_BYTES_PER_ITEM.saturating_mul(items).saturating_add(1 << 20),
+            format!(
+                "a field of the mesh's {} cells and {} faces ({FIELD_BYTES_PER_ITEM} bytes each, plus 1 MiB)",
+                self.n_cells, self.n_faces
+            ),
+        );
+        let src = lexer::load_capped(path, &self.limits, Some(known))?;
+        let ledger = self.limits.budget.reservation();
+        let f = field::parse_internal_field(&src, self.n_cells, 1, &self.limits, &ledger)?;
+        self.limits.grow(
+            &ledger,
+            path,
+            Place::File,
+            4 * f.values.len() as u64,
+            &format!("the {} values in single precision", f.values.len()),
+        )?;
         let mut out = Vec::with_capacity(f.values.len());
         for (i, &v) in f.values.iter().enumerate() {
             let x = v as f32;
@@ -285,6 +340,7 @@ pub fn open(case_dir: &Path, options: &FoamOptions) -> Result<Case, InputError> 
     };
     let (poly, mut warnings) = read_mesh(case_dir, &options.patch_classes, &options.limits)?;
     let n_cells = poly.cell_count();
+    let n_faces = poly.face_count();
     let times = time_dirs(case_dir)?;
     let mut sources: Vec<Box<dyn FrameReader>> = Vec::new();
     for want in options.wanted() {
@@ -349,7 +405,8 @@ pub fn open(case_dir: &Path, options: &FoamOptions) -> Result<Case, InputError> 
             },
             frames,
             n_cells,
-            limits: options.limits,
+            n_faces,
+            limits: options.limits.clone(),
         }));
     }
     Ok(Case {

@@ -3,11 +3,12 @@
 //! and 5.1 OFFSETS/CONNECTIVITY), POLYDATA polygons; CELL_DATA and POINT_DATA as SCALARS,
 //! VECTORS, NORMALS, TENSORS and FIELD arrays; a dataset-level FIELD (TimeValue) anywhere.
 //!
-//! Invariant: every count is checked against the limits and the bytes left before anything is
-//! allocated; errors give the byte offset for binary files and the line for ASCII ones.
+//! Invariant: every count is checked against the limits and the bytes left, and what it asks
+//! for charged to the caller's budget reservation, before anything is allocated; errors give the
+//! byte offset for binary files and the line for ASCII ones.
 //! Values are converted to f64 as stored (no units are implied by the format).
 use super::data::{Array, DataSet, Geometry};
-use crate::{InputError, Limits, Place};
+use crate::{InputError, Limits, Place, Reservation};
 use std::path::Path;
 
 struct Cur<'a> {
@@ -15,7 +16,8 @@ struct Cur<'a> {
     d: &'a [u8],
     pos: usize,
     binary: bool,
-    limits: Limits,
+    limits: &'a Limits,
+    ledger: &'a Reservation,
 }
 
 /// Element width and decoder of a legacy data type name.
@@ -110,6 +112,11 @@ impl<'a> Cur<'a> {
         }
         std::str::from_utf8(l).unwrap_or("").trim_end_matches('\r')
     }
+    /// Charges `bytes` for `what` to the budget, before they are allocated.
+    fn reserve(&self, bytes: u64, what: &str) -> Result<(), InputError> {
+        self.limits
+            .grow(self.ledger, self.path, self.place(self.pos), bytes, what)
+    }
     /// Checks `n` items of at least `min` bytes each against what is left and `limit`.
     fn check(&self, n: u64, min: u64, limit: u64, what: &str) -> Result<usize, InputError> {
         let left = (self.d.len() - self.pos.min(self.d.len())) as u64;
@@ -134,6 +141,7 @@ impl<'a> Cur<'a> {
                 self.pos += 1;
             }
             let n = self.check(n, w as u64, self.limits.max_values, &format!("values of {what}"))?;
+            self.reserve(8 * n as u64, &format!("{n} values of {what}"))?;
             let len = n * w;
             let end = self
                 .pos
@@ -149,6 +157,7 @@ impl<'a> Cur<'a> {
             Ok(out)
         } else {
             let n = self.check(n, 2, self.limits.max_values, &format!("values of {what}"))?;
+            self.reserve(8 * n as u64, &format!("{n} values of {what}"))?;
             let mut out = Vec::with_capacity(n);
             for i in 0..n {
                 out.push(self.number(&format!("value {i} of {n} of {what}"))?);
@@ -166,6 +175,7 @@ impl<'a> Cur<'a> {
     fn ids(&mut self, n: u64, t: &str, what: &str) -> Result<Vec<u64>, InputError> {
         let at = self.pos;
         let v = self.values(n, t, what)?;
+        self.reserve(8 * v.len() as u64, &format!("{} ids of {what}", v.len()))?;
         v.into_iter()
             .map(|x| {
                 if x >= 0.0 && x.fract() == 0.0 && x < 9.0e15 {
@@ -181,6 +191,7 @@ impl<'a> Cur<'a> {
         let t = self.need("the point data type")?;
         let n3 = self.check(n, 3, self.limits.max_mesh_items, "points")? as u64 * 3;
         let v = self.values(n3, t, what)?;
+        self.reserve(8 * n3, &format!("{n} points"))?;
         Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
     }
 }
@@ -240,13 +251,14 @@ impl Sections {
 }
 
 /// Parses a legacy VTK file from its bytes.
-pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputError> {
+pub fn parse(path: &Path, d: &[u8], limits: &Limits, ledger: &Reservation) -> Result<DataSet, InputError> {
     let mut c = Cur {
         path,
         d,
         pos: 0,
         binary: false,
-        limits: *limits,
+        limits,
+        ledger,
     };
     let header = read_header(&mut c)?;
     let mut s = Sections::new();
@@ -399,6 +411,10 @@ fn read_cells(c: &mut Cur<'_>, at: usize) -> Result<CellList, InputError> {
     let size = c.count("the cell list size")?;
     let n = c.check(n, 4, c.limits.max_mesh_items, "cells")?;
     let list = c.ids(size, "int", "the cell list")?;
+    c.reserve(
+        8 * (n as u64 + 1 + list.len() as u64),
+        &format!("the offsets and connectivity of {n} cells"),
+    )?;
     // Split the n-prefixed records.
     let mut offsets = Vec::with_capacity(n + 1);
     let mut conn = Vec::with_capacity(list.len().saturating_sub(n));
@@ -436,6 +452,7 @@ fn read_polygons(c: &mut Cur<'_>, at: usize) -> Result<Vec<Vec<u64>>, InputError
     let size = c.count("the polygon list size")?;
     let n = c.check(n, 4, c.limits.max_mesh_items, "polygons")?;
     let list = c.ids(size, "int", "the polygon list")?;
+    c.reserve(24 * n as u64 + 8 * list.len() as u64, &format!("{n} polygons"))?;
     let mut out = Vec::with_capacity(n);
     let mut i = 0usize;
     for p in 0..n {
@@ -641,6 +658,10 @@ fn split_polyhedra(
     offsets: &[usize],
     conn: &[u64],
 ) -> Result<(CellList, Vec<Vec<u64>>), InputError> {
+    c.reserve(
+        32 * types.len() as u64 + 16 * conn.len() as u64,
+        &format!("the face streams of {} cells", types.len()),
+    )?;
     let mut faces = vec![Vec::new(); types.len()];
     let mut new_conn = Vec::with_capacity(conn.len());
     let mut new_off = Vec::with_capacity(offsets.len());

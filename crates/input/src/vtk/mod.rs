@@ -12,7 +12,13 @@
 //! foamToVTK writes them), which name the patches (class wall unless the options say). Point
 //! data on a polyhedral mesh is averaged to cells (with a warning). Units: as in the file
 //! (m, kg/m³, kg/kg, 1/m), times in s.
-use crate::{Case, FrameReader, InputError, Limits, Place, SourceInfo, SourceKind};
+//!
+//! Memory: a file's bytes and every array parsed from it are charged to the run's budget
+//! ([`Limits::budget`]) before they are allocated (compressed arrays at their inflated size,
+//! before inflating); the domain is charged before it is built and stays charged for the run
+//! (rectilinear: 4 bytes per cell; polyhedral: an estimate per cell and point, see
+//! [`POLY_BYTES_PER_CELL`]).
+use crate::{Case, FrameReader, InputError, Limits, Place, Reservation, SourceInfo, SourceKind};
 use sightline_field::{Domain, Location, MultiMesh, PolyMesh, RectGrid, SmokeFrame, SurfaceClass};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -27,7 +33,14 @@ pub use data::{Array, DataSet, Geometry};
 /// What to read from VTK files: the shared [`crate::FieldOptions`].
 pub type VtkOptions = crate::FieldOptions;
 
-fn read_bytes(path: &Path, limits: &Limits) -> Result<Vec<u8>, InputError> {
+/// Estimated bytes per cell of a polyhedral mesh built from VTK cells: kept (faces, owners,
+/// neighbours, cell faces, centres, volumes) and while building (each cell's faces, oriented
+/// copies, the face table).
+pub const POLY_BYTES_PER_CELL: u64 = 180;
+const POLY_SCRATCH_PER_CELL: u64 = 600;
+
+/// A file's bytes, charged to the budget (the charge lasts as long as the returned reservation).
+fn read_bytes(path: &Path, limits: &Limits) -> Result<(Vec<u8>, Reservation), InputError> {
     let meta = std::fs::metadata(path).map_err(|e| InputError::io(path, e))?;
     let cap = limits
         .max_values
@@ -42,35 +55,54 @@ fn read_bytes(path: &Path, limits: &Limits) -> Result<Vec<u8>, InputError> {
             limit: cap,
         });
     }
-    std::fs::read(path).map_err(|e| InputError::io(path, e))
+    let charge = limits.reserve(
+        path,
+        Place::File,
+        meta.len(),
+        &format!("reading the file ({} bytes)", meta.len()),
+    )?;
+    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
+    Ok((bytes, charge))
 }
 
 /// Parses one VTK file (legacy or XML, by its first bytes) from bytes; entry point for tests
 /// and fuzzing.
+/// The arrays are charged to the budget of `limits` while parsing only.
 pub fn parse_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Result<DataSet, InputError> {
+    parse_bytes_in(path, bytes, limits, &limits.budget.reservation())
+}
+
+/// [`parse_bytes`], the arrays charged to `ledger`.
+fn parse_bytes_in(path: &Path, bytes: &[u8], limits: &Limits, ledger: &Reservation) -> Result<DataSet, InputError> {
     let start = bytes.iter().position(|c| !c.is_ascii_whitespace()).unwrap_or(0);
     if bytes[start..].starts_with(b"<") {
-        xml::parse(path, bytes, limits)
+        xml::parse(path, bytes, limits, ledger)
     } else {
-        legacy::parse(path, bytes, limits)
+        legacy::parse(path, bytes, limits, ledger)
     }
 }
 
 /// Parses one VTK file. A `.vtm` multiblock file stands for its volume data set (the one
 /// named `internal`, else the first `.vtu`/`.vts`/`.vtr`/`.vti`), with the multiblock's time.
+/// Its arrays are charged to the budget of `limits` while parsing only.
 pub fn parse_file(path: &Path, limits: &Limits) -> Result<DataSet, InputError> {
-    let bytes = read_bytes(path, limits)?;
+    parse_file_in(path, limits, &limits.budget.reservation())
+}
+
+/// [`parse_file`], the arrays charged to `ledger` (the file's bytes only while parsing).
+fn parse_file_in(path: &Path, limits: &Limits, ledger: &Reservation) -> Result<DataSet, InputError> {
+    let (bytes, _charge) = read_bytes(path, limits)?;
     if xml::is_multiblock(&bytes) {
         let (internal, _, time) = resolve_multiblock(path, &bytes, limits)?;
-        let mut ds = parse_file_plain(&internal, limits)?;
+        let mut ds = parse_file_plain(&internal, limits, ledger)?;
         ds.time = ds.time.or(time);
         return Ok(ds);
     }
-    parse_bytes(path, &bytes, limits)
+    parse_bytes_in(path, &bytes, limits, ledger)
 }
 
-fn parse_file_plain(path: &Path, limits: &Limits) -> Result<DataSet, InputError> {
-    let bytes = read_bytes(path, limits)?;
+fn parse_file_plain(path: &Path, limits: &Limits, ledger: &Reservation) -> Result<DataSet, InputError> {
+    let (bytes, _charge) = read_bytes(path, limits)?;
     if xml::is_multiblock(&bytes) {
         return Err(InputError::Unsupported {
             path: path.into(),
@@ -78,7 +110,7 @@ fn parse_file_plain(path: &Path, limits: &Limits) -> Result<DataSet, InputError>
             message: "a multiblock file inside a multiblock file".into(),
         });
     }
-    parse_bytes(path, &bytes, limits)
+    parse_bytes_in(path, &bytes, limits, ledger)
 }
 
 /// The volume data set of a multiblock file, its `.vtp` patch files (named by their data
@@ -129,7 +161,7 @@ pub fn series(path: &Path, limits: &Limits) -> Result<Vec<(Option<f64>, PathBuf)
         .unwrap_or_default();
     let dir = path.parent().unwrap_or(Path::new("."));
     let entries: Vec<(Option<f64>, String, Place)> = if name.ends_with(".series") {
-        let bytes = read_bytes(path, limits)?;
+        let (bytes, _charge) = read_bytes(path, limits)?;
         let v: serde_json::Value = serde_json::from_slice(&bytes)
             .map_err(|e| InputError::malformed(path, Place::Line(e.line()), format!("not valid JSON: {e}")))?;
         let files = v.get("files").and_then(|f| f.as_array()).ok_or_else(|| {
@@ -148,7 +180,7 @@ pub fn series(path: &Path, limits: &Limits) -> Result<Vec<(Option<f64>, PathBuf)
         }
         out
     } else if name.ends_with(".pvd") {
-        let bytes = read_bytes(path, limits)?;
+        let (bytes, _charge) = read_bytes(path, limits)?;
         xml::pvd(path, &bytes)?
     } else {
         return Ok(vec![(None, path.to_path_buf())]);
@@ -228,7 +260,8 @@ struct CellPoints {
 /// Points, cell offsets, connectivity, cell types and polyhedron face streams.
 type Cells<'a> = (Vec<[f64; 3]>, Vec<usize>, Vec<u64>, Vec<u8>, &'a [Vec<u64>]);
 
-/// Builds the domain of a data set; returns it with the cell point lists (polyhedral only).
+/// Builds the domain of a data set, charging it to the budget for the run; returns it with the
+/// cell point lists (polyhedral only).
 fn build_domain(
     ds: &DataSet,
     path: &Path,
@@ -236,8 +269,10 @@ fn build_domain(
     warnings: &mut Vec<String>,
 ) -> Result<(Domain, Option<CellPoints>), InputError> {
     let mesh_err = |m: String| InputError::malformed(path, Place::File, m);
+    let limits = &options.limits;
     let (points, offsets, conn, types, streams): Cells<'_> = match &ds.geometry {
         Geometry::Image { dims, origin, spacing } => {
+            charge_rect(path, *dims, limits)?;
             let ax = |a: usize| {
                 (0..dims[a])
                     .map(|i| origin[a] + spacing[a] * i as f64)
@@ -245,8 +280,14 @@ fn build_domain(
             };
             return rect_domain(path, [ax(0), ax(1), ax(2)]).map(|d| (d, None));
         }
-        Geometry::Rectilinear { coords } => return rect_domain(path, coords.clone()).map(|d| (d, None)),
+        Geometry::Rectilinear { coords } => {
+            charge_rect(path, [coords[0].len(), coords[1].len(), coords[2].len()], limits)?;
+            return rect_domain(path, coords.clone()).map(|d| (d, None));
+        }
         Geometry::Structured { dims, points } => {
+            let n = ds.geometry.cell_count() as u64;
+            // 8 point ids per hexahedron, twice (the cells and their concatenation), offsets.
+            let _scratch = limits.reserve(path, Place::File, n * 140, &format!("the {n} hexahedra of the grid"))?;
             let hexes = cells::structured_hexes(*dims);
             let offsets = (0..=hexes.len()).map(|i| 8 * i).collect();
             let n = hexes.len();
@@ -273,6 +314,20 @@ fn build_domain(
             })
         }
     };
+    let n_cells = types.len() as u64;
+    let what = format!("the mesh of {n_cells} cells and {} points", points.len());
+    let kept = limits.reserve(
+        path,
+        Place::File,
+        n_cells * POLY_BYTES_PER_CELL + 48 * points.len() as u64,
+        &what,
+    )?;
+    let _scratch = limits.reserve(
+        path,
+        Place::File,
+        n_cells * POLY_SCRATCH_PER_CELL,
+        &format!("building {what}"),
+    )?;
     let mut faces_of_cells = Vec::with_capacity(types.len());
     for (c, &t) in types.iter().enumerate() {
         let pts = conn.get(offsets[c]..offsets[c + 1]).unwrap_or(&[]);
@@ -356,7 +411,40 @@ fn build_domain(
         }
     }
     apply_classes(&mut mesh, &options.patch_classes)?;
+    kept.keep();
     Ok((Domain::Polyhedral(mesh), Some(CellPoints { offsets, conn })))
+}
+
+/// Every array must hold one tuple per point or cell that the geometry claims. Checked before
+/// the domain is built, so a header claiming a huge grid beside small arrays fails here
+/// without the grid being allocated.
+fn check_array_counts(ds: &DataSet, path: &Path) -> Result<(), InputError> {
+    let product = |d: &[usize]| d.iter().fold(1u64, |a, &n| a.saturating_mul(n as u64));
+    let (points, cells) = match &ds.geometry {
+        Geometry::Image { dims, .. } | Geometry::Structured { dims, .. } => {
+            (product(dims), ds.geometry.cell_count() as u64)
+        }
+        Geometry::Rectilinear { coords } => (
+            product(&[coords[0].len(), coords[1].len(), coords[2].len()]),
+            ds.geometry.cell_count() as u64,
+        ),
+        Geometry::Unstructured { points, types, .. } => (points.len() as u64, types.len() as u64),
+        Geometry::Poly { .. } => return Ok(()),
+    };
+    for (list, n, what) in [(&ds.point_data, points, "points"), (&ds.cell_data, cells, "cells")] {
+        if let Some(a) = list.iter().find(|a| a.tuples() as u64 != n) {
+            return Err(InputError::malformed(
+                path,
+                Place::File,
+                format!(
+                    "array '{}' has {} tuples but the grid has {n} {what}: the file's grid and its data disagree",
+                    a.name,
+                    a.tuples()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn apply_classes(mesh: &mut PolyMesh, overrides: &[(String, SurfaceClass)]) -> Result<(), InputError> {
@@ -371,6 +459,28 @@ fn apply_classes(mesh: &mut PolyMesh, overrides: &[(String, SurfaceClass)]) -> R
             });
         }
     }
+    Ok(())
+}
+
+/// Charges a rectilinear domain of `dims` points per axis for the run (4 bytes per cell, 8 per
+/// coordinate), before it is built.
+fn charge_rect(path: &Path, dims: [usize; 3], limits: &Limits) -> Result<(), InputError> {
+    let cells = dims
+        .iter()
+        .fold(1u64, |a, &n| a.saturating_mul(n.saturating_sub(1).max(1) as u64));
+    let coords: u64 = dims.iter().map(|&n| n as u64).sum();
+    let what = format!(
+        "the grid of {} x {} x {} points ({cells} cells)",
+        dims[0], dims[1], dims[2]
+    );
+    limits
+        .reserve(
+            path,
+            Place::File,
+            cells.saturating_mul(4).saturating_add(8 * coords),
+            &what,
+        )?
+        .keep();
     Ok(())
 }
 
@@ -475,7 +585,19 @@ impl FrameReader for VtkSource {
             .files
             .get(index)
             .ok_or_else(|| InputError::no_frame(&self.info.label, index, self.files.len()))?;
-        let ds = parse_file(path, &self.limits)?;
+        let ledger = self.limits.budget.reservation();
+        let ds = parse_file_in(path, &self.limits, &ledger)?;
+        self.limits.grow(
+            &ledger,
+            path,
+            Place::File,
+            4 * (self.arrays.len() * self.n_samples) as u64,
+            &format!(
+                "frame {index} ({} arrays of {} samples in single precision)",
+                self.arrays.len(),
+                self.n_samples
+            ),
+        )?;
         let arrays = self
             .arrays
             .iter()
@@ -491,7 +613,9 @@ impl FrameReader for VtkSource {
 pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
     let list = series(path, &options.limits)?;
     let first = &list[0].1;
-    let ds = parse_file(first, &options.limits)?;
+    let ds_charge = options.limits.budget.reservation();
+    let ds = parse_file_in(first, &options.limits, &ds_charge)?;
+    check_array_counts(&ds, first)?;
     let mut warnings = Vec::new();
     let (domain, cell_points) = build_domain(&ds, first, options, &mut warnings)?;
     let cell_points = cell_points.map(Arc::new);
@@ -574,7 +698,7 @@ pub fn open(path: &Path, options: &VtkOptions) -> Result<Case, InputError> {
             } else {
                 None
             },
-            limits: options.limits,
+            limits: options.limits.clone(),
         }));
     }
     Ok(Case {

@@ -5,10 +5,12 @@
 //!
 //! Invariant: a small tag scanner (no general XML parser: the appended section is raw bytes)
 //! reads elements up to `<AppendedData`; every size a header gives is checked against the bytes
-//! present and the limits before allocation. Errors name the file and the byte offset.
+//! present and the limits, and what it asks for (inflated bytes included, before inflating)
+//! charged to the caller's budget reservation, before allocation. Errors name the file and the
+//! byte offset.
 //! Values converted to f64 as stored.
 use super::data::{Array, DataSet, Geometry};
-use crate::{InputError, Limits, Place};
+use crate::{InputError, Limits, Place, Reservation};
 use std::io::Read;
 use std::path::Path;
 
@@ -261,10 +263,26 @@ struct Ctx<'a> {
     big: bool,
     hw: usize,
     zlib: bool,
-    limits: Limits,
+    limits: &'a Limits,
+    ledger: &'a Reservation,
 }
 
+/// Values of an ASCII array charged at a time.
+const ASCII_STEP: usize = 4096;
+
 impl Ctx<'_> {
+    /// Charges `bytes` for `what` (at byte `at`) to the budget, before they are allocated.
+    fn reserve(&self, at: usize, bytes: u64, what: &str) -> Result<(), InputError> {
+        self.limits
+            .grow(self.ledger, self.doc.path, Place::Offset(at as u64), bytes, what)
+    }
+
+    /// [`ids`], charged.
+    fn ids(&self, at: usize, a: &Array, what: &str) -> Result<Vec<u64>, InputError> {
+        self.reserve(at, 8 * a.values.len() as u64, &format!("{} {what}", a.values.len()))?;
+        ids(self.doc.path, at, a, what)
+    }
+
     fn uint(&self, b: &[u8]) -> u64 {
         if self.hw == 4 {
             decode("UInt32", b, self.big) as u64
@@ -299,6 +317,7 @@ impl Ctx<'_> {
                     limit: cap,
                 });
             }
+            self.reserve(at, n, &format!("a data array of {n} bytes"))?;
             return take(hw, n as usize);
         }
         let h = take(0, 3 * hw)?;
@@ -328,6 +347,12 @@ impl Ctx<'_> {
                 limit: cap,
             });
         }
+        // Everything the blocks will take, inflated, before any is read or inflated.
+        self.reserve(
+            at,
+            total.saturating_add(16 * nb),
+            &format!("a compressed array of {nb} blocks inflating to {total} bytes"),
+        )?;
         let sizes_b = take(3 * hw, nb as usize * hw)?;
         let sizes: Vec<u64> = sizes_b.chunks_exact(hw).map(|c| self.uint(c)).collect();
         let ctotal = sizes
@@ -341,6 +366,7 @@ impl Ctx<'_> {
                 format!("compressed block sizes add up to {ctotal} bytes"),
             ));
         }
+        self.reserve(at, ctotal, &format!("{ctotal} compressed bytes"))?;
         let comp = take(3 * hw + nb as usize * hw, ctotal as usize)?;
         // Grow as the blocks inflate: the header's total is not trusted with an up-front allocation.
         let mut out = Vec::with_capacity((total as usize).min(ctotal.saturating_mul(4) as usize));
@@ -396,6 +422,11 @@ impl Ctx<'_> {
                 } else {
                     self.appended_bytes(el, &name)?
                 };
+                self.reserve(
+                    el.at,
+                    8 * (bytes.len() / w) as u64,
+                    &format!("array '{name}' ({} values)", bytes.len() / w),
+                )?;
                 if bytes.len() % w != 0 {
                     return Err(err(
                         path,
@@ -445,6 +476,9 @@ impl Ctx<'_> {
                     limit: self.limits.max_values,
                 });
             }
+            if v.len() % ASCII_STEP == 0 {
+                self.reserve(el.at, 8 * ASCII_STEP as u64, &format!("array '{name}' (ascii)"))?;
+            }
             v.push(
                 tok.parse::<f64>()
                     .map_err(|_| err(path, el.body.0, format!("array '{name}': '{tok}' is not a number")))?,
@@ -456,6 +490,12 @@ impl Ctx<'_> {
     /// The raw bytes of a `binary` (inline base64) DataArray.
     fn inline_bytes(&self, el: &Elem<'_>, name: &str) -> Result<Vec<u8>, InputError> {
         let path = self.doc.path;
+        let body = el.body.1.saturating_sub(el.body.0) as u64;
+        self.reserve(
+            el.body.0,
+            body / 4 * 3 + 3,
+            &format!("array '{name}' (base64, {body} bytes)"),
+        )?;
         let all = b64(path, self.doc.d, el.body.0, None)?;
         let mut take = |off: usize, n: usize| -> Result<Vec<u8>, InputError> {
             off.checked_add(n)
@@ -499,9 +539,21 @@ impl Ctx<'_> {
         if is_b64 {
             // Decode as much as needed, group by group.
             let mut cache: Vec<u8> = Vec::new();
+            let mut charged = 0usize;
             let mut take = |o: usize, n: usize| -> Result<Vec<u8>, InputError> {
                 let end = o.checked_add(n).ok_or_else(|| err(path, base, "size overflow"))?;
                 if cache.len() < end {
+                    // Base64 yields at most 3 bytes per 4 left in the file.
+                    let most = (d.len() - base) / 4 * 3 + 3;
+                    let end_ = end.min(most);
+                    if end_ > charged {
+                        self.reserve(
+                            base,
+                            (end_ - charged) as u64,
+                            &format!("array '{name}' (appended base64)"),
+                        )?;
+                        charged = end_;
+                    }
                     cache = b64(path, d, base, Some(end))?;
                 }
                 cache.get(o..end).map(|s| s.to_vec()).ok_or_else(|| {
@@ -571,14 +623,14 @@ fn ids(path: &Path, at: usize, a: &Array, what: &str) -> Result<Vec<u64>, InputE
 }
 
 /// Parses an XML VTK data file.
-pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputError> {
+pub fn parse(path: &Path, d: &[u8], limits: &Limits, ledger: &Reservation) -> Result<DataSet, InputError> {
     let doc = scan(path, d)?;
     let root = doc
         .elems
         .iter()
         .position(|e| e.name == "VTKFile")
         .ok_or_else(|| err(path, 0, "no <VTKFile> element"))?;
-    let (kind, ctx) = context(doc, root, limits)?;
+    let (kind, ctx) = context(doc, root, limits, ledger)?;
     let ds = ctx
         .child(root, &kind)
         .ok_or_else(|| err(path, 0, format!("no <{kind}> element inside <VTKFile>")))?;
@@ -609,7 +661,12 @@ pub fn parse(path: &Path, d: &[u8], limits: &Limits) -> Result<DataSet, InputErr
 }
 
 /// The `<VTKFile>` attributes: data set type, byte order, header type and compressor.
-fn context<'a>(doc: Doc<'a>, root: usize, limits: &Limits) -> Result<(String, Ctx<'a>), InputError> {
+fn context<'a>(
+    doc: Doc<'a>,
+    root: usize,
+    limits: &'a Limits,
+    ledger: &'a Reservation,
+) -> Result<(String, Ctx<'a>), InputError> {
     let path = doc.path;
     let r = &doc.elems[root];
     let kind = r.attr("type").unwrap_or("").to_string();
@@ -631,7 +688,8 @@ fn context<'a>(doc: Doc<'a>, root: usize, limits: &Limits) -> Result<(String, Ct
         big,
         hw,
         zlib,
-        limits: *limits,
+        limits,
+        ledger,
     };
     Ok((kind, ctx))
 }
@@ -740,6 +798,7 @@ impl Ctx<'_> {
         if a.comps != 3 {
             return Err(err(path, self.doc.elems[p].at, "points need 3 components"));
         }
+        self.reserve(self.doc.elems[p].at, 8 * a.values.len() as u64, "the points")?;
         Ok(a.values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
     }
 
@@ -773,6 +832,26 @@ impl Ctx<'_> {
             });
         }
         Ok(dims)
+    }
+
+    /// A count attribute of element `e` (`NumberOfPoints`, `NumberOfCells`), checked against
+    /// the limits before any array is read; `None` when absent.
+    fn count_attr(&self, e: usize, key: &str) -> Result<Option<u64>, InputError> {
+        let el = &self.doc.elems[e];
+        let Some(v) = el.attr(key) else { return Ok(None) };
+        let n: u64 = v
+            .trim()
+            .parse()
+            .map_err(|_| err(self.doc.path, el.at, format!("{key} '{v}' is not a count")))?;
+        if n > self.limits.max_mesh_items {
+            return Err(InputError::Limit {
+                path: self.doc.path.into(),
+                place: Place::Offset(el.at as u64),
+                message: format!("{key}=\"{n}\""),
+                limit: self.limits.max_mesh_items,
+            });
+        }
+        Ok(Some(n))
     }
 
     /// ImageData: WholeExtent, Origin and Spacing of the data set element `ds`.
@@ -838,34 +917,45 @@ impl Ctx<'_> {
     fn unstructured(&self, piece: usize) -> Result<Geometry, InputError> {
         let path = self.doc.path;
         let pat = self.doc.elems[piece].at;
+        let n_points = self.count_attr(piece, "NumberOfPoints")?;
+        let n_cells = self.count_attr(piece, "NumberOfCells")?;
         let points = self.points(piece)?;
+        if n_points.is_some_and(|n| n != points.len() as u64) {
+            return Err(err(
+                path,
+                pat,
+                format!(
+                    "NumberOfPoints is {} but <Points> holds {} points",
+                    n_points.unwrap_or(0),
+                    points.len()
+                ),
+            ));
+        }
         let c = self
             .child(piece, "Cells")
             .ok_or_else(|| err(path, pat, "the piece has no <Cells>"))?;
         let cat = self.doc.elems[c].at;
         let arrays = self.arrays(Some(c))?;
         let get = |n: &str| named(&arrays, n);
-        let conn = ids(
-            path,
+        let conn = self.ids(
             cat,
             get("connectivity").ok_or_else(|| err(path, cat, "no connectivity array"))?,
             "connectivity",
         )?;
-        let offs = ids(
-            path,
+        let offs = self.ids(
             cat,
             get("offsets").ok_or_else(|| err(path, cat, "no offsets array"))?,
             "offsets",
         )?;
-        let types: Vec<u8> = ids(
-            path,
-            cat,
-            get("types").ok_or_else(|| err(path, cat, "no types array"))?,
-            "types",
-        )?
-        .into_iter()
-        .map(|t| t.min(255) as u8)
-        .collect();
+        let types: Vec<u8> = self
+            .ids(
+                cat,
+                get("types").ok_or_else(|| err(path, cat, "no types array"))?,
+                "types",
+            )?
+            .into_iter()
+            .map(|t| t.min(255) as u8)
+            .collect();
         if offs.len() != types.len() {
             return Err(err(
                 path,
@@ -873,9 +963,31 @@ impl Ctx<'_> {
                 format!("{} offsets for {} cell types", offs.len(), types.len()),
             ));
         }
+        self.reserve(
+            cat,
+            8 * (offs.len() as u64 + 1) + types.len() as u64,
+            "the cell offsets and types",
+        )?;
+        if n_cells.is_some_and(|n| n != types.len() as u64) {
+            return Err(err(
+                path,
+                pat,
+                format!(
+                    "NumberOfCells is {} but <Cells> holds {} cell types",
+                    n_cells.unwrap_or(0),
+                    types.len()
+                ),
+            ));
+        }
         let offsets = cell_offsets(path, cat, &offs, conn.len())?;
         let mut faces = Vec::new();
         if types.contains(&42) {
+            let n_faces = named(&arrays, "faces").map_or(0, |a| a.values.len() as u64);
+            self.reserve(
+                cat,
+                32 * (types.len() as u64) + 24 * n_faces,
+                &format!("the face streams of {} cells", types.len()),
+            )?;
             faces = polyhedron_faces(path, cat, &arrays, &types)?;
         }
         Ok(Geometry::Unstructured {
@@ -896,17 +1008,20 @@ impl Ctx<'_> {
             let at = self.doc.elems[pe].at;
             let arrays = self.arrays(Some(pe))?;
             let get = |n: &str| named(&arrays, n);
-            let conn = ids(
-                path,
+            let conn = self.ids(
                 at,
                 get("connectivity").ok_or_else(|| err(path, at, "no connectivity array"))?,
                 "connectivity",
             )?;
-            let offs = ids(
-                path,
+            let offs = self.ids(
                 at,
                 get("offsets").ok_or_else(|| err(path, at, "no offsets array"))?,
                 "offsets",
+            )?;
+            self.reserve(
+                at,
+                24 * offs.len() as u64 + 8 * conn.len() as u64,
+                &format!("{} polygons", offs.len()),
             )?;
             let mut start = 0usize;
             for &o in &offs {
@@ -1004,12 +1119,14 @@ pub fn multiblock(path: &Path, d: &[u8], limits: &Limits) -> Result<(Vec<BlockEn
             });
         }
         if e.name == "DataArray" && e.attr("Name") == Some("TimeValue") {
+            let ledger = limits.budget.reservation();
             let ctx = Ctx {
                 doc: scan(path, d)?,
                 big: false,
                 hw: 4,
                 zlib: false,
-                limits: *limits,
+                limits,
+                ledger: &ledger,
             };
             if e.attr("format").unwrap_or("ascii") == "ascii" {
                 time = ctx.array(i)?.values.first().copied();
