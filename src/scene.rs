@@ -8,10 +8,10 @@ use crate::error::SceneError;
 use serde::Deserialize;
 use sightline_field::SurfaceClass;
 use sightline_job::{
-    Animation, DataSpec, FieldNames, FiguresSpec, FrameSpec, JobError, Look, MapSpec, OutputSpec, Plan, SourceChoice,
-    TargetSpec,
+    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, JobError, Look, MapSpec, OutputSpec, Plan,
+    SourceChoice, TargetSpec,
 };
-use sightline_render::camera::{Aim, Camera, CameraError, Viewport};
+use sightline_render::camera::Camera;
 use sightline_render::compose::{Palette, Rgb};
 use sightline_render::optics::{Optics, Preset};
 use sightline_render::traverse::Method;
@@ -420,47 +420,21 @@ fn optics(o: &OpticsSection) -> Result<Optics, KeyError> {
     optics.validated().map_err(|e| key_err("optics", e.to_string()))
 }
 
-/// `[camera]`: the eye, where it looks, and the viewport (a plane or a vertical field of view).
+/// `[camera]`: the eye, where it looks, and the viewport ([`CameraSpec::camera`]).
 fn camera(c: &CameraSection) -> Result<Camera, KeyError> {
-    let aim = match (c.look_at, c.direction) {
-        (Some(p), None) => Aim::LookAt(p),
-        (None, Some(d)) => Aim::Direction(d),
-        _ => return Err(key_err("camera", "give exactly one of look_at and direction")),
-    };
-    let viewport =
-        match (
-            c.viewport_distance_m,
-            c.viewport_width_m,
-            c.viewport_height_m,
-            c.vertical_fov_deg,
-        ) {
-            (Some(distance_m), Some(width_m), Some(height_m), None) => Viewport::Plane {
-                distance_m,
-                width_m,
-                height_m,
-            },
-            (None, None, None, Some(degrees)) => Viewport::VerticalFov { degrees },
-            (None, None, None, None) => Viewport::Plane {
-                distance_m: 1.0,
-                width_m: 2.4,
-                height_m: 1.6,
-            },
-            _ => return Err(key_err(
-                "camera",
-                "give viewport_distance_m, viewport_width_m and viewport_height_m together, or vertical_fov_deg alone",
-            )),
-        };
-    Camera::new(c.eye, aim, c.up.unwrap_or([0.0, 0.0, 1.0]), viewport, c.resolution).map_err(|e| {
-        let key = match &e {
-            CameraError::NotFinite("eye") => "camera.eye",
-            CameraError::NotFinite("look_at") | CameraError::NoDirection => "camera.look_at",
-            CameraError::NotFinite("direction") => "camera.direction",
-            CameraError::NotFinite("up") | CameraError::BadUp => "camera.up",
-            CameraError::BadResolution { .. } => "camera.resolution",
-            CameraError::NotFinite(_) | CameraError::BadViewport(_) => "camera viewport",
-        };
-        key_err(key, e.to_string())
-    })
+    CameraSpec {
+        eye: c.eye,
+        look_at: c.look_at,
+        direction: c.direction,
+        up: c.up,
+        viewport_distance_m: c.viewport_distance_m,
+        viewport_width_m: c.viewport_width_m,
+        viewport_height_m: c.viewport_height_m,
+        vertical_fov_deg: c.vertical_fov_deg,
+        resolution: c.resolution,
+    }
+    .camera()
+    .map_err(|(key, message)| key_err(key, message))
 }
 
 /// `[trace]`: `exact` or `fixed-step` (with an optional step in m).

@@ -4,8 +4,8 @@
 //! typed values of `sightline-render` / `sightline-job`; nothing here computes.
 use crate::errors::setting;
 use pyo3::prelude::*;
-use sightline_job::{FieldNames, FrameSpec, TargetSpec};
-use sightline_render::camera::{Aim, Camera as RCamera, CameraError, Viewport};
+use sightline_job::{CameraSpec, FieldNames, FrameSpec, TargetSpec};
+use sightline_render::camera::{Aim, Camera as RCamera};
 use sightline_render::compose::Rgb;
 use sightline_render::optics::{Optics as ROptics, Preset};
 use sightline_render::traverse::Method;
@@ -58,57 +58,35 @@ impl Camera {
         resolution: (usize, usize),
     ) -> PyResult<Self> {
         // The same conversion, checks and key names as the scene file's `[camera]`.
-        let aim = match (look_at, direction) {
-            (Some(p), None) => Aim::LookAt(arr(p)),
-            (None, Some(d)) => Aim::Direction(arr(d)),
-            _ => return Err(setting("camera", "give exactly one of look_at and direction")),
-        };
-        let viewport = match (
+        let spec = CameraSpec {
+            eye: arr(eye),
+            look_at: look_at.map(arr),
+            direction: direction.map(arr),
+            up: Some(arr(up)),
             viewport_distance_m,
             viewport_width_m,
             viewport_height_m,
             vertical_fov_deg,
-        ) {
-            (Some(distance_m), Some(width_m), Some(height_m), None) => Viewport::Plane {
-                distance_m,
-                width_m,
-                height_m,
-            },
-            (None, None, None, Some(degrees)) => Viewport::VerticalFov { degrees },
-            (None, None, None, None) => Viewport::Plane {
-                distance_m: 1.0,
-                width_m: 2.4,
-                height_m: 1.6,
-            },
-            _ => return Err(setting(
-                "camera",
-                "give viewport_distance_m, viewport_width_m and viewport_height_m together, or vertical_fov_deg alone",
-            )),
+            resolution: [resolution.0, resolution.1],
         };
-        let camera = RCamera::new(arr(eye), aim, arr(up), viewport, [resolution.0, resolution.1]).map_err(|e| {
-            let key = match &e {
-                CameraError::NotFinite("eye") => "camera.eye",
-                CameraError::NotFinite("look_at") | CameraError::NoDirection => "camera.look_at",
-                CameraError::NotFinite("direction") => "camera.direction",
-                CameraError::NotFinite("up") | CameraError::BadUp => "camera.up",
-                CameraError::BadResolution { .. } => "camera.resolution",
-                CameraError::NotFinite(_) | CameraError::BadViewport(_) => "camera viewport",
-            };
-            setting(key, e.to_string())
-        })?;
+        let camera = spec.camera().map_err(|(key, message)| setting(key, message))?;
+        let aim = match (spec.look_at, spec.direction) {
+            (Some(p), _) => Aim::LookAt(p),
+            (_, Some(d)) => Aim::Direction(d),
+            _ => unreachable!("CameraSpec::camera checked that one is given"),
+        };
         let aim_text = match aim {
             Aim::LookAt(p) => format!("look_at={:?}", tup(p)),
             Aim::Direction(d) => format!("direction={:?}", tup(d)),
         };
-        let view_text = match viewport {
-            Viewport::Plane {
-                distance_m,
-                width_m,
-                height_m,
-            } => format!(
-                "viewport_distance_m={distance_m:?}, viewport_width_m={width_m:?}, viewport_height_m={height_m:?}"
+        let view_text = match spec.vertical_fov_deg {
+            Some(degrees) => format!("vertical_fov_deg={degrees:?}"),
+            None => format!(
+                "viewport_distance_m={:?}, viewport_width_m={:?}, viewport_height_m={:?}",
+                spec.viewport_distance_m.unwrap_or(1.0),
+                spec.viewport_width_m.unwrap_or(2.4),
+                spec.viewport_height_m.unwrap_or(1.6)
             ),
-            Viewport::VerticalFov { degrees } => format!("vertical_fov_deg={degrees:?}"),
         };
         let text = format!(
             "Camera(eye={:?}, {aim_text}, up={:?}, {view_text}, resolution={:?})",

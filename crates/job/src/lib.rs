@@ -54,7 +54,8 @@ pub use error::JobError;
 pub use frames::FramePick;
 pub use job::{CameraView, Job};
 pub use plan::{
-    Animation, DataSpec, FieldNames, FiguresSpec, FrameSpec, Look, OutputSpec, Plan, SourceChoice, TargetSpec,
+    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, Look, OutputSpec, Plan, SourceChoice,
+    TargetSpec,
 };
 pub use report::RunReport;
 pub use result::{FrameImages, FrameResult};

@@ -97,6 +97,75 @@ impl Default for FieldNames {
     }
 }
 
+/// `[camera]` as a user gives it: the eye, one of `look_at` and `direction`, an up vector, and
+/// a viewport (a plane at a distance with its size, or a vertical field of view; default the
+/// paper's 1 m, 2.4 × 1.6 m). Every front-end (scene file, Python) turns it into a [`Camera`]
+/// through [`CameraSpec::camera`], so the checks and the key names are the same everywhere.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CameraSpec {
+    /// Eye position (m).
+    pub eye: [f64; 3],
+    /// Point looked at (m).
+    pub look_at: Option<[f64; 3]>,
+    /// View direction.
+    pub direction: Option<[f64; 3]>,
+    /// Image up (default +z).
+    pub up: Option<[f64; 3]>,
+    /// Eye-to-viewport distance (m).
+    pub viewport_distance_m: Option<f64>,
+    /// Viewport width (m).
+    pub viewport_width_m: Option<f64>,
+    /// Viewport height (m).
+    pub viewport_height_m: Option<f64>,
+    /// Vertical field of view (degrees), instead of a viewport.
+    pub vertical_fov_deg: Option<f64>,
+    /// `[width, height]` in pixels.
+    pub resolution: [usize; 2],
+}
+
+impl CameraSpec {
+    /// The camera, or the key that is wrong (`camera.eye`, `camera.up`, …) and why.
+    pub fn camera(&self) -> Result<Camera, (&'static str, String)> {
+        use sightline_render::camera::{Aim, CameraError, Viewport};
+        let aim = match (self.look_at, self.direction) {
+            (Some(p), None) => Aim::LookAt(p),
+            (None, Some(d)) => Aim::Direction(d),
+            _ => return Err(("camera", "give exactly one of look_at and direction".into())),
+        };
+        let plane = (self.viewport_distance_m, self.viewport_width_m, self.viewport_height_m);
+        let viewport = match (plane, self.vertical_fov_deg) {
+            ((Some(distance_m), Some(width_m), Some(height_m)), None) => Viewport::Plane {
+                distance_m,
+                width_m,
+                height_m,
+            },
+            ((None, None, None), Some(degrees)) => Viewport::VerticalFov { degrees },
+            ((None, None, None), None) => Viewport::Plane {
+                distance_m: 1.0,
+                width_m: 2.4,
+                height_m: 1.6,
+            },
+            _ => return Err((
+                "camera",
+                "give viewport_distance_m, viewport_width_m and viewport_height_m together, or vertical_fov_deg alone"
+                    .into(),
+            )),
+        };
+        let up = self.up.unwrap_or([0.0, 0.0, 1.0]);
+        Camera::new(self.eye, aim, up, viewport, self.resolution).map_err(|e| {
+            let key = match &e {
+                CameraError::NotFinite("eye") => "camera.eye",
+                CameraError::NotFinite("look_at") | CameraError::NoDirection => "camera.look_at",
+                CameraError::NotFinite("direction") => "camera.direction",
+                CameraError::NotFinite("up") | CameraError::BadUp => "camera.up",
+                CameraError::BadResolution { .. } => "camera.resolution",
+                CameraError::NotFinite(_) | CameraError::BadViewport(_) => "camera viewport",
+            };
+            (key, e.to_string())
+        })
+    }
+}
+
 /// `[frames]`: which frames, before the source's times are known.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FrameSpec {
