@@ -30,6 +30,7 @@
 pub mod error;
 pub mod run;
 pub mod scene;
+pub mod view;
 
 pub use error::{RunError, SceneError};
 pub use run::{render, render_case, render_case_with, render_with, RunOptions, RunSummary};

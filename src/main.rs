@@ -47,14 +47,27 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Walk through a case in the browser: a local server (127.0.0.1) shows the clear scene in
+    /// 3-D with the exact line-of-sight smoke image over it. Its first line on stdout is the
+    /// page's address, with the run's token.
+    View {
+        /// A scene file (TOML), or a case: FDS `.smv`, OpenFOAM case folder, VTK file.
+        input: PathBuf,
+        /// Port on 127.0.0.1 (0: any free port).
+        #[arg(long, default_value_t = 0)]
+        port: u16,
+        /// Do not open the page in a browser.
+        #[arg(long)]
+        no_browser: bool,
+    },
 }
 
 /// The signal that stopped the run, 0 while none has.
 static STOPPED_BY: AtomicI32 = AtomicI32::new(0);
 
-/// On SIGINT or SIGTERM: remove the unpublished staging folders (the output folder keeps its
-/// previous run), say so in one line and exit with 128 + the signal number.
-fn handle_signals() {
+/// On SIGINT or SIGTERM: remove the unpublished staging folders (an output folder keeps its
+/// previous run), say `what_is_left` in one line and exit with 128 + the signal number.
+fn handle_signals(what_is_left: &'static str) {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
         return;
@@ -64,7 +77,7 @@ fn handle_signals() {
             STOPPED_BY.store(sig, Ordering::SeqCst);
             sightline_report::abandon_all();
             let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-            eprintln!("sightline: stopped by {name}; the output folder keeps its previous run");
+            eprintln!("sightline: stopped by {name}; {what_is_left}");
             std::process::exit(128 + sig);
         }
     });
@@ -97,7 +110,10 @@ fn parse_size(text: &str) -> Result<u64, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    handle_signals();
+    handle_signals(match cli.command {
+        Command::View { .. } => "the viewer has stopped",
+        _ => "the output folder keeps its previous run",
+    });
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(_) if STOPPED_BY.load(Ordering::SeqCst) != 0 => {
@@ -168,6 +184,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 print!("{report}");
             }
+            Ok(())
+        }
+        Command::View {
+            input,
+            port,
+            no_browser,
+        } => {
+            sightline::view::run(&sightline::view::ViewOptions {
+                input,
+                port,
+                open_browser: !no_browser,
+            })?;
             Ok(())
         }
     }

@@ -20,7 +20,7 @@ fn run(scene: &std::path::Path) -> (String, Vec<(String, usize, u64)>) {
     };
     let outputs = files(&out)
         .into_iter()
-        .filter(|(n, _)| !["ray_table.bin", "summary.json", "run.json"].contains(&n.as_str()))
+        .filter(|(n, _)| !["ray_table.bin", "summary.json", "run.json", "report.html"].contains(&n.as_str()))
         .map(|(n, b)| (n, b.len(), fnv(&b)))
         .collect();
     (err, outputs)

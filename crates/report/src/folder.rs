@@ -542,6 +542,20 @@ impl Sink for FolderSink {
         );
         animation?;
         others?;
+        crate::html::write_report_html(
+            self.out("report.html"),
+            &crate::html::HtmlReport {
+                plan: &self.plan,
+                inputs: &self.inputs,
+                report: end.report,
+                warnings: end.warnings,
+                frames: &self.rows,
+                targets: &self.target_rows,
+                maps: &self.maps,
+                map_rows: &self.map_rows,
+                dir: &self.out(""),
+            },
+        )?;
         let summary = serde_json::to_value(end.report).map_err(|e| folder_err(&self.out("summary.json"), e))?;
         table::write_json(self.out("summary.json"), &summary)?;
         self.publish(end)

@@ -39,6 +39,7 @@ mod error;
 mod folder;
 mod font;
 mod grid;
+mod html;
 mod image;
 mod manifest;
 mod npy;
@@ -54,6 +55,7 @@ pub use error::{ReportError, Result};
 pub use folder::{frame_stem, normalize, FolderError, FolderSink};
 pub use font::FONT_FAMILY;
 pub use grid::{write_image_grid_png, Tile};
+pub use html::{write_report_html, HtmlReport};
 pub use image::{
     quantize8, srgb_encode8, write_opacity_png, write_png_gray8, write_png_raw, write_png_rgb8, write_png_rgba8,
     PixelFormat,
