@@ -23,7 +23,7 @@ use sightline_render::camera::Camera;
 use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene, Palette, Rgb};
 use sightline_render::optics::opacity;
 use sightline_render::table::{optical_depth_direct, RayTable, TableError};
-use sightline_render::traverse::{TraceError, Tracer};
+use sightline_render::traverse::{Prepared, TraceError, Tracer};
 use sightline_render::Hit;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -45,6 +45,8 @@ pub struct CameraView {
 
 /// One geometry state: which solids are removed, the domain then, and its views.
 struct GeometryState {
+    /// The traversal's structures for this state's domain, kept for camera changes.
+    prepared: Prepared,
     /// The domain with those solids removed; `None`: the case's own domain.
     changed: Option<Domain>,
     camera: CameraView,
@@ -149,11 +151,19 @@ impl Job {
                 }
             };
             table_reused |= cached.is_some();
-            let camera = camera_view(&plan, domain, info.location, &palette, cached, &mut budget)?;
+            let prepared = Prepared::new(domain, plan.method).map_err(|e| camera_error(&plan, e))?;
+            let tracer = tracer_of(domain, &prepared)?;
+            let camera = camera_view(&plan, &tracer, info.location, &palette, cached, &mut budget)?;
             let kept = camera.table.as_ref().map_or(0, |t| t.size_bytes() as u64);
             budget.table_bytes = budget.table_bytes.saturating_sub(kept);
-            let maps = map_views(&plan, domain, info.location)?;
-            states.push(GeometryState { changed, camera, maps });
+            let maps = map_views(&plan, &tracer, info.location)?;
+            drop(tracer);
+            states.push(GeometryState {
+                prepared,
+                changed,
+                camera,
+                maps,
+            });
         }
         warnings.append(&mut budget.notes);
         if states.len() > 1 {
@@ -276,7 +286,8 @@ impl Job {
         let mut views = Vec::with_capacity(self.states.len());
         for s in &self.states {
             let domain = s.changed.as_ref().unwrap_or(&self.case.domain);
-            let view = camera_view(&plan, domain, location, &self.palette, None, &mut budget)?;
+            let tracer = tracer_of(domain, &s.prepared)?;
+            let view = camera_view(&plan, &tracer, location, &self.palette, None, &mut budget)?;
             budget.table_bytes = budget
                 .table_bytes
                 .saturating_sub(view.table.as_ref().map_or(0, |t| t.size_bytes() as u64));
@@ -349,7 +360,7 @@ impl Job {
         let domain = state.changed.as_ref().unwrap_or(&self.case.domain);
         let Some(table) = &view.table else {
             // Over the memory budget: traced for this frame, no distances.
-            let tracer = Tracer::new(domain, self.plan.method).map_err(|e| camera_error(&self.plan, e))?;
+            let tracer = tracer_of(domain, &state.prepared)?;
             let tau = optical_depth_direct(&tracer, &self.plan.camera, self.source().location, &alpha)?;
             return self.finish_frame(pick, state, &alpha, tau, None);
         };
@@ -549,13 +560,13 @@ fn cached_table(plan: &Plan, cache: &dyn TableCache, domain: &Domain, location: 
 /// pixels in `domain`.
 fn camera_view(
     plan: &Plan,
-    domain: &Domain,
+    tracer: &Tracer,
     location: Location,
     palette: &Palette,
     cached: Option<(RayTable, Vec<Hit>)>,
     budget: &mut TableBudget,
 ) -> Result<CameraView, JobError> {
-    let tracer = Tracer::new(domain, plan.method).map_err(|e| camera_error(plan, e))?;
+    let domain = tracer.domain();
     let camera = &plan.camera;
     let trace_error = |e: TableError| match e {
         TableError::Trace { source, .. }
@@ -574,16 +585,16 @@ fn camera_view(
             tracer
                 .trace(&centre, &mut Vec::new())
                 .map_err(|e| camera_error(plan, e))?;
-            let estimate = table_estimate_bytes(&tracer, camera, location);
+            let estimate = table_estimate_bytes(tracer, camera, location);
             if estimate > budget.table_bytes {
                 budget.notes.push(format!(
                     "the ray table would need about {:.1} MB, over the {:.1} MB left of the memory budget: every frame is traced without a table (slower; no visibility distances)",
                     estimate as f64 / 1e6,
                     budget.table_bytes as f64 / 1e6
                 ));
-                (None, hits_only(&tracer, camera).map_err(trace_error)?)
+                (None, hits_only(tracer, camera).map_err(trace_error)?)
             } else {
-                let (table, hits) = RayTable::build(&tracer, camera, location).map_err(trace_error)?;
+                let (table, hits) = RayTable::build(tracer, camera, location).map_err(trace_error)?;
                 (Some(table), hits)
             }
         }
@@ -604,7 +615,7 @@ fn camera_view(
     // (merged per node) does not keep; a cell table of the same rays gives them.
     let distance_table = match (location, domain, &table) {
         (Location::Node, Domain::Rectilinear(_), Some(_)) => {
-            Some(RayTable::build(&tracer, &plan.camera, Location::Cell)?.0)
+            Some(RayTable::build(tracer, &plan.camera, Location::Cell)?.0)
         }
         _ => None,
     };
@@ -640,12 +651,12 @@ struct TableBudget {
     notes: Vec<String>,
 }
 
-/// Bytes a camera table would take, from the segments of a sample of at most 4096 rays: each
+/// Bytes a camera table would take, from the segments of a sample of at most 1024 rays: each
 /// entry is an id and a weight (8 bytes; node rows hold up to 8 entries per segment), each row
 /// an offset and a hit (8 + 48 bytes). An estimate, within the spread of the sampled rows.
 fn table_estimate_bytes(tracer: &Tracer, camera: &Camera, location: Location) -> u64 {
     let n = camera.pixel_count();
-    let step = n.div_ceil(4096).max(1);
+    let step = n.div_ceil(1024).max(1);
     let mut segs = Vec::new();
     let (mut sampled, mut segments) = (0u64, 0u64);
     for p in (0..n).step_by(step) {
@@ -682,8 +693,18 @@ pub fn memory_budget(plan: &Plan) -> u64 {
         .unwrap_or_else(sightline_input::budget::system_budget_bytes)
 }
 
-/// Every map of the plan in `domain`.
-fn map_views(plan: &Plan, domain: &Domain, location: Location) -> Result<Vec<MapView>, JobError> {
+/// A tracer over `domain` with the structures `prepared` for it.
+fn tracer_of<'a>(domain: &'a Domain, prepared: &'a Prepared) -> Result<Tracer<'a>, JobError> {
+    Tracer::with(domain, prepared).ok_or_else(|| {
+        JobError::Table(TableError::Corrupt(
+            "the traversal was prepared for another domain".into(),
+        ))
+    })
+}
+
+/// Every map of the plan in the tracer's domain.
+fn map_views(plan: &Plan, tracer: &Tracer, location: Location) -> Result<Vec<MapView>, JobError> {
+    let domain = tracer.domain();
     if plan.maps.is_empty() {
         return Ok(Vec::new());
     }
@@ -700,7 +721,6 @@ fn map_views(plan: &Plan, domain: &Domain, location: Location) -> Result<Vec<Map
             format!("the maps hold {points} points in all, more than {MAX_MAP_POINTS}; use a larger spacing_m or smaller areas"),
         ));
     }
-    let tracer = Tracer::new(domain, plan.method).map_err(|e| plan.bad("trace", e.to_string()))?;
     let mut out = Vec::with_capacity(plan.maps.len());
     for (i, spec) in plan.maps.iter().enumerate() {
         let target = plan
@@ -714,7 +734,7 @@ fn map_views(plan: &Plan, domain: &Domain, location: Location) -> Result<Vec<Map
                 )
             })?;
         let view = MapView::prepare(
-            &tracer,
+            tracer,
             domain.bounds(),
             location,
             spec,

@@ -63,7 +63,19 @@ pub enum TraceError {
 /// A traversal prepared for one domain and method (acceleration structures built once).
 pub struct Tracer<'a> {
     domain: &'a Domain,
+    kind: KindRef<'a>,
+}
+
+/// A tracer's acceleration structures, owned apart from the domain, so that whoever owns the
+/// domain can keep them and make a [`Tracer`] again at no cost ([`Tracer::with`]).
+pub struct Prepared {
     kind: TracerKind,
+    cells: usize,
+}
+
+enum KindRef<'a> {
+    Owned(Box<TracerKind>),
+    Borrowed(&'a TracerKind),
 }
 
 enum TracerKind {
@@ -73,9 +85,9 @@ enum TracerKind {
     PolyMarch(poly_march::PolyMarcher),
 }
 
-impl<'a> Tracer<'a> {
-    /// Prepares `method` over `domain`.
-    pub fn new(domain: &'a Domain, method: Method) -> Result<Self, TraceError> {
+impl Prepared {
+    /// Builds the structures of `method` over `domain`.
+    pub fn new(domain: &Domain, method: Method) -> Result<Prepared, TraceError> {
         let kind = match (domain, method) {
             (Domain::Rectilinear(_), Method::Exact) => TracerKind::Dda,
             (Domain::Rectilinear(m), Method::FixedStep { step_m }) => TracerKind::RectMarch {
@@ -88,7 +100,49 @@ impl<'a> Tracer<'a> {
                 TracerKind::PolyMarch(marcher.with_step(step))
             }
         };
-        Ok(Tracer { domain, kind })
+        Ok(Prepared {
+            kind,
+            cells: domain.cell_count(),
+        })
+    }
+
+    /// Whether these structures were built for a domain of `domain`'s kind and size.
+    fn fits(&self, domain: &Domain) -> bool {
+        let kind_fits = matches!(
+            (&self.kind, domain),
+            (TracerKind::Dda | TracerKind::RectMarch { .. }, Domain::Rectilinear(_))
+                | (
+                    TracerKind::CellWalk(_) | TracerKind::PolyMarch(_),
+                    Domain::Polyhedral(_)
+                )
+        );
+        kind_fits && self.cells == domain.cell_count()
+    }
+}
+
+impl<'a> Tracer<'a> {
+    /// Prepares `method` over `domain`.
+    pub fn new(domain: &'a Domain, method: Method) -> Result<Self, TraceError> {
+        Ok(Tracer {
+            domain,
+            kind: KindRef::Owned(Box::new(Prepared::new(domain, method)?.kind)),
+        })
+    }
+
+    /// A tracer over `domain` with structures prepared for it earlier; `None` when `prepared`
+    /// was built for a domain of another kind or size.
+    pub fn with(domain: &'a Domain, prepared: &'a Prepared) -> Option<Self> {
+        prepared.fits(domain).then_some(Tracer {
+            domain,
+            kind: KindRef::Borrowed(&prepared.kind),
+        })
+    }
+
+    fn kind(&self) -> &TracerKind {
+        match &self.kind {
+            KindRef::Owned(k) => k,
+            KindRef::Borrowed(k) => k,
+        }
     }
 
     /// The domain this tracer walks.
@@ -98,7 +152,7 @@ impl<'a> Tracer<'a> {
 
     /// Step length of a fixed-step tracer (m), `None` for exact tracers.
     pub fn step(&self) -> Option<f64> {
-        match &self.kind {
+        match self.kind() {
             TracerKind::RectMarch { step } => Some(*step),
             TracerKind::PolyMarch(m) => Some(m.step()),
             _ => None,
@@ -108,7 +162,7 @@ impl<'a> Tracer<'a> {
     /// Clears `out`, then appends the segments of `ray` up to the first surface, which it returns.
     pub fn trace(&self, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, TraceError> {
         out.clear();
-        match (&self.kind, self.domain) {
+        match (self.kind(), self.domain) {
             (TracerKind::Dda, Domain::Rectilinear(m)) => dda::trace(m, ray, out),
             (TracerKind::RectMarch { step }, Domain::Rectilinear(m)) => march::trace_rect(m, *step, ray, out),
             (TracerKind::CellWalk(w), Domain::Polyhedral(p)) => w.trace(p, ray, out),
