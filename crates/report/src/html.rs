@@ -11,13 +11,13 @@
 //! is one the run wrote (`frames.csv`, `targets.csv`, `maps.csv`, `summary.json`). Times in s,
 //! lengths in m.
 use crate::error::{ReportError, Result};
-use crate::folder::{frame_stem, normalize};
+use crate::folder::frame_stem;
+use crate::manifest::{relative, sha256_file};
 use crate::table::FrameRow;
 use serde_json::json;
-use sha2::{Digest, Sha256};
 use sightline_job::{MapLayout, Plan, RunReport};
 use std::fmt::Write as _;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 /// What the page is made of: the run's plan, inputs, report and per-frame rows, as the folder
 /// sink holds them when it finishes.
@@ -69,28 +69,6 @@ fn time_label(t: f64) -> String {
     } else {
         format!("{r:.1}")
     }
-}
-
-fn sha256_file(path: &Path) -> std::io::Result<(u64, String)> {
-    let bytes = std::fs::read(path)?;
-    let hex = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
-    Ok((bytes.len() as u64, hex))
-}
-
-/// `path` relative to `base`, with `..` where needed (as `run.json` names inputs).
-fn relative(path: &Path, base: &Path) -> String {
-    let (p, b) = (normalize(path), normalize(base));
-    let pc: Vec<Component> = p.components().collect();
-    let bc: Vec<Component> = b.components().collect();
-    let common = pc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
-    let mut out = PathBuf::new();
-    for _ in common..bc.len() {
-        out.push("..");
-    }
-    for c in &pc[common..] {
-        out.push(c.as_os_str());
-    }
-    out.to_string_lossy().replace('\\', "/")
 }
 
 /// Writes `report.html` at `path` (atomically).

@@ -46,7 +46,8 @@ struct Written {
     files: Vec<FileEntry>,
 }
 
-fn sha256_file(path: &Path) -> std::io::Result<(u64, String)> {
+/// Size and SHA-256 (lower-case hex) of a file, read in 64 KiB pieces.
+pub(crate) fn sha256_file(path: &Path) -> std::io::Result<(u64, String)> {
     let mut f = std::fs::File::open(path)?;
     let mut h = Sha256::new();
     let mut buf = vec![0u8; 1 << 16];
@@ -64,7 +65,7 @@ fn sha256_file(path: &Path) -> std::io::Result<(u64, String)> {
 }
 
 /// `path` relative to `base` (both made absolute and normalised), with `..` where needed.
-fn relative(path: &Path, base: &Path) -> String {
+pub(crate) fn relative(path: &Path, base: &Path) -> String {
     let (p, b) = (normalize(path), normalize(base));
     let pc: Vec<Component> = p.components().collect();
     let bc: Vec<Component> = b.components().collect();
