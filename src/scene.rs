@@ -27,7 +27,7 @@ pub struct SceneFile {
     #[serde(default)]
     pub optics: OpticsSection,
     /// The observer.
-    pub camera: CameraSection,
+    pub camera: CameraSpec,
     /// Ray casting.
     #[serde(default)]
     pub trace: TraceSection,
@@ -110,30 +110,6 @@ pub struct OpticsSection {
     pub extinction: Option<String>,
     /// OpenFOAM/VTK: a soot density field (kg/m³).
     pub soot_density: Option<String>,
-}
-
-/// `[camera]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSection {
-    /// Eye position (m).
-    pub eye: [f64; 3],
-    /// Point looked at (m); or give `direction`.
-    pub look_at: Option<[f64; 3]>,
-    /// View direction; or give `look_at`.
-    pub direction: Option<[f64; 3]>,
-    /// Image up (default +z).
-    pub up: Option<[f64; 3]>,
-    /// Eye-to-viewport distance (m), with width and height.
-    pub viewport_distance_m: Option<f64>,
-    /// Viewport width (m).
-    pub viewport_width_m: Option<f64>,
-    /// Viewport height (m).
-    pub viewport_height_m: Option<f64>,
-    /// Vertical field of view (degrees), instead of a viewport.
-    pub vertical_fov_deg: Option<f64>,
-    /// `[width, height]` in pixels.
-    pub resolution: [usize; 2],
 }
 
 /// `[trace]`
@@ -421,20 +397,8 @@ fn optics(o: &OpticsSection) -> Result<Optics, KeyError> {
 }
 
 /// `[camera]`: the eye, where it looks, and the viewport ([`CameraSpec::camera`]).
-fn camera(c: &CameraSection) -> Result<Camera, KeyError> {
-    CameraSpec {
-        eye: c.eye,
-        look_at: c.look_at,
-        direction: c.direction,
-        up: c.up,
-        viewport_distance_m: c.viewport_distance_m,
-        viewport_width_m: c.viewport_width_m,
-        viewport_height_m: c.viewport_height_m,
-        vertical_fov_deg: c.vertical_fov_deg,
-        resolution: c.resolution,
-    }
-    .camera()
-    .map_err(|(key, message)| key_err(key, message))
+fn camera(c: &CameraSpec) -> Result<Camera, KeyError> {
+    c.camera().map_err(|(key, message)| key_err(key, message))
 }
 
 /// `[trace]`: `exact` or `fixed-step` (with an optional step in m).

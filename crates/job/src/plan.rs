@@ -101,7 +101,8 @@ impl Default for FieldNames {
 /// a viewport (a plane at a distance with its size, or a vertical field of view; default the
 /// paper's 1 m, 2.4 × 1.6 m). Every front-end (scene file, Python) turns it into a [`Camera`]
 /// through [`CameraSpec::camera`], so the checks and the key names are the same everywhere.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CameraSpec {
     /// Eye position (m).
     pub eye: [f64; 3],
