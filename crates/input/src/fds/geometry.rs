@@ -13,6 +13,12 @@
 //! * Index box `i1..i2` (nodes) blocks cells `i1..i2−1` (0-based). A thin obstruction (one
 //!   zero-width axis) is thickened to one cell on its upper side (the lower side at the mesh's
 //!   upper end), so rays cannot slip through partitions; the error is at most one cell.
+//! * A zero-width piece on a face a mesh shares with a neighbouring mesh is the trace FDS
+//!   writes of a wall that lies in the neighbour (or of a thin wall on the boundary, listed by
+//!   both meshes). It is thickened only where the neighbour's cell just across the face is gas
+//!   ([`thicken_on_shared_faces`]): a wall ending on a mesh boundary keeps its `.smv` extent, and
+//!   a zero-width wall on the boundary becomes one cell (on the upper side, as inside a mesh),
+//!   never two.
 //! * Obstructions are marked in `.smv` order, a cell keeping the last one that covers it. When
 //!   the boxes overlap little (their volumes sum to at most [`DIRECT_FILL_FACTOR`] × the mesh's
 //!   cells) each box is filled directly; otherwise a sweep over compressed coordinates marks
@@ -39,6 +45,9 @@ pub struct DomainStats {
     pub obstructions: usize,
     /// Thin obstructions thickened to one cell.
     pub thin_obstructions: usize,
+    /// Cells of zero-width pieces on a shared mesh face not thickened because the neighbouring
+    /// mesh's cell across the face is already solid (or holds the same thin wall).
+    pub shared_face_cells_skipped: usize,
     /// Solid cells marked.
     pub solid_cells: usize,
     /// Openings found.
@@ -63,9 +72,15 @@ pub fn build_domain(
     let mut grids = Vec::with_capacity(smv.meshes.len());
     let mut surfaces: Vec<Surface> = Vec::new();
     let mut stats = DomainStats::default();
+    let mut deferred = Vec::new();
     for (mi, m) in smv.meshes.iter().enumerate() {
-        grids.push(mesh_grid(smv, mi, m, &mut surfaces, &mut stats)?);
+        grids.push(mesh_grid(smv, mi, m, &mut surfaces, &mut stats, &mut deferred)?);
     }
+    thicken_on_shared_faces(&mut grids, &deferred, &mut stats);
+    stats.solid_cells = grids
+        .iter()
+        .map(|g| g.blockers().iter().filter(|&&b| b != GAS).count())
+        .sum();
     let openings = openings(smv, &grids, &mut surfaces, &mut stats, warnings);
     let vents = painted_vents(smv);
     let mut mm = MultiMesh::new(grids, surfaces, openings).map_err(|e| InputError::Mesh {
@@ -101,14 +116,103 @@ fn charge_meshes(smv: &Smv, limits: &Limits) -> Result<crate::Reservation, Input
     Ok(r)
 }
 
+/// A zero-width obstruction piece lying on a face that mesh `mesh` shares with another mesh,
+/// marked after every mesh's other pieces by [`thicken_on_shared_faces`].
+#[derive(Debug, Clone)]
+struct SharedFacePiece {
+    mesh: usize,
+    /// The zero-width axis.
+    axis: usize,
+    /// True on the mesh's upper face along `axis` (thickened into its last cell layer).
+    upper: bool,
+    /// The one-cell-thick box it would fill.
+    cells: CellBox,
+    surface: u32,
+}
+
+/// True when a mesh other than `mi` holds the point just beyond face `upper` of `axis` of
+/// mesh `m`, at the centre of the index box `o` (a zero-width piece on that face).
+fn neighbour_beyond(smv: &Smv, mi: usize, m: &SmvMesh, o: &SmvObst, axis: usize, upper: bool) -> bool {
+    let mut p = [0.0; 3];
+    let mut eps = f64::INFINITY;
+    for a in 0..3 {
+        let n = &m.nodes[a];
+        let at = |i: i64| n.get(i.clamp(0, n.len() as i64 - 1) as usize).copied().unwrap_or(0.0);
+        p[a] = 0.5 * (at(o.ijk[2 * a]) + at(o.ijk[2 * a + 1]));
+        for w in n.windows(2) {
+            eps = eps.min(w[1] - w[0]);
+        }
+    }
+    let n = &m.nodes[axis];
+    let face = if upper { n[n.len() - 1] } else { n[0] };
+    p[axis] = face + if upper { 1e-3 } else { -1e-3 } * eps.max(1e-9);
+    smv.meshes.iter().enumerate().any(|(k, other)| {
+        k != mi
+            && (0..3).all(|a| {
+                let n = &other.nodes[a];
+                n.len() >= 2 && p[a] >= n[0] && p[a] <= n[n.len() - 1]
+            })
+    })
+}
+
+/// Marks the zero-width pieces on shared mesh faces, cell by cell, where the neighbouring
+/// mesh's cell just across the face is gas. Pieces on lower faces go first (they are
+/// thickened upwards, as inside a mesh); a piece on an upper face then finds the neighbour's
+/// cell solid when the neighbour listed the same thin wall, so a wall on the boundary is one
+/// cell thick, and a wall ending on the boundary is not thickened at all.
+fn thicken_on_shared_faces(grids: &mut [RectGrid], deferred: &[SharedFacePiece], stats: &mut DomainStats) {
+    for upper_pass in [false, true] {
+        for piece in deferred.iter().filter(|d| d.upper == upper_pass) {
+            let g = &grids[piece.mesh];
+            let a = piece.axis;
+            let face = if piece.upper { g.max()[a] } else { g.min()[a] };
+            let delta = 1e-3 * g.min_cell_size();
+            let mut marks = Vec::new();
+            for k in piece.cells[2].0..piece.cells[2].1 {
+                for j in piece.cells[1].0..piece.cells[1].1 {
+                    for i in piece.cells[0].0..piece.cells[0].1 {
+                        let ijk = [i, j, k];
+                        let mut p = [0.0; 3];
+                        for b in 0..3 {
+                            let n = g.nodes(b);
+                            p[b] = 0.5 * (n[ijk[b]] + n[ijk[b] + 1]);
+                        }
+                        p[a] = face + if piece.upper { delta } else { -delta };
+                        let across = grids
+                            .iter()
+                            .enumerate()
+                            .find(|(m, o)| *m != piece.mesh && o.contains(p));
+                        let solid = across.is_some_and(|(_, o)| {
+                            let c =
+                                o.cell_index(o.locate_axis(0, p[0]), o.locate_axis(1, p[1]), o.locate_axis(2, p[2]));
+                            o.blockers()[c] != GAS
+                        });
+                        if solid {
+                            stats.shared_face_cells_skipped += 1;
+                        } else {
+                            marks.push(g.cell_index(i, j, k));
+                        }
+                    }
+                }
+            }
+            let g = &mut grids[piece.mesh];
+            for c in marks {
+                g.set_blocker(c, piece.surface);
+            }
+        }
+    }
+}
+
 /// The grid of mesh `mi` with the cells of each of its obstruction pieces blocked by a new
-/// Obstruction surface.
+/// Obstruction surface; zero-width pieces on faces shared with another mesh are pushed to
+/// `deferred` instead of being marked.
 fn mesh_grid(
     smv: &Smv,
     mi: usize,
     m: &SmvMesh,
     surfaces: &mut Vec<Surface>,
     stats: &mut DomainStats,
+    deferred: &mut Vec<SharedFacePiece>,
 ) -> Result<RectGrid, InputError> {
     let mut g =
         RectGrid::new(m.id.clone(), m.nodes[0].clone(), m.nodes[1].clone(), m.nodes[2].clone()).map_err(|e| {
@@ -129,6 +233,7 @@ fn mesh_grid(
                 .and_then(|k| smv.surfaces.get(k))
                 .and_then(|s| s.rgb),
         };
+        let surface = surfaces.len() as u32;
         surfaces.push(Surface {
             name,
             class: SurfaceClass::Obstruction,
@@ -138,6 +243,30 @@ fn mesh_grid(
         let (r, thin) = obstruction_cells(o, cells);
         if thin {
             stats.thin_obstructions += 1;
+            // One zero-width axis on a mesh face with a neighbour beyond: decided later.
+            let flat: Vec<usize> = (0..3).filter(|&a| o.ijk[2 * a] >= o.ijk[2 * a + 1]).collect();
+            if let [a] = flat[..] {
+                let i1 = o.ijk[2 * a].max(0) as usize;
+                let face = if i1 == 0 {
+                    Some(false)
+                } else if i1 >= cells[a] {
+                    Some(true)
+                } else {
+                    None
+                };
+                if let Some(upper) = face.filter(|&u| neighbour_beyond(smv, mi, m, o, a, u)) {
+                    deferred.push(SharedFacePiece {
+                        mesh: mi,
+                        axis: a,
+                        upper,
+                        cells: r,
+                        surface,
+                    });
+                    // An empty box keeps the numbering of boxes = surfaces.
+                    boxes.push([(0, 0); 3]);
+                    continue;
+                }
+            }
         }
         boxes.push(r);
     }
@@ -149,7 +278,6 @@ fn mesh_grid(
         } else {
             mark_by_sweep(cells, &boxes, first, &mut set);
         }
-        stats.solid_cells += g.blockers().iter().filter(|&&b| b != GAS).count();
     }
     Ok(g)
 }
