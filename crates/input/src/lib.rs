@@ -36,8 +36,11 @@
 #![deny(missing_docs)]
 
 pub mod budget;
+pub mod cff;
 mod error;
 pub mod fds;
+mod hdf5;
+pub mod listing;
 pub mod openfoam;
 pub mod vtk;
 
@@ -207,6 +210,10 @@ pub enum SourceKind {
     OpenFoam,
     /// VTK files (one or a series).
     Vtk,
+    /// Fluent Common Fluid Format data (`.dat.h5`).
+    FluentCff,
+    /// CGNS/HDF5 flow solutions.
+    Cgns,
 }
 
 impl SourceKind {
@@ -219,6 +226,8 @@ impl SourceKind {
             SourceKind::FdsPlot3d => "FDS Plot3D (.q)",
             SourceKind::OpenFoam => "OpenFOAM fields",
             SourceKind::Vtk => "VTK arrays",
+            SourceKind::FluentCff => "Fluent CFF cell data (.dat.h5)",
+            SourceKind::Cgns => "CGNS flow solution",
         }
     }
 }
