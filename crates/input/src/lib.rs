@@ -200,6 +200,8 @@ pub fn clamp_negative(frame: &mut SmokeFrame) -> usize {
 pub enum SourceKind {
     /// FDS 3-D slice file (`.sf`, SLCF/SLCC with a volume).
     FdsSlice3d,
+    /// FDS horizontal 2-D slice files (`.sf`, SLCF/SLCC `PBZ`): lines of sight in its layer only.
+    FdsSlice2d,
     /// FDS SMOKE3D density bytes (`.s3dd`), linear in density.
     FdsSmoke3dDensity,
     /// FDS SMOKE3D opacity bytes (`.s3d`), quantised.
@@ -221,6 +223,7 @@ impl SourceKind {
     pub fn describe(self) -> &'static str {
         match self {
             SourceKind::FdsSlice3d => "FDS 3-D slice (.sf)",
+            SourceKind::FdsSlice2d => "FDS horizontal 2-D slice (.sf)",
             SourceKind::FdsSmoke3dDensity => "FDS SMOKE3D density (.s3dd)",
             SourceKind::FdsSmoke3d => "FDS SMOKE3D opacity bytes (.s3d)",
             SourceKind::FdsPlot3d => "FDS Plot3D (.q)",
@@ -228,6 +231,22 @@ impl SourceKind {
             SourceKind::Vtk => "VTK arrays",
             SourceKind::FluentCff => "Fluent CFF cell data (.dat.h5)",
             SourceKind::Cgns => "CGNS flow solution",
+        }
+    }
+}
+
+impl SourceKind {
+    /// The value of the scene file's `[data] source` key that forces this kind (`slice3d`,
+    /// `slice2d`, `smoke3d-density`, `smoke3d`, `plot3d`); `None` for kinds the key cannot
+    /// name. Messages use these words, never the enum's names.
+    pub fn scene_name(self) -> Option<&'static str> {
+        match self {
+            SourceKind::FdsSlice3d => Some("slice3d"),
+            SourceKind::FdsSlice2d => Some("slice2d"),
+            SourceKind::FdsSmoke3dDensity => Some("smoke3d-density"),
+            SourceKind::FdsSmoke3d => Some("smoke3d"),
+            SourceKind::FdsPlot3d => Some("plot3d"),
+            _ => None,
         }
     }
 }
@@ -260,6 +279,17 @@ pub trait FrameReader: Send + Sync {
     fn info(&self) -> &SourceInfo;
     /// Reads frame `index` (`0..info().times.len()`), in SI units, in global sample order.
     fn read(&self, index: usize) -> Result<SmokeFrame, InputError>;
+    /// The source's own domain when it is not the case's: an FDS 2-D slice is a slab one cell
+    /// thick (the slice's cell layer, with the case's solids in it), and its frames are in that
+    /// slab's sample order. Lines of sight are traced in it. `None`: the case's domain.
+    fn domain(&self) -> Option<&Domain> {
+        None
+    }
+    /// Why this source cannot give a camera view, with what to add to the FDS input instead;
+    /// `None` when it can.
+    fn no_camera_view(&self) -> Option<&str> {
+        None
+    }
 }
 
 /// An obstruction that appears or disappears during the run (FDS `SHOW_OBST` / `HIDE_OBST`).

@@ -1,6 +1,6 @@
-//! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file)
-//! and VTK (a file or series), for rendering and for inspection alike, and the choice of the
-//! smoke source a plan names.
+//! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file),
+//! VTK (a file or series) and Fluent CFF (`.cas.h5`/`.dat.h5`), for rendering and for
+//! inspection alike, and the choice of the smoke source a plan names.
 //!
 //! [`CaseReport`] is the one description of a case for every format: the common facts (format,
 //! bounds, meshes, patches, smoke sources with their frames, warnings) plus, for FDS, the
@@ -23,6 +23,8 @@ pub enum Format {
     OpenFoam,
     /// A VTK file or series.
     Vtk,
+    /// A Fluent CFF case (`.cas.h5`) or data file (`.dat.h5`).
+    Cff,
 }
 
 impl Format {
@@ -33,8 +35,14 @@ impl Format {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
         if ext == "smv" {
             Format::Fds
+        } else if name.ends_with(".cas.h5") || name.ends_with(".dat.h5") {
+            Format::Cff
         } else if path.is_dir() || ext == "foam" {
             Format::OpenFoam
         } else {
@@ -90,6 +98,7 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     };
     Ok(match Format::of(path) {
         Format::OpenFoam => sightline_input::openfoam::open(path, &options)?,
+        Format::Cff => sightline_input::cff::open(path, &options)?,
         _ => sightline_input::vtk::open(path, &options)?,
     })
 }
@@ -152,6 +161,9 @@ pub struct CaseReport {
     pub warnings: Vec<String>,
     /// FDS only: the detailed inspection of the `.smv`.
     pub fds: Option<fds::Inspection>,
+    /// Fluent CFF and CGNS: zones and every field with its range.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub listing: Option<sightline_input::listing::Listing>,
 }
 
 /// One rectilinear mesh.
@@ -249,6 +261,14 @@ pub fn inspect(path: &Path) -> Result<CaseReport, JobError> {
                 .collect(),
             warnings: ins.messages.clone(),
             fds: Some(ins),
+            listing: None,
+        });
+    }
+    if Format::of(path) == Format::Cff {
+        let (case, listing) = sightline_input::cff::inspect(path, &FieldOptions::default())?;
+        return Ok(CaseReport {
+            listing: Some(listing),
+            ..CaseReport::of_case(path, &case)
         });
     }
     let data = DataSpec {
@@ -324,6 +344,7 @@ impl CaseReport {
                 .collect(),
             warnings: case.warnings.clone(),
             fds: None,
+            listing: None,
         }
     }
 
@@ -377,6 +398,9 @@ impl fmt::Display for CaseReport {
                 s.quantity.unwrap_or("?"),
                 s.location.unwrap_or("?")
             )?;
+        }
+        if let Some(l) = &self.listing {
+            write!(f, "{l}")?;
         }
         for w in &self.warnings {
             writeln!(f, "warning: {w}")?;
