@@ -297,8 +297,26 @@ fn open_every_real_case() {
         }
         ran += 1;
     }
-    // No smoke data at all: the soot SMOKE3D files are not in these snapshots.
-    for c in ["fds_toolbox_demohaus2", "fdsreader_vort3d_plot3d"] {
+    // demohaus2: no SMOKE3D file, but a SOOT OPTICAL DENSITY and a SOOT VISIBILITY plane
+    // (one mesh's piece each): the 2-D planes are its sources, and the dead SMOKE3D is said.
+    if let Some(smv) = real("fds_toolbox_demohaus2") {
+        let case = fds::open(&smv, &FdsOptions::default()).unwrap();
+        let kinds: Vec<SourceKind> = case.sources.iter().map(|s| s.info().kind).collect();
+        assert!(
+            !kinds.is_empty() && kinds.iter().all(|&k| k == SourceKind::FdsSlice2d),
+            "{kinds:?}"
+        );
+        assert!(
+            case.warnings
+                .iter()
+                .any(|w| w.contains("SMOKE3D") && w.contains("not sources")),
+            "{:?}",
+            case.warnings
+        );
+        ran += 1;
+    }
+    // No smoke data at all: the soot SMOKE3D files are not in this snapshot.
+    for c in ["fdsreader_vort3d_plot3d"] {
         let Some(smv) = real(c) else { return };
         let e = fds::open(&smv, &FdsOptions::default()).unwrap_err();
         assert!(matches!(e, InputError::Missing { .. }), "{c}: {e}");

@@ -1,11 +1,14 @@
-//! FDS readers: `.smv` index, 3-D slices (`.sf`), SMOKE3D (`.s3d`, `.s3dd`), Plot3D (`.q`).
+//! FDS readers: `.smv` index, 3-D and horizontal 2-D slices (`.sf`), SMOKE3D (`.s3d`, `.s3dd`),
+//! Plot3D (`.q`).
 //!
 //! Role: [`open`] turns what an FDS 6.7–6.9 run left behind into a [`Case`]: the domain
 //! ([`Domain::Rectilinear`], one grid per GRID block, global ids in GRID order) and every smoke
 //! source found, best first: 3-D slice of EXTINCTION COEFFICIENT, 3-D slice of SOOT DENSITY,
 //! 3-D slices of DENSITY + SOOT MASS FRACTION, SMOKE3D density bytes (`.s3dd`), SMOKE3D opacity
-//! bytes (`.s3d`), then smoke-related Plot3D quantities. [`inspect`] reports what a case holds
-//! without building sources.
+//! bytes (`.s3d`), smoke-related Plot3D quantities, then horizontal 2-D slices (extinction, soot
+//! density, optical density, visibility; each over its own one-cell-thick slab, see
+//! [`Slice2dReader`]) — those only when forced (`prefer` = [`SourceKind::FdsSlice2d`]) or when
+//! nothing 3-D can be read. [`inspect`] reports what a case holds without building sources.
 //!
 //! Invariants: file names come from the `.smv` only (never derived); every error names the file
 //! and the line or byte offset; nothing is allocated before a header's claim is checked against
@@ -24,7 +27,10 @@
 //! * A `.s3d.sz` that disagrees with the scanned `.s3d` (frame count beyond one trailing frame,
 //!   n_in, n_out, time) is an error naming the `.sz` line.
 //! * Errors of the best source are returned; a later source that fails is skipped with a
-//!   warning. Within a rank, cell-centred slices come before node-centred ones.
+//!   warning. Within a rank, cell-centred slices come before node-centred ones. A source none of
+//!   whose files exist (the `.smv` lists them, the folder lacks them all) is not a candidate: a
+//!   warning says so, and the next one is the best.
+//! * Messages name source kinds with the scene file's words (`source = "slice3d"`).
 //!
 //! ```no_run
 //! use sightline_input::fds::{open, FdsOptions};
@@ -36,6 +42,7 @@ mod geometry;
 mod inspect;
 mod plot3d;
 mod slice;
+mod slice2d;
 mod smoke3d;
 mod smv;
 
@@ -44,6 +51,10 @@ pub use geometry::{build_domain, DomainStats};
 pub use inspect::{inspect, InspectOptions, InspectedFile, InspectedMesh, Inspection};
 pub use plot3d::{Plot3dFile, Plot3dReader};
 pub use slice::{si_factor, slice_role, Slice3dReader, SliceFile, SlicePiece, SliceRole};
+pub use slice2d::{
+    is_plane_role, lines_for_3d, orientation, plane_groups, slab, visibility_constants, Orientation, PlaneGroup,
+    Slice2dReader, DEFAULT_MAXIMUM_VISIBILITY, DEFAULT_VISIBILITY_FACTOR, OPTICAL_DENSITY_FACTOR,
+};
 pub use smoke3d::{
     byte_to_extinction, decode_rle, FrameEntry, Quantisation, Smoke3dFile, Smoke3dMode, Smoke3dReader, SzFile, SzLine,
 };
@@ -70,6 +81,9 @@ pub struct FdsOptions {
     pub limits: Limits,
     /// Force one source kind (only sources of that kind are returned; an error when there is none).
     pub prefer: Option<SourceKind>,
+    /// With 2-D slices: the height (m) whose layer the plane must hold; needed when the planes
+    /// of a forced `slice2d` lie at several heights.
+    pub slice_z_m: Option<f64>,
 }
 
 /// Opens an FDS case from its `.smv` file.
@@ -80,8 +94,9 @@ pub fn open(smv_path: &Path, options: &FdsOptions) -> Result<Case, InputError> {
     let sources = open_sources(&smv, &domain, options, &mut warnings)?;
     if sources.is_empty() {
         warnings.push(format!(
-            "{}: no smoke source found (no 3-D slice of extinction coefficient or soot density, no SMOKE3D soot file, no smoke-related Plot3D quantity)",
-            smv_path.display()
+            "{}: no smoke source found (no 3-D slice of extinction coefficient or soot density, no SMOKE3D soot file, no smoke-related Plot3D quantity, no horizontal 2-D slice of a smoke quantity). To add one, put in the FDS input:\n{}\n  or, for floor maps and beams only, a plane at eye height: &SLCF PBZ=2.0, QUANTITY='EXTINCTION COEFFICIENT', CELL_CENTERED=T /   (scene: source = \"slice2d\")",
+            smv_path.display(),
+            lines_for_3d(&domain)
         ));
     }
     let solid_events = solid_events(&smv, &mut warnings);
@@ -151,6 +166,7 @@ enum Rank {
     Smoke3dDensity,
     Smoke3dOpacity,
     Plot3d,
+    Slice2d,
 }
 
 impl Rank {
@@ -160,6 +176,7 @@ impl Rank {
             Rank::Smoke3dDensity => SourceKind::FdsSmoke3dDensity,
             Rank::Smoke3dOpacity => SourceKind::FdsSmoke3d,
             Rank::Plot3d => SourceKind::FdsPlot3d,
+            Rank::Slice2d => SourceKind::FdsSlice2d,
         }
     }
 }
@@ -184,6 +201,10 @@ fn slice_groups(smv: &Smv, limits: &Limits) -> Vec<SliceGroup> {
             continue;
         }
         let Some(role) = slice_role(&e.label) else { continue };
+        if matches!(role, SliceRole::OpticalDensity | SliceRole::Visibility) {
+            // Read as 2-D planes only (slice2d); 3-D ones are not used.
+            continue;
+        }
         let is3d = match e.is_3d() {
             Some(b) => b,
             None => SliceFile::open(&smv.file_path(&e.file), None, limits)
@@ -346,7 +367,7 @@ pub fn smoke_candidates(smv: &Smv, limits: &Limits) -> Vec<String> {
             SliceRole::Extinction => Rank::SliceExtinction,
             SliceRole::SootDensity => Rank::SliceSootDensity,
             SliceRole::GasDensity => Rank::SliceDensityMassFraction,
-            SliceRole::SootMassFraction => continue,
+            _ => continue,
         };
         let what = if g.role == SliceRole::GasDensity {
             " (with SOOT MASS FRACTION, if paired)"
@@ -392,6 +413,22 @@ pub fn smoke_candidates(smv: &Smv, limits: &Limits) -> Vec<String> {
     }
     for (label, entries, _) in plot3d::smoke_groups(smv) {
         out.push((Rank::Plot3d, 0, format!("Plot3D {label}, {} dumps", entries.len())));
+    }
+    for g in plane_groups(smv, limits) {
+        let present = g
+            .pieces
+            .iter()
+            .filter(|p| smv.file_path(&smv.slices[p.0].file).exists())
+            .count();
+        out.push((
+            Rank::Slice2d,
+            u8::from(g.kind != SliceKind::Cell),
+            format!(
+                "2-D slice {}, {} of {n} meshes, {present} files present (maps, targets and beams in that layer only; source = \"slice2d\")",
+                g.describe(),
+                g.pieces.len()
+            ),
+        ));
     }
     out.sort_by_key(|c| (c.0, c.1));
     out.into_iter().map(|c| c.2).collect()
@@ -444,8 +481,10 @@ pub fn open_plot3d_quantity(
 }
 
 /// Opens every smoke source of a case, best first. The best source's errors are returned;
-/// errors in later sources become warnings (the source is skipped). With `prefer`, only that
-/// kind is considered and its absence is an error.
+/// errors in later sources become warnings (the source is skipped). A candidate none of whose
+/// files exist is dropped with a warning. With `prefer`, only that kind is considered and its
+/// absence is an error in the scene file's words, listing what the case has. 2-D planes are
+/// candidates when forced or when nothing else is.
 pub fn open_sources(
     smv: &Smv,
     domain: &MultiMesh,
@@ -454,9 +493,13 @@ pub fn open_sources(
 ) -> Result<Vec<Box<dyn FrameReader>>, InputError> {
     type Build<'a> = Box<dyn Fn(&mut Vec<String>) -> Result<Box<dyn FrameReader>, InputError> + 'a>;
     let groups = slice_groups(smv, &options.limits);
-    // (rank, tie-break, name, builder); within a rank cell-centred slices come first (exact cell
+    let planes = plane_groups(smv, &options.limits);
+    let slice_files = |g: &SliceGroup| -> Vec<std::path::PathBuf> {
+        g.entries.iter().map(|&k| smv.file_path(&smv.slices[k].file)).collect()
+    };
+    // (rank, tie-break, name, files, builder); within a rank cell-centred slices come first (exact cell
     // values; node values are averages that exclude solid cells).
-    let mut candidates: Vec<(Rank, u8, String, Build)> = Vec::new();
+    let mut candidates: Vec<(Rank, u8, String, Vec<std::path::PathBuf>, Build)> = Vec::new();
     for g in &groups {
         let rank = match g.role {
             SliceRole::Extinction => Rank::SliceExtinction,
@@ -467,6 +510,7 @@ pub fn open_sources(
             rank,
             u8::from(g.kind != SliceKind::Cell),
             format!("3-D slice {}", g.label),
+            slice_files(g),
             Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, None, options, w)),
         ));
     }
@@ -479,10 +523,13 @@ pub fn open_sources(
                 && p.entries.iter().map(|&k| smv.slices[k].mesh).collect::<Vec<_>>() == meshes
         });
         if let Some(p) = partner {
+            let mut files = slice_files(g);
+            files.extend(slice_files(p));
             candidates.push((
                 Rank::SliceDensityMassFraction,
                 u8::from(g.kind != SliceKind::Cell),
                 format!("3-D slices {} x {}", g.label, p.label),
+                files,
                 Box::new(move |w: &mut Vec<String>| slice_source(smv, domain, g, Some(p), options, w)),
             ));
         }
@@ -492,10 +539,21 @@ pub fn open_sources(
         (Smoke3dMode::Opacity, Rank::Smoke3dOpacity),
     ] {
         for (label, entries) in smoke3d::soot_groups(smv, mode) {
+            let files = entries
+                .iter()
+                .map(|&k| {
+                    let p = smv.file_path(&smv.smoke3d[k].file);
+                    match mode {
+                        Smoke3dMode::Opacity => p,
+                        Smoke3dMode::Density => smoke3d::density_path(&p),
+                    }
+                })
+                .collect();
             candidates.push((
                 rank,
                 0,
                 format!("SMOKE3D {label} ({})", mode.name()),
+                files,
                 Box::new(move |w: &mut Vec<String>| {
                     smoke3d::open_source(smv, domain, &label, &entries, mode, options, w)
                         .map(|r| Box::new(r) as Box<dyn FrameReader>)
@@ -504,32 +562,170 @@ pub fn open_sources(
         }
     }
     for (label, entries, q) in plot3d::smoke_groups(smv) {
+        let files = entries.iter().map(|&k| smv.file_path(&smv.plot3d[k].file)).collect();
         candidates.push((
             Rank::Plot3d,
             0,
             format!("Plot3D {label}"),
+            files,
             Box::new(move |w: &mut Vec<String>| {
                 plot3d::open_source(smv, domain, &label, &entries, q, None, options, w)
                     .map(|r| Box::new(r) as Box<dyn FrameReader>)
             }),
         ));
     }
+    // 2-D planes: forced, or the only smoke there is.
+    let dead = |files: &[std::path::PathBuf]| !files.is_empty() && files.iter().all(|p| !p.exists());
+    let forced_2d = options.prefer == Some(SourceKind::FdsSlice2d);
+    let mut plane_note = None;
+    if forced_2d || candidates.iter().all(|c| dead(&c.3)) {
+        let mut chosen: Vec<&PlaneGroup> = planes.iter().collect();
+        if let Some(z) = options.slice_z_m {
+            // The layer holding z (bounds included); on a shared bound, the one whose centre is
+            // nearer (the lower on a tie).
+            chosen.retain(|g| g.holds(z));
+            let gap = |g: &PlaneGroup| (0.5 * (g.z_range.0 + g.z_range.1) - z).abs();
+            if let Some(best) = chosen
+                .iter()
+                .map(|g| (gap(g), g.z_range))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1 .0.total_cmp(&b.1 .0)))
+            {
+                chosen.retain(|g| g.z_range == best.1);
+            }
+        }
+        let mut heights: Vec<(f64, f64)> = chosen.iter().map(|g| g.z_range).collect();
+        heights.sort_by(|a, b| a.0.total_cmp(&b.0));
+        heights.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6);
+        let listing = || {
+            planes
+                .iter()
+                .map(|g| format!("  {}", g.describe()))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        if forced_2d {
+            if let (Some(z), true) = (options.slice_z_m, chosen.is_empty() && !planes.is_empty()) {
+                return Err(InputError::Request {
+                    message: format!(
+                        "{}: no horizontal 2-D smoke slice holds slice_z_m = {} m; the planes are:\n{}",
+                        smv.path.display(),
+                        slice2d::num(z),
+                        listing()
+                    ),
+                });
+            }
+            if heights.len() > 1 {
+                return Err(InputError::Request {
+                    message: format!(
+                        "{}: the horizontal 2-D smoke slices lie at {} heights; set [data] slice_z_m to a height inside the layer to use:\n{}",
+                        smv.path.display(),
+                        heights.len(),
+                        listing()
+                    ),
+                });
+            }
+        }
+        for g in chosen {
+            candidates.push((
+                Rank::Slice2d,
+                u8::from(g.kind != SliceKind::Cell),
+                format!("2-D slice {}", g.describe()),
+                g.pieces.iter().map(|p| smv.file_path(&smv.slices[p.0].file)).collect(),
+                Box::new(move |w: &mut Vec<String>| {
+                    Slice2dReader::open(smv, domain, g, options, w).map(|r| Box::new(r) as Box<dyn FrameReader>)
+                }),
+            ));
+        }
+    } else if let Some(g) = planes.first() {
+        plane_note = Some(format!(
+            "the 2-D slice {} serves maps, targets and beams in its layer: set source = \"slice2d\"",
+            g.describe()
+        ));
+    }
+    // Candidates with no file at all are not sources, when something else can be read (else
+    // the best one's error says which file is missing).
+    if candidates.iter().any(|c| !dead(&c.3)) {
+        let mut gone = Vec::new();
+        candidates.retain(|c| {
+            if dead(&c.3) {
+                gone.push(format!(
+                    "{} ({} files, e.g. {})",
+                    c.2,
+                    c.3.len(),
+                    c.3[0]
+                        .file_name()
+                        .map(|f| f.to_string_lossy().into_owned())
+                        .unwrap_or_default()
+                ));
+                return false;
+            }
+            true
+        });
+        if !gone.is_empty() {
+            warnings.push(format!(
+                "{}: listed in the .smv but none of their files is in {}, so not sources: {}",
+                smv.path.display(),
+                smv.dir().display(),
+                gone.join("; ")
+            ));
+        }
+    }
     candidates.sort_by_key(|c| (c.0, c.1));
     if let Some(kind) = options.prefer {
+        let all = candidates.len();
+        let names: Vec<String> = candidates
+            .iter()
+            .map(|c| match c.0.kind().scene_name() {
+                Some(w) => format!("{} (source = \"{w}\")", c.2),
+                None => c.2.clone(),
+            })
+            .collect();
         candidates.retain(|c| c.0.kind() == kind);
         if candidates.is_empty() {
+            let word = kind.scene_name().unwrap_or("?");
+            let mut have: Vec<String> = names;
+            if !forced_2d {
+                have.extend(
+                    planes
+                        .iter()
+                        .map(|g| format!("2-D slice {} (source = \"slice2d\")", g.describe())),
+                );
+            }
             return Err(InputError::Request {
                 message: format!(
-                    "{}: no smoke source of the requested kind {kind:?} in this case",
-                    smv.path.display()
+                    "{}: source = \"{word}\" asks for {}, and this case has none{}",
+                    smv.path.display(),
+                    kind.describe(),
+                    if have.is_empty() && all == 0 {
+                        String::from(" (and no other smoke data)")
+                    } else {
+                        format!("; it has: {}", have.join("; "))
+                    }
                 ),
             });
         }
     }
     let mut out: Vec<Box<dyn FrameReader>> = Vec::new();
-    for (i, (_, _, name, build)) in candidates.iter().enumerate() {
+    for (i, (_, _, name, _, build)) in candidates.iter().enumerate() {
         match build(warnings) {
             Ok(r) => out.push(r),
+            Err(InputError::Missing {
+                path,
+                named_by,
+                place,
+                hint,
+            }) if i == 0 => {
+                let hint = match &plane_note {
+                    Some(n) => format!("{hint}; or: {n}"),
+                    None => hint,
+                };
+                return Err(InputError::Missing {
+                    path,
+                    named_by,
+                    place,
+                    hint,
+                });
+            }
             Err(e) if i == 0 => return Err(e),
             Err(e) => warnings.push(format!("source {name} skipped: {e}")),
         }

@@ -190,6 +190,11 @@ impl SliceFile {
         })
     }
 
+    /// The limits (and memory budget) frames are read under.
+    pub(crate) fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
     /// Byte offset of frame `f`.
     pub fn frame_offset(&self, f: usize) -> u64 {
         HEADER_BYTES + f as u64 * self.frame_bytes
@@ -300,6 +305,10 @@ pub enum SliceRole {
     GasDensity,
     /// `SOOT MASS FRACTION`.
     SootMassFraction,
+    /// `… OPTICAL DENSITY` (FDS: K/2.3, 1/m).
+    OpticalDensity,
+    /// `… VISIBILITY` (FDS: S = C/max(C/S_max, K), m).
+    Visibility,
 }
 
 /// Classifies a quantity label.
@@ -307,6 +316,10 @@ pub fn slice_role(label: &str) -> Option<SliceRole> {
     let l = label.trim().to_ascii_uppercase();
     if l.ends_with("EXTINCTION COEFFICIENT") {
         Some(SliceRole::Extinction)
+    } else if l.ends_with("OPTICAL DENSITY") {
+        Some(SliceRole::OpticalDensity)
+    } else if l.ends_with("VISIBILITY") {
+        Some(SliceRole::Visibility)
     } else if l.ends_with("SOOT DENSITY") {
         Some(SliceRole::SootDensity)
     } else if l == "DENSITY" {
