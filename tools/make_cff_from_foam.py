@@ -29,6 +29,8 @@ import sys
 import h5py
 import numpy as np
 
+LIBVER = os.environ.get("CFF_LIBVER", "v110")
+
 
 def read(path):
     for p in (path, path + ".gz"):
@@ -134,23 +136,18 @@ def zone_topology(group, zones, fields):
     text(group, "fields", fields)
 
 
-def main(case, time, stem):
-    poly = os.path.join(case, "constant", "polyMesh")
-    points = lists(read(os.path.join(poly, "points")), "scalar", 3)[0]
-    offsets, fpts = lists(read(os.path.join(poly, "faces")), "label", 1)
-    owner = lists(read(os.path.join(poly, "owner")), "label", 1)[0]
-    neighbour = lists(read(os.path.join(poly, "neighbour")), "label", 1)[0]
-    patches = boundary(os.path.join(poly, "boundary"))
+def write_case(stem, points, offsets, fpts, owner, neighbour, patches):
+    """Writes STEM.cas.h5 from a face-based mesh in OpenFOAM's form (0-based ids; patches as
+    (name, type, nFaces, startFace))."""
     n_faces = len(owner)
     n_int = len(neighbour)
-    n_cells = int(max(owner.max(), neighbour.max())) + 1
+    n_cells = int(max(owner.max(), neighbour.max() if n_int else 0)) + 1
     nnodes = np.diff(offsets).astype(np.int16)
     assert len(nnodes) == n_faces
     # Cell types for cells/ctype (Fluent: 2 tet, 4 hex, 5 pyramid, 6 wedge, 7 polyhedron).
     faces_per_cell = np.bincount(np.concatenate([owner, neighbour]), minlength=n_cells)
     ctype = np.where(faces_per_cell == 6, 4, 7).astype(np.int32)
-
-    with h5py.File(stem + ".cas.h5", "w") as f:
+    with h5py.File(stem + ".cas.h5", "w", libver=LIBVER) as f:
         m = f.create_group("meshes/1")
         for k, v in (("dimension", 3), ("version", 2)):
             m.attrs[k] = np.array([v], dtype=np.int32)
@@ -158,18 +155,18 @@ def main(case, time, stem):
                      ("nodeOffset", 0), ("faceOffset", 0), ("cellOffset", 0)):
             m.attrs[k] = np.array([v], dtype=np.uint64)
         coords = m.create_group("nodes/coords")
-        dataset(coords, "1", points.astype(np.float64), 1, len(points))
+        dataset(coords, "1", np.asarray(points, dtype=np.float64), 1, len(points))
         zone_topology(m.create_group("nodes/zoneTopology"),
                       [dict(id=1, zoneType=1, minId=1, maxId=len(points), name="nodes")], "id;zoneType;name")
         fn = m.create_group("faces/nodes/1")
         fn.attrs["minId"] = np.array([1], dtype=np.uint64)
         fn.attrs["maxId"] = np.array([n_faces], dtype=np.uint64)
         dataset(fn, "nnodes", nnodes)
-        dataset(fn, "nodes", (fpts + 1).astype(np.uint32))
+        dataset(fn, "nodes", (np.asarray(fpts) + 1).astype(np.uint32))
         m.create_group("faces/c0").attrs["nSections"] = np.array([1], dtype=np.uint64)
-        dataset(m["faces/c0"], "1", (owner + 1).astype(np.uint32), 1, n_faces)
+        dataset(m["faces/c0"], "1", (np.asarray(owner) + 1).astype(np.uint32), 1, n_faces)
         m.create_group("faces/c1").attrs["nSections"] = np.array([1], dtype=np.uint64)
-        dataset(m["faces/c1"], "1", (neighbour + 1).astype(np.uint32), 1, n_int)
+        dataset(m["faces/c1"], "1", (np.asarray(neighbour) + 1).astype(np.uint32), 1, n_int)
         zones = [dict(id=2, zoneType=2, minId=1, maxId=n_int, name="interior", c0=1, c1=1, faceType=0)]
         for i, (name, kind, count, start) in enumerate(patches):
             if count == 0:
@@ -187,22 +184,37 @@ def main(case, time, stem):
                       "cellType;zoneType;name")
         s = f.create_group("settings")
         text(s, "Version", "sightline tools/make_cff_from_foam.py")
+    return n_cells
 
-    tdir = os.path.join(case, time)
-    rho = internal_field(os.path.join(tdir, "rho"), n_cells)
-    ysoot = internal_field(os.path.join(tdir, "Ysoot"), n_cells)
-    with h5py.File(stem + ".dat.h5", "w") as f:
+
+def write_data(stem, time, fields):
+    """Writes STEM.dat.h5 with the cell fields {name: values} at flow time TIME (s)."""
+    with h5py.File(stem + ".dat.h5", "w", libver=LIBVER) as f:
         r = f.create_group("results/1")
         r.attrs["version"] = np.array([2], dtype=np.int32)
         c = f.create_group("results/1/phase-1/cells")
-        for name, v in (("SV_DENSITY", rho), ("SV_YSOOT", ysoot)):
+        for name, v in fields.items():
             g = c.create_group(name)
             g.attrs["nSections"] = np.array([1], dtype=np.uint64)
-            dataset(g, "1", v.astype(np.float32), 1, n_cells)
-        text(c, "fields", "SV_DENSITY;SV_YSOOT;")
+            dataset(g, "1", np.asarray(v, dtype=np.float32), 1, len(v))
+        text(c, "fields", "".join(n + ";" for n in fields))
         s = f.create_group("settings")
         text(s, "Data Variables", f"((flow-time . {float(time)!r}) (time-step . 0))")
-    print(f"{stem}.cas.h5: {len(points)} nodes, {n_faces} faces ({n_int} internal), {n_cells} cells; "
+
+
+def main(case, time, stem):
+    poly = os.path.join(case, "constant", "polyMesh")
+    points = lists(read(os.path.join(poly, "points")), "scalar", 3)[0]
+    offsets, fpts = lists(read(os.path.join(poly, "faces")), "label", 1)
+    owner = lists(read(os.path.join(poly, "owner")), "label", 1)[0]
+    neighbour = lists(read(os.path.join(poly, "neighbour")), "label", 1)[0]
+    patches = boundary(os.path.join(poly, "boundary"))
+    n_cells = write_case(stem, points, offsets, fpts, owner, neighbour, patches)
+    tdir = os.path.join(case, time)
+    rho = internal_field(os.path.join(tdir, "rho"), n_cells)
+    ysoot = internal_field(os.path.join(tdir, "Ysoot"), n_cells)
+    write_data(stem, time, {"SV_DENSITY": rho, "SV_YSOOT": ysoot})
+    print(f"{stem}.cas.h5: {len(points)} nodes, {len(owner)} faces ({len(neighbour)} internal), {n_cells} cells; "
           f"{stem}.dat.h5: t = {time} s")
 
 

@@ -146,6 +146,18 @@ impl H5 {
     }
 
     fn error(path: &Path, object: &str, e: &hdf5_pure::Error) -> InputError {
+        let text = e.to_string();
+        if text.contains("version") {
+            return InputError::Unsupported {
+                path: path.to_path_buf(),
+                place: Place::File,
+                message: format!(
+                    "HDF5 object '{object}' uses a format version this reader does not know ({text}); \
+                     files of HDF5 2.0's newest format (libver 'latest') can be rewritten readable with \
+                     `h5repack` or with h5py's libver=('earliest', 'v114')"
+                ),
+            };
+        }
         InputError::malformed(
             path,
             Place::File,

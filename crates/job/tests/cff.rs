@@ -108,3 +108,37 @@ fn a_2d_cff_case_is_inspected_but_not_rendered() {
     let e = open_for(&plan(room, [1.0, 1.0, 0.5], [1.0, 0.0, 0.0])).unwrap_err();
     assert!(e.to_string().contains("a camera view needs a 3-D case"), "{e}");
 }
+
+#[test]
+fn cff_box_gives_the_analytic_optical_depth() {
+    // tools/make_cff_fixtures.py: 4 unit cubes along x with K = 0.5, 1.0, 1.5, 2.0 /m (SV_EXT),
+    // ρ = 1.2 kg/m³ and Ysoot = 0.01 (i + 1). The centre ray from x = 0.25 along +x crosses
+    // 0.75 m of cell 0 and 1 m of each other cell.
+    let data = root().join("testdata/cff/box.cas.h5");
+    let mut p = plan(data.clone(), [0.25, 0.5, 0.5], [1.0, 0.0, 0.0]);
+    p.camera = Camera::new(
+        [0.25, 0.5, 0.5],
+        Aim::Direction([1.0, 0.0, 0.0]),
+        [0.0, 0.0, 1.0],
+        Viewport::Plane {
+            distance_m: 1.0,
+            width_m: 1e-3,
+            height_m: 1e-3,
+        },
+        [3, 3],
+    )
+    .unwrap();
+    p.frames = FrameSpec::Times {
+        times_s: vec![42.0],
+        interpolate: false,
+    };
+    let mut ext = p.clone();
+    ext.data.field_names.extinction = Some("SV_EXT".into());
+    let t = tau(ext);
+    let want = 0.5 * 0.75 + 1.0 + 1.5 + 2.0;
+    assert!((t[4] as f64 - want).abs() < 1e-6, "τ {} vs {want}", t[4]);
+    // ρ·Ysoot with α_m = 10 m²/g: τ = α_m Σ ρ Y L.
+    let t = tau(p);
+    let want = 1e4 * 1.2 * (0.01 * 0.75 + 0.02 + 0.03 + 0.04);
+    assert!((t[4] as f64 - want).abs() < 1e-6 * want, "τ {} vs {want}", t[4]);
+}
