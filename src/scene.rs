@@ -80,8 +80,10 @@ pub struct DataSection {
     pub path: PathBuf,
     /// Smoke quantity to use (label or its suffix, case-insensitive), when several exist.
     pub quantity: Option<String>,
-    /// Force a source kind: `slice3d`, `smoke3d-density`, `smoke3d`, `plot3d`.
+    /// Force a source kind: `slice3d`, `slice2d`, `smoke3d-density`, `smoke3d`, `plot3d`.
     pub source: Option<String>,
+    /// With `source = "slice2d"`: a height (m) inside the layer of the plane to use.
+    pub slice_z_m: Option<f64>,
     /// Treat meshes whose data files are missing as smoke-free (with a warning).
     #[serde(default)]
     pub missing_mesh_as_clear: bool,
@@ -324,16 +326,31 @@ fn data(d: &DataSection, o: &OpticsSection, path: PathBuf) -> Result<DataSpec, K
     let source = match d.source.as_deref() {
         None => None,
         Some("slice3d") => Some(SourceChoice::Slice3d),
+        Some("slice2d") => Some(SourceChoice::Slice2d { z_m: d.slice_z_m }),
         Some("smoke3d-density") => Some(SourceChoice::Smoke3dDensity),
         Some("smoke3d") => Some(SourceChoice::Smoke3d),
         Some("plot3d") => Some(SourceChoice::Plot3d),
         Some(other) => {
             return Err(key_err(
                 "data.source",
-                format!("unknown source '{other}'; use slice3d, smoke3d-density, smoke3d or plot3d"),
+                format!("unknown source '{other}'; use slice3d, slice2d, smoke3d-density, smoke3d or plot3d"),
             ))
         }
     };
+    if let Some(z) = d.slice_z_m {
+        if !z.is_finite() {
+            return Err(key_err(
+                "data.slice_z_m",
+                format!("must be a finite height in m, got {z}"),
+            ));
+        }
+        if !matches!(source, Some(SourceChoice::Slice2d { .. })) {
+            return Err(key_err(
+                "data.slice_z_m",
+                "chooses a 2-D slice's plane: it needs source = \"slice2d\"",
+            ));
+        }
+    }
     let mut patch_classes = Vec::new();
     for (name, class) in &d.patches {
         let c = match class.as_str() {

@@ -69,6 +69,7 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     if Format::of(path) == Format::Fds {
         let prefer = data.source.map(|s| match s {
             SourceChoice::Slice3d => SourceKind::FdsSlice3d,
+            SourceChoice::Slice2d { .. } => SourceKind::FdsSlice2d,
             SourceChoice::Smoke3dDensity => SourceKind::FdsSmoke3dDensity,
             SourceChoice::Smoke3d => SourceKind::FdsSmoke3d,
             SourceChoice::Plot3d => SourceKind::FdsPlot3d,
@@ -77,6 +78,10 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
             missing_mesh_as_clear: data.missing_mesh_as_clear,
             limits,
             prefer,
+            slice_z_m: match data.source {
+                Some(SourceChoice::Slice2d { z_m }) => z_m,
+                _ => None,
+            },
         };
         return Ok(fds::open(path, &options)?);
     }
@@ -103,6 +108,65 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     })
 }
 
+/// The domain the plan's lines of sight are traced in when the source brings its own (an FDS
+/// 2-D slice: the one-cell slab of its layer), after checking the plan fits it: no camera view
+/// (the source's message says which FDS lines would give one), and every map's eye height and
+/// every target's centre inside the slab's height (bounds included, 1 µm), named by its key.
+/// `None`: the case's domain serves.
+pub fn own_domain(plan: &crate::plan::Plan, reader: &dyn FrameReader) -> Result<Option<Domain>, JobError> {
+    let Some(own) = reader.domain() else {
+        return Ok(None);
+    };
+    // The height every line of sight must keep: the intersection of the slab's meshes' layers.
+    let (lo, hi) = match own {
+        Domain::Rectilinear(mm) => mm
+            .meshes()
+            .iter()
+            .fold(([0.0, 0.0, f64::NEG_INFINITY], [0.0, 0.0, f64::INFINITY]), |r, g| {
+                ([0.0, 0.0, r.0[2].max(g.min()[2])], [0.0, 0.0, r.1[2].min(g.max()[2])])
+            }),
+        other => other.bounds(),
+    };
+    let m = |x: f64| {
+        let s = format!("{x:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    let layer = format!(
+        "the 2-D slice '{}' holds the layer z = {}–{} m only",
+        reader.info().label,
+        m(lo[2]),
+        m(hi[2])
+    );
+    let inside = |z: f64| z >= lo[2] - 1e-6 && z <= hi[2] + 1e-6;
+    for (i, spec) in plan.maps.iter().enumerate() {
+        if !inside(spec.z_m) {
+            return Err(plan.bad(
+                format!("{}.z_m", plan.map_key(i)),
+                format!(
+                    "eye height {} m: {layer}; its lines of sight would leave it",
+                    m(spec.z_m)
+                ),
+            ));
+        }
+    }
+    for (i, t) in plan.targets.iter().enumerate() {
+        let c = sightline_analysis::maps::centre(&t.rect);
+        if !inside(c[2]) {
+            return Err(plan.bad(
+                plan.target_key(i),
+                format!(
+                    "its centre is at z = {} m: {layer}, so lines of sight to it would leave it (place it inside the layer, or use 3-D data)",
+                    m(c[2])
+                ),
+            ));
+        }
+    }
+    if let Some(why) = reader.no_camera_view() {
+        return Err(plan.bad("camera", why));
+    }
+    Ok(Some(own.clone()))
+}
+
 /// The smoke source `data.quantity` names (its label or the label's suffix, case-insensitive),
 /// else the first, best one. The error lists what exists.
 pub fn select_source<'c>(
@@ -111,11 +175,16 @@ pub fn select_source<'c>(
     case: &'c Case,
 ) -> Result<&'c dyn FrameReader, JobError> {
     if case.sources.is_empty() {
+        // The reader's own account (FDS: which input lines would add smoke) when it gave one.
+        let said = case.warnings.iter().find(|w| w.contains("no smoke source found"));
         return Err(InputError::Request {
-            message: format!(
-                "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
-                data.path.display()
-            ),
+            message: match said {
+                Some(w) => w.clone(),
+                None => format!(
+                    "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
+                    data.path.display()
+                ),
+            },
         }
         .into());
     }

@@ -92,12 +92,17 @@ impl Job {
             .position(|s| std::ptr::addr_eq(s.as_ref(), reader))
             .unwrap_or(0);
         let info = reader.info().clone();
+        // A source with its own domain (an FDS 2-D slice's slab) is traced in it.
+        let own_domain = crate::case::own_domain(&plan, reader)?;
         let mut frame_notes = Vec::new();
         let picks = select_frames(&plan, &info.times, &mut frame_notes)?;
         if info.location == Location::Node && matches!(case.domain, Domain::Polyhedral(_)) {
             return Err(TableError::NodesOnPolyhedral.into());
         }
         let mut warnings = std::mem::take(&mut case.warnings);
+        if let Some(d) = own_domain {
+            case.domain = d;
+        }
         warnings.append(&mut frame_notes);
         let mut palette = plan.look.palette.clone();
         (palette.per_surface, palette.per_vent) = surface_colours(&plan, &case.domain)?;

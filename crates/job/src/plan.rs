@@ -61,10 +61,17 @@ pub struct DataSpec {
 }
 
 /// An FDS source kind a plan may force.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SourceChoice {
     /// FDS 3-D slice.
     Slice3d,
+    /// FDS horizontal 2-D slice (`&SLCF PBZ=…`): maps, targets and beams inside its cell layer
+    /// only, no camera view. `z_m` (`[data] slice_z_m`, m): a height inside the layer of the
+    /// plane to use, needed when the planes lie at several heights.
+    Slice2d {
+        /// A height inside the wanted plane's layer (m).
+        z_m: Option<f64>,
+    },
     /// FDS `.s3dd`.
     Smoke3dDensity,
     /// FDS `.s3d`.
