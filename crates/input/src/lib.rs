@@ -38,6 +38,7 @@
 pub mod budget;
 pub mod cff;
 mod error;
+pub mod ensight;
 pub mod fds;
 mod hdf5;
 pub mod listing;
@@ -216,6 +217,8 @@ pub enum SourceKind {
     FluentCff,
     /// CGNS/HDF5 flow solutions.
     Cgns,
+    /// EnSight Gold variable files.
+    EnSight,
 }
 
 impl SourceKind {
@@ -229,6 +232,7 @@ impl SourceKind {
             SourceKind::FdsPlot3d => "FDS Plot3D (.q)",
             SourceKind::OpenFoam => "OpenFOAM fields",
             SourceKind::Vtk => "VTK arrays",
+            SourceKind::EnSight => "EnSight Gold variables",
             SourceKind::FluentCff => "Fluent CFF cell data (.dat.h5)",
             SourceKind::Cgns => "CGNS flow solution",
         }

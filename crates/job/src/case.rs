@@ -25,6 +25,8 @@ pub enum Format {
     Vtk,
     /// A Fluent CFF case (`.cas.h5`) or data file (`.dat.h5`).
     Cff,
+    /// An EnSight Gold case file (`.case`, Fluent's `.encas`).
+    EnSight,
 }
 
 impl Format {
@@ -41,6 +43,8 @@ impl Format {
             .unwrap_or_default();
         if ext == "smv" {
             Format::Fds
+        } else if ext == "case" || ext == "encas" {
+            Format::EnSight
         } else if name.ends_with(".cas.h5") || name.ends_with(".dat.h5") {
             Format::Cff
         } else if path.is_dir() || ext == "foam" {
@@ -104,6 +108,7 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     Ok(match Format::of(path) {
         Format::OpenFoam => sightline_input::openfoam::open(path, &options)?,
         Format::Cff => sightline_input::cff::open(path, &options)?,
+        Format::EnSight => sightline_input::ensight::open(path, &options)?,
         _ => sightline_input::vtk::open(path, &options)?,
     })
 }
@@ -331,6 +336,13 @@ pub fn inspect(path: &Path) -> Result<CaseReport, JobError> {
             warnings: ins.messages.clone(),
             fds: Some(ins),
             listing: None,
+        });
+    }
+    if Format::of(path) == Format::EnSight {
+        let (case, listing) = sightline_input::ensight::inspect_case(path, &FieldOptions::default())?;
+        return Ok(CaseReport {
+            listing: Some(listing),
+            ..CaseReport::of_case(path, &case)
         });
     }
     if Format::of(path) == Format::Cff {

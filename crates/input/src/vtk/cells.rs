@@ -182,6 +182,16 @@ pub fn build(
     faces_of_cells: Vec<Vec<Vec<u32>>>,
     named: &[NamedPatch],
 ) -> Result<(PolyMesh, usize), String> {
+    build_named(points, faces_of_cells, named, "vtk")
+}
+
+/// [`build`], with the patches' type (`Patch::kind`) given: the format they come from.
+pub fn build_named(
+    points: Vec<[f64; 3]>,
+    faces_of_cells: Vec<Vec<Vec<u32>>>,
+    named: &[NamedPatch],
+    kind: &str,
+) -> Result<(PolyMesh, usize), String> {
     for (c, faces) in faces_of_cells.iter().enumerate() {
         for f in faces {
             if let Some(&p) = f.iter().find(|&&p| p as usize >= points.len()) {
@@ -281,7 +291,7 @@ pub fn build(
         }
         patches.push(Patch {
             name: name.clone(),
-            kind: "vtk".into(),
+            kind: kind.into(),
             start,
             count: faces.len() as u32,
             surface: surfaces.len() as u32,
