@@ -505,7 +505,9 @@ fn structured(
         "rectilinear" => dims.iter().map(|&d| d as u64).sum(),
         _ => 6,
     };
-    let extra = if iblanked { n } else { 0 } + if node_ids.written() { n } else { 0 };
+    // Node and element ids of a block are optional (`node_ids`/`element_ids` records), so
+    // only the iblank flags count here.
+    let extra = if iblanked { n } else { 0 };
     let min = if cur.binary() { 4 } else { 2 };
     InputError::check_claim(cur.path, cur.place(), n, 0, 0, limit, &what)?;
     InputError::check_claim(
