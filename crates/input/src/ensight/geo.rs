@@ -263,8 +263,9 @@ fn clip(t: &str) -> String {
 }
 
 /// Parses a geometry file: `C Binary` (binary only), two description lines, the id modes,
-/// optional extents, then parts to the end.
-pub fn parse(cur: &mut Cursor<'_>, header_c_binary: bool) -> Result<Geometry, InputError> {
+/// optional extents, then parts to the end. `coords_step`: a later step of a
+/// `change_coords_only` geometry, whose parts may lack their description line.
+pub fn parse(cur: &mut Cursor<'_>, header_c_binary: bool, coords_step: bool) -> Result<Geometry, InputError> {
     if header_c_binary {
         let s = cur.string(false)?;
         if !s.to_ascii_lowercase().starts_with("c binary") {
@@ -285,7 +286,7 @@ pub fn parse(cur: &mut Cursor<'_>, header_c_binary: bool) -> Result<Geometry, In
         }
     }
     while !cur.at_end() {
-        parts.push(part(cur, node_ids, element_ids)?);
+        parts.push(part(cur, node_ids, element_ids, coords_step)?);
     }
     Ok(Geometry {
         node_ids,
@@ -294,7 +295,7 @@ pub fn parse(cur: &mut Cursor<'_>, header_c_binary: bool) -> Result<Geometry, In
     })
 }
 
-fn part(cur: &mut Cursor<'_>, node_ids: Ids, element_ids: Ids) -> Result<Part, InputError> {
+fn part(cur: &mut Cursor<'_>, node_ids: Ids, element_ids: Ids, coords_step: bool) -> Result<Part, InputError> {
     let place = cur.place();
     let kw = cur.string(true)?;
     if !kw.eq_ignore_ascii_case("part") {
@@ -303,7 +304,7 @@ fn part(cur: &mut Cursor<'_>, node_ids: Ids, element_ids: Ids) -> Result<Part, I
     let number = cur.int("part number")?;
     // The description line; absent in the coordinates-only steps of some writers.
     let name = match cur.peek_keyword() {
-        Some(k) if k.eq_ignore_ascii_case("coordinates") || is_block_line(&k) => {
+        Some(k) if coords_step && (k.eq_ignore_ascii_case("coordinates") || is_block_line(&k)) => {
             format!("part {number}")
         }
         _ => cur.string(false)?,

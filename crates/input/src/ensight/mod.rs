@@ -134,7 +134,7 @@ pub fn parse_geometry_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Resul
     let blocks = stream::time_step_blocks(path, bytes, binary)?;
     let geos = if blocks.is_empty() {
         let mut cur = stream::Cursor::new(path, bytes, (0, 0), binary, limits, &ledger);
-        vec![geo::parse(&mut cur, binary)?]
+        vec![geo::parse(&mut cur, binary, false)?]
     } else {
         let mut v = Vec::new();
         for b in &blocks {
@@ -146,7 +146,7 @@ pub fn parse_geometry_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Resul
                 limits,
                 &ledger,
             );
-            v.push(geo::parse(&mut cur, false)?);
+            v.push(geo::parse(&mut cur, false, false)?);
         }
         v
     };
@@ -452,16 +452,17 @@ fn with_coords_of(mut first: Geometry, coords: &Geometry) -> Geometry {
 fn read_geometry(
     case: &CaseFile,
     step: &StepFile,
-    _later: bool,
+    later: bool,
     limits: &Limits,
     ledger: &Reservation,
 ) -> Result<(Geometry, bool), InputError> {
     let (bytes, _charge) = read_bytes(&step.path, &case.path, case.geometry.line, limits)?;
     let binary = stream::is_binary(&step.path, &bytes)?;
+    let coords_step = later && case.change_coords_only;
     let g = match step.block {
         None => {
             let mut cur = stream::Cursor::new(&step.path, &bytes, (0, 0), binary, limits, ledger);
-            geo::parse(&mut cur, binary)?
+            geo::parse(&mut cur, binary, coords_step)?
         }
         Some(k) => {
             let b = nth_block(&step.path, &bytes, binary, k)?;
@@ -473,7 +474,7 @@ fn read_geometry(
                 limits,
                 ledger,
             );
-            geo::parse(&mut cur, false)?
+            geo::parse(&mut cur, false, coords_step)?
         }
     };
     Ok((g, binary))
