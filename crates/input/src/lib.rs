@@ -37,6 +37,7 @@
 
 pub mod budget;
 pub mod cff;
+pub mod cgns;
 mod error;
 pub mod ensight;
 pub mod fds;
