@@ -161,7 +161,10 @@ impl H5 {
         InputError::malformed(
             path,
             Place::File,
-            format!("HDF5 object '{object}' cannot be read ({e}); the file is damaged or truncated"),
+            format!(
+                "HDF5 object '{object}' cannot be read ({e}); the file is damaged or truncated \
+                 (if h5dump reads it, it uses an HDF5 layout this reader lacks: rewrite it with h5repack)"
+            ),
         )
     }
 

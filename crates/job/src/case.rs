@@ -1,6 +1,6 @@
 //! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file),
-//! VTK (a file or series) and Fluent CFF (`.cas.h5`/`.dat.h5`), for rendering and for
-//! inspection alike, and the choice of the smoke source a plan names.
+//! VTK (a file or series), Fluent CFF (`.cas.h5`/`.dat.h5`) and CGNS/HDF5 (`.cgns`), for
+//! rendering and for inspection alike, and the choice of the smoke source a plan names.
 //!
 //! [`CaseReport`] is the one description of a case for every format: the common facts (format,
 //! bounds, meshes, patches, smoke sources with their frames, warnings) plus, for FDS, the
@@ -25,6 +25,8 @@ pub enum Format {
     Vtk,
     /// A Fluent CFF case (`.cas.h5`) or data file (`.dat.h5`).
     Cff,
+    /// A CGNS/HDF5 file (`.cgns`).
+    Cgns,
     /// An EnSight Gold case file (`.case`, Fluent's `.encas`).
     EnSight,
 }
@@ -47,6 +49,8 @@ impl Format {
             Format::EnSight
         } else if name.ends_with(".cas.h5") || name.ends_with(".dat.h5") {
             Format::Cff
+        } else if ext == "cgns" {
+            Format::Cgns
         } else if path.is_dir() || ext == "foam" {
             Format::OpenFoam
         } else {
@@ -108,6 +112,7 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     Ok(match Format::of(path) {
         Format::OpenFoam => sightline_input::openfoam::open(path, &options)?,
         Format::Cff => sightline_input::cff::open(path, &options)?,
+        Format::Cgns => sightline_input::cgns::open(path, &options)?,
         Format::EnSight => sightline_input::ensight::open(path, &options)?,
         _ => sightline_input::vtk::open(path, &options)?,
     })
@@ -345,8 +350,12 @@ pub fn inspect(path: &Path) -> Result<CaseReport, JobError> {
             ..CaseReport::of_case(path, &case)
         });
     }
-    if Format::of(path) == Format::Cff {
-        let (case, listing) = sightline_input::cff::inspect(path, &FieldOptions::default())?;
+    if matches!(Format::of(path), Format::Cff | Format::Cgns) {
+        let (case, listing) = if Format::of(path) == Format::Cff {
+            sightline_input::cff::inspect(path, &FieldOptions::default())?
+        } else {
+            sightline_input::cgns::inspect(path, &FieldOptions::default())?
+        };
         return Ok(CaseReport {
             listing: Some(listing),
             ..CaseReport::of_case(path, &case)
