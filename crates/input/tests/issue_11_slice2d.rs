@@ -523,3 +523,65 @@ fn hostile_plane_files() {
         }
     }
 }
+
+/// `inspect` says for every file what it can serve and why not, in the scene file's words.
+#[test]
+fn inspect_says_what_each_file_serves() {
+    let real = |c: &str| sightline_testkit::shared_data(&format!("fds_real/{c}"));
+    let Some(demo) = real("fds_toolbox_demohaus2") else {
+        return;
+    };
+    let ins = fds::inspect(&demo.join("DemoHaus2.smv"), &fds::InspectOptions::default()).unwrap();
+    let text = ins.to_string();
+    println!("{text}");
+    let by_file = |f: &str| ins.files.iter().find(|x| x.file == f).unwrap().serves.clone();
+    let vis = by_file("DemoHaus2_0001_21.sf");
+    assert!(
+        vis.starts_with("maps, targets and beams inside its layer z = 10.2–10.5 m (source = \"slice2d\")"),
+        "{vis}"
+    );
+    assert!(vis.contains("no camera views"), "{vis}");
+    let od = by_file("DemoHaus2_0004_39.sf");
+    assert!(od.contains("source = \"slice2d\"") && od.contains("z = 12.6"), "{od}");
+    assert!(by_file("DemoHaus2_0002_12.sf").contains("TEMPERATURE is not a smoke quantity"));
+    let smoke3d = ins
+        .files
+        .iter()
+        .find(|x| x.keyword == "SMOKF3D" && x.quantity.contains("SOOT"))
+        .unwrap();
+    assert!(
+        smoke3d
+            .serves
+            .starts_with("nothing now: the file is missing; with it: camera views"),
+        "{}",
+        smoke3d.serves
+    );
+    assert!(ins
+        .files
+        .iter()
+        .any(|x| x.serves.starts_with("nothing: a vertical plane")));
+    assert!(!text.contains("FdsSlice"));
+    let Some(py) = real("pyfdstools_stretched_mesh") else {
+        return;
+    };
+    let smv = std::fs::read_dir(&py)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|e| e == "smv"))
+        .unwrap();
+    let ins = fds::inspect(&smv, &fds::InspectOptions::default()).unwrap();
+    assert!(ins.smoke_sources.is_empty());
+    let note = ins
+        .messages
+        .iter()
+        .find(|m| m.contains("no smoke quantity"))
+        .expect("a note");
+    assert!(
+        note.contains("&SLCF XB=") && note.contains("QUANTITY='SOOT DENSITY'") && note.contains("PBZ="),
+        "{note}"
+    );
+    assert!(
+        ins.files.iter().all(|x| x.serves.starts_with("nothing")),
+        "temperature only"
+    );
+}

@@ -5,6 +5,10 @@
 //! obstruction/vent events. A data file that is missing or unreadable does not stop the
 //! inspection: its entry gets a status line saying so.
 //!
+//! Every file also says what it can serve (`serves`): camera views, maps, targets and beams,
+//! or why not (not a smoke quantity, a vertical plane, a 3-D visibility slice, a missing
+//! file), naming the scene file's `source = "…"` that forces it.
+//!
 //! Invariants: value ranges come from reading every frame (exact; SMOKE3D soot bytes converted to
 //! K in 1/m, other SMOKE3D quantities reported as bytes 0..254) unless `scan_values` is false or
 //! the byte budget is spent; then FDS's own summaries (`.sf.bnd` time/min/max lines, `.s3d.sz`
@@ -13,7 +17,8 @@
 use super::binary::NamedBy;
 use super::geometry::build_domain;
 use super::plot3d::Plot3dFile;
-use super::slice::SliceFile;
+use super::slice::{slice_role, SliceFile, SliceRole};
+use super::slice2d::{orientation, Orientation};
 use super::smoke3d::{byte_to_extinction, density_path, is_soot_entry, Smoke3dFile, SzFile};
 use super::smv::{parse_smv_file, ObjectEvent, Plot3dEntry, SliceEntry, SliceKind, Smoke3dEntry, Smoke3dKeyword, Smv};
 use crate::error::{InputError, Limits};
@@ -100,6 +105,9 @@ pub struct InspectedFile {
     pub mass_extinction: Option<f64>,
     /// A `.s3dd` density file is present.
     pub has_density_file: bool,
+    /// What it can serve (views, maps, targets, beams) and with which `source = "…"`, or why
+    /// it serves nothing.
+    pub serves: String,
 }
 
 /// One obstruction piece.
@@ -294,13 +302,26 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         scanned: 0,
     };
     for e in &smv.slices {
-        files.push(inspect_slice(&smv, e, options, &mut budget, &mut messages));
+        let mut f = inspect_slice(&smv, e, options, &mut budget, &mut messages);
+        f.serves = with_status(&f.status, serves_slice(&smv, e, &f));
+        files.push(f);
     }
     for e in &smv.smoke3d {
-        files.push(inspect_smoke3d(&smv, &domain, e, options, &mut budget, &mut messages));
+        let mut f = inspect_smoke3d(&smv, &domain, e, options, &mut budget, &mut messages);
+        f.serves = with_status(&f.status, serves_smoke3d(e, &f));
+        files.push(f);
     }
     for e in &smv.plot3d {
-        files.push(inspect_plot3d(&smv, e, options));
+        let mut f = inspect_plot3d(&smv, e, options);
+        f.serves = with_status(&f.status, serves_plot3d(e));
+        files.push(f);
+    }
+    let smoke_sources = super::smoke_candidates(&smv, &options.limits);
+    if smoke_sources.is_empty() {
+        messages.push(format!(
+            "no smoke quantity in this case (no 3-D slice, SMOKE3D soot, Plot3D or horizontal plane of soot density, extinction, optical density or visibility). To add one, put in the FDS input:\n{}\n  or, for floor maps and beams only, a plane at eye height: &SLCF PBZ=2.0, QUANTITY='EXTINCTION COEFFICIENT', CELL_CENTERED=T /   (scene: source = \"slice2d\")",
+            super::lines_for_3d(&domain)
+        ));
     }
     let quantities = quantity_ranges(&files);
     let (lo, hi) = domain.bounds();
@@ -327,9 +348,107 @@ pub fn inspect(smv_path: &Path, options: &InspectOptions) -> Result<Inspection, 
         quantities,
         obstruction_events: events(&smv.obst_events),
         vent_events: events(&smv.vent_events),
-        smoke_sources: super::smoke_candidates(&smv, &options.limits),
+        smoke_sources,
         messages,
     })
+}
+
+/// What can be served: views, maps, targets and beams.
+const ALL: &str = "camera views, maps, targets and beams";
+
+/// `serves` of a file that cannot be read now: nothing, and what it would serve.
+fn with_status(status: &str, serves: String) -> String {
+    if status.starts_with("ok") || serves.starts_with("nothing") {
+        serves
+    } else {
+        let why = if status.starts_with("missing") {
+            "the file is missing"
+        } else {
+            "the file is unreadable"
+        };
+        format!("nothing now: {why}; with it: {serves}")
+    }
+}
+
+/// What a slice entry can serve.
+fn serves_slice(smv: &Smv, e: &SliceEntry, f: &InspectedFile) -> String {
+    if !matches!(e.kind, SliceKind::Node | SliceKind::Cell) {
+        return "nothing: not a structured slice".into();
+    }
+    let Some(role) = slice_role(&e.label) else {
+        return format!("nothing: {} is not a smoke quantity", e.label.trim());
+    };
+    let b: Option<[i64; 6]> = f.bounds.clone().try_into().ok().or(e.bounds);
+    let Some(b) = b else {
+        return "unknown: no index bounds (the file is unreadable and the .smv gives none)".into();
+    };
+    let plane_only = matches!(role, SliceRole::OpticalDensity | SliceRole::Visibility);
+    let pair = matches!(role, SliceRole::GasDensity | SliceRole::SootMassFraction);
+    match orientation(b) {
+        Orientation::Volume if plane_only => format!(
+            "nothing: a 3-D {} slice is not read (use EXTINCTION COEFFICIENT or SOOT DENSITY for 3-D)",
+            e.label.trim()
+        ),
+        Orientation::Volume if pair => format!(
+            "{ALL}, paired with the {} slice of the same meshes (source = \"slice3d\")",
+            if role == SliceRole::GasDensity { "SOOT MASS FRACTION" } else { "DENSITY" }
+        ),
+        Orientation::Volume => format!("{ALL} (source = \"slice3d\")"),
+        Orientation::Horizontal if pair => format!(
+            "nothing: a 2-D {} plane is not read (write SOOT DENSITY or EXTINCTION COEFFICIENT)",
+            e.label.trim()
+        ),
+        Orientation::Horizontal => {
+            let layer = e
+                .mesh
+                .checked_sub(1)
+                .and_then(|m| smv.meshes.get(m))
+                .and_then(|m| super::slice2d::layer(e.kind, b[4], &m.nodes[2]).map(|k| (m.nodes[2][k], m.nodes[2][k + 1])));
+            match layer {
+                Some((lo, hi)) => format!(
+                    "maps, targets and beams inside its layer z = {}–{} m (source = \"slice2d\"); no camera views: they need 3-D data",
+                    super::slice2d::num(lo),
+                    super::slice2d::num(hi)
+                ),
+                None => format!("nothing: plane index K = {} lies outside mesh {}", b[4], e.mesh),
+            }
+        }
+        Orientation::Vertical => "nothing: a vertical plane (PBX/PBY) only holds lines of sight inside it; maps and beams are read from horizontal planes (PBZ), views from 3-D data".into(),
+        Orientation::Other => "nothing: a line or a point, not a plane or volume".into(),
+    }
+}
+
+/// What a SMOKE3D entry can serve.
+fn serves_smoke3d(e: &Smoke3dEntry, f: &InspectedFile) -> String {
+    if e.keyword == Smoke3dKeyword::Plain {
+        return "nothing: a smokezip SMOKE3D file (no record markers) is not read".into();
+    }
+    if !is_soot_entry(&e.label, e.mass_extinction) {
+        return format!("nothing: {} is not soot", e.label.trim());
+    }
+    if f.has_density_file {
+        format!("{ALL} (source = \"smoke3d\", or \"smoke3d-density\" from its .s3dd)")
+    } else {
+        format!("{ALL} (source = \"smoke3d\")")
+    }
+}
+
+/// What a Plot3D entry can serve.
+fn serves_plot3d(e: &Plot3dEntry) -> String {
+    let smoke: Vec<&str> = e
+        .quantities
+        .iter()
+        .filter(|q| matches!(slice_role(&q.0), Some(SliceRole::Extinction | SliceRole::SootDensity)))
+        .map(|q| q.0.trim())
+        .collect();
+    if smoke.is_empty() {
+        format!(
+            "nothing: none of its quantities ({}) is smoke",
+            e.quantities.iter().map(|q| q.0.trim()).collect::<Vec<_>>().join(", ")
+        )
+    } else {
+        format!("{ALL} from its {} (source = \"plot3d\")", smoke.join(", "))
+    }
 }
 
 /// Every mesh of the domain, with its `.smv` ID and counts.
@@ -383,6 +502,7 @@ fn inspect_slice(
         range_units: e.units.clone(),
         mass_extinction: None,
         has_density_file: false,
+        serves: String::new(),
     };
     if !matches!(e.kind, SliceKind::Node | SliceKind::Cell | SliceKind::Terrain) {
         f.status = "not read (geometry slice)".into();
@@ -455,6 +575,7 @@ fn inspect_smoke3d(
         },
         mass_extinction: e.mass_extinction,
         has_density_file: density_path(&path).exists(),
+        serves: String::new(),
     };
     if e.keyword == Smoke3dKeyword::Plain {
         f.status = "not read (smokezip SMOKE3D file without record markers)".into();
@@ -540,6 +661,7 @@ fn inspect_plot3d(smv: &Smv, e: &Plot3dEntry, options: &InspectOptions) -> Inspe
         range_units: units.first().cloned().unwrap_or_default(),
         mass_extinction: None,
         has_density_file: false,
+        serves: String::new(),
     };
     match Plot3dFile::open(&smv.file_path(&e.file), Some(&named_by(smv, e.line)), &options.limits) {
         Ok(q) => {
@@ -768,6 +890,7 @@ impl fmt::Display for Inspection {
                 times_text(&x.times),
                 x.status
             )?;
+            writeln!(f, "      serves: {}", x.serves)?;
         }
         if !self.quantities.is_empty() {
             writeln!(f, "  value ranges:")?;

@@ -124,7 +124,7 @@ pub(crate) fn num(x: f64) -> String {
 }
 
 /// The 0-based cell layer of a horizontal piece at index `k` in a mesh with node heights `z`.
-fn layer(kind: SliceKind, k: i64, z: &[f64]) -> Option<usize> {
+pub(crate) fn layer(kind: SliceKind, k: i64, z: &[f64]) -> Option<usize> {
     let nz = z.len().checked_sub(1)? as i64;
     match kind {
         SliceKind::Cell if (1..=nz).contains(&k) => Some((k - 1) as usize),
