@@ -347,9 +347,10 @@ impl H5 {
         match t {
             DType::String | DType::VariableLengthString => d.read_string().map_err(|e| self.err(object, &e)),
             DType::I8 | DType::U8 => {
+                // Bytes as text (CGNS `C1` data): NULs kept, for the callers that cut the
+                // bytes into fixed-width names; they trim them.
                 let raw = d.read_raw().map_err(|e| self.err(object, &e))?;
-                let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
-                Ok(vec![String::from_utf8_lossy(&raw[..end]).into_owned()])
+                Ok(vec![String::from_utf8_lossy(&raw).into_owned()])
             }
             other => Err(self.bad(object, format!("holds {other}, not text"))),
         }

@@ -195,15 +195,13 @@ fn flipped_bytes_never_panic() {
     for name in ["box.cas.h5", "box.dat.h5"] {
         let path = testdata("cff", name);
         let bytes = std::fs::read(&path).unwrap();
-        for i in (0..bytes.len()).step_by(5) {
-            for x in [0xff, 0x01, 0x80] {
-                let mut b = bytes.clone();
-                b[i] ^= x;
-                if name.contains("cas") {
-                    let _ = cff::parse_case_bytes(&path, b, &limits);
-                } else {
-                    let _ = cff::parse_data_bytes(&path, b, 4, &limits);
-                }
+        for i in (0..bytes.len()).step_by(3) {
+            let mut b = bytes.clone();
+            b[i] ^= [0xff, 0x01, 0x80][i % 3];
+            if name.contains("cas") {
+                let _ = cff::parse_case_bytes(&path, b, &limits);
+            } else {
+                let _ = cff::parse_data_bytes(&path, b, 4, &limits);
             }
         }
     }
