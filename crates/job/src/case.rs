@@ -1,6 +1,7 @@
 //! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file),
-//! VTK (a file or series), Fluent CFF (`.cas.h5`/`.dat.h5`) and CGNS/HDF5 (`.cgns`), for
-//! rendering and for inspection alike, and the choice of the smoke source a plan names.
+//! VTK (a file or series), Fluent CFF (`.cas.h5`/`.dat.h5`), CGNS/HDF5 (`.cgns`) and EnSight
+//! Gold (`.case`/`.encas`), for rendering and for inspection alike, and the choice of the smoke
+//! source a plan names.
 //!
 //! [`CaseReport`] is the one description of a case for every format: the common facts (format,
 //! bounds, meshes, patches, smoke sources with their frames, warnings) plus, for FDS, the
