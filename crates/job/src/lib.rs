@@ -59,5 +59,5 @@ pub use plan::{
 };
 pub use report::RunReport;
 pub use result::{FrameImages, FrameResult};
-pub use sightline_analysis::MapSpec;
-pub use sink::{Contour, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};
+pub use sightline_analysis::{BeamSpec, Facing, MapSpec, RouteSpec};
+pub use sink::{Contour, Losses, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};

@@ -1,7 +1,7 @@
 //! One frame's results, in memory: τ and opacity per pixel (H×W f32, row 0 at the top), image
 //! statistics, line-of-sight visibility distance, per-target and per-map results, and, when
 //! asked for, the composited view and smoke mask. Units: m; τ dimensionless; colours linear RGB.
-use sightline_analysis::{ImageStats, LineOfSight, MapFrame, TargetResult};
+use sightline_analysis::{BeamResult, ImageStats, LineOfSight, MapFrame, TargetResult};
 use sightline_render::compose::Rgb;
 
 /// One frame, computed.
@@ -27,6 +27,10 @@ pub struct FrameResult {
     pub targets: Vec<TargetResult>,
     /// Per map of the plan.
     pub maps: Vec<MapFrame>,
+    /// Per route of the plan (its points, from the first waypoint to the last).
+    pub routes: Vec<MapFrame>,
+    /// Per beam of the plan.
+    pub beams: Vec<BeamResult>,
     /// The composited view and the smoke mask, when the plan asks for images.
     pub images: Option<FrameImages>,
 }

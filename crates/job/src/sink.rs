@@ -59,7 +59,7 @@ pub struct MapLayout {
     pub slug: String,
     /// Its placed grid.
     pub grid: MapGrid,
-    /// C of its target.
+    /// The largest C of its targets (the scale pictures shade τ against).
     pub visibility_factor: f64,
 }
 
@@ -83,6 +83,22 @@ pub struct RunEnd<'a> {
     pub contours: &'a [Contour],
     /// Everything the user should know about the run.
     pub warnings: &'a [String],
+    /// Times of loss over the run.
+    pub losses: &'a Losses,
+}
+
+/// Times of loss over a run (s; see `sightline_analysis::LossClock`): the first time from which
+/// a target, a map point or part of a route is not seen again until the end of the run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Losses {
+    /// Per camera target: NaN if still seen at the last frame or never seen by a pixel.
+    pub targets: Vec<f64>,
+    /// Per map, per point (row-major, row 0 at the largest y): NaN never lost,
+    /// `LOSS_NO_DATA` (−1) where no one can stand, `LOSS_BLOCKED` (−2) where surfaces block every
+    /// line of sight.
+    pub maps: Vec<Vec<f32>>,
+    /// Per route: the earliest time of loss of its points; NaN when none is lost.
+    pub routes: Vec<f64>,
 }
 
 /// Keeps every frame in memory.
