@@ -46,7 +46,7 @@ impl Format {
             .unwrap_or_default();
         if ext == "smv" {
             Format::Fds
-        } else if ext == "case" || ext == "encas" {
+        } else if (ext == "case" || ext == "encas") && !path.is_dir() {
             Format::EnSight
         } else if name.ends_with(".cas.h5") || name.ends_with(".dat.h5") {
             Format::Cff

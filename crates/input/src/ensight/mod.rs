@@ -713,11 +713,14 @@ fn build_domain(
         });
     }
     let what = format!("the mesh of {n_cells} cells and {n_nodes} nodes");
+    // Kept: the cells' faces and geometry (as for VTK cells) and per node its point (24 bytes)
+    // and cell-to-node entries; scratch: the faces while matching, and per node the merge's hash
+    // entry (about 40 bytes) and the part-to-mesh index.
     let kept = limits.reserve(path, Place::File, n_cells * POLY_BYTES_PER_CELL + 56 * n_nodes, &what)?;
     let _scratch = limits.reserve(
         path,
         Place::File,
-        n_cells * POLY_SCRATCH_PER_CELL + 24 * n_nodes,
+        n_cells * POLY_SCRATCH_PER_CELL + 64 * n_nodes,
         &format!("building {what}"),
     )?;
     // Merge nodes by exact coordinates.
