@@ -140,12 +140,13 @@ test('the targets table gives the time of loss', async () => {
 
 test('the floor map has axes, a legend, and follows the slider', async () => {
   await slideTo(300);
-  const labels = await page.$$eval('#maps svg text', (t) => t.map((x) => x.textContent));
-  for (const want of ['x (m)', 'y (m)', '0', '30', 'target seen (τ ≤ C)', 'a surface blocks it']) {
-    assert.ok(labels.some((l) => l.includes(want)), `the map says ${want}: ${labels}`);
-  }
-  assert.match(await page.getAttribute('#map-img-0', 'href'), /map_exit_sign_0060\.png/);
-  const img = await shot('#maps figure', 'report_map.png');
+  // The map figures are PNGs drawn with axes in metres, a legend, the targets and the time.
+  assert.match(await page.getAttribute('#map-img-0', 'src'), /map_exit_sign_0060\.png/);
+  const loaded = await page.$eval('#map-img-0', (i) => i.complete && i.naturalWidth > 600);
+  assert.ok(loaded, 'the map figure is loaded and larger than the bare grid');
+  assert.ok(await page.$eval('#loss-img-0', (i) => i.complete && i.naturalWidth > 600), 'the time-of-loss map');
+  assert.match(await page.textContent('#loss-caption-0'), /Time of loss/);
+  const img = await shot('#maps figure:first-of-type', 'report_map.png');
   assert.ok(countColour(img, [63, 196, 63], 30) > 500, 'green: where the sign is seen');
   assert.ok(countColour(img, [225, 63, 63], 30) > 50, 'red: where it is lost');
   assert.match(await page.textContent('#map-caption-0'), /t = 300 s: \d+ % of the floor sees it/);

@@ -14,7 +14,7 @@ use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
 use crate::sink::{Contour, Losses, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
-use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, MAX_MAP_POINTS};
+use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, LOSS_BLOCKED, LOSS_NO_DATA, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
 use sightline_analysis::{BeamView, ImageStats, LineOfSight, LossClock, TargetResult};
 use sightline_field::{Domain, Location, SmokeFrame};
@@ -601,7 +601,15 @@ impl LossClocks {
 
     fn finish(&self) -> Losses {
         Losses {
-            targets: self.targets.iter().map(|c| f64::from(c.finish()[0])).collect(),
+            // A target no pixel sees has no time of loss (NaN), not a marker.
+            targets: self
+                .targets
+                .iter()
+                .map(|c| match c.finish()[0] {
+                    t if t == LOSS_NO_DATA || t == LOSS_BLOCKED => f64::NAN,
+                    t => f64::from(t),
+                })
+                .collect(),
             maps: self.maps.iter().map(LossClock::finish).collect(),
             routes: self.routes.iter().map(LossClock::earliest).collect(),
         }

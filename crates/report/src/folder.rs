@@ -678,6 +678,7 @@ impl Sink for FolderSink {
                 targets: &self.target_rows,
                 maps: &self.maps,
                 map_rows: &self.map_rows,
+                beams: &self.beam_rows,
                 dir: &self.out(""),
             },
         )?;
@@ -713,7 +714,7 @@ fn map_colours(layout: &MapLayout, m: &MapFrame) -> Vec<[f32; 3]> {
 
 fn map_legend(layout: &MapLayout) -> Vec<([f32; 3], String)> {
     vec![
-        (MAP_SEEN, "sees a target (τ ≤ C·cos θ)".into()),
+        (MAP_SEEN, "sees a target (τ < C·cos angle)".into()),
         (
             [0.55, 0.85, 0.35],
             format!("seen, τ near C = {}", layout.visibility_factor),

@@ -41,6 +41,9 @@ pub struct HtmlReport<'a> {
     /// The rows of `maps.csv` (frame, time_s, map, target, points, visible_fraction,
     /// blocked_fraction), in order.
     pub map_rows: &'a [Vec<String>],
+    /// The rows of `beams.csv` (frame, time_s, name, length_m, optical_depth, transmission,
+    /// obscuration_percent, blocked), in order.
+    pub beams: &'a [Vec<String>],
     /// The folder the page is written into: it links only the figures that are there.
     pub dir: &'a Path,
 }
@@ -346,11 +349,12 @@ fn targets(h: &mut String, r: &HtmlReport) {
                 .unwrap_or_else(|| "–".into())
         };
         let seen = rows.iter().any(|row| row.get(7).is_some_and(|v| !v.is_empty()));
-        let lost = rows
+        let lost = r
+            .report
+            .targets
             .iter()
-            .find(|row| row.get(7).map(String::as_str) == Some("0"))
-            .and_then(|row| row.get(1))
-            .and_then(|v| v.parse::<f64>().ok());
+            .find(|x| &x.name == name)
+            .and_then(|x| x.time_of_loss_s);
         let (class, loss) = match (seen, lost) {
             (false, _) => ("", "not in view".to_string()),
             (true, None) => ("visible", "visible throughout".to_string()),
@@ -371,151 +375,106 @@ fn targets(h: &mut String, r: &HtmlReport) {
     }
     let _ = writeln!(
         h,
-        "</tbody></table>\n<p class=\"caption\">Each target's time of loss: the first frame at which the mean optical depth τ over the pixels that see it exceeds C (visible while τ ≤ C, the constant of FDS's visibility S = C/K, here integrated along the actual line of sight).</p>\n</section>"
+        "</tbody></table>\n<p class=\"caption\">Each target's time of loss: the first time from which it is not seen again until the end of the run (visible while the mean optical depth τ over the pixels that see it is ≤ C, or C·cos θ for a sign facing one way; C is the constant of FDS's visibility S = C/K, here integrated along the actual line of sight).</p>\n</section>"
     );
 }
 
-// The map pictures' colours (linear RGB, as the folder sink paints `map_<name>_NNNN.png`).
-const MAP_SEEN: [f32; 3] = [0.05, 0.55, 0.05];
-const MAP_SEEN_NEAR_C: [f32; 3] = [0.55, 0.85, 0.35];
-const MAP_LOST: [f32; 3] = [0.75, 0.05, 0.05];
-const MAP_BLOCKED: [f32; 3] = [0.25, 0.25, 0.25];
-const MAP_NO_DATA: [f32; 3] = [1.0, 1.0, 1.0];
-
-/// A linear colour as the PNG files hold it, `#rrggbb` (sRGB).
-fn hex(c: [f32; 3]) -> String {
-    let b = c.map(crate::image::srgb_encode8);
-    format!("#{:02x}{:02x}{:02x}", b[0], b[1], b[2])
-}
-
-/// Axis ticks: about five round values in `lo..hi`.
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).abs().max(1e-9);
-    let raw = span / 5.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
-    let first = (lo / step - 1e-9).ceil() as i64;
-    let last = (hi / step + 1e-9).floor() as i64;
-    // k·step, rounded to the step's decimals, so labels read 0.3 and not 0.30000000000000004.
-    let decimals = (-step.log10().floor()).max(0.0) as i32 + 1;
-    let unit = 10f64.powi(decimals);
-    (first..=last)
-        .map(|k| (k as f64 * step * unit).round() / unit + 0.0)
-        .collect()
-}
-
 fn maps(h: &mut String, r: &HtmlReport) {
-    if r.maps.is_empty() {
+    if r.maps.is_empty() && r.plan.routes.is_empty() && r.plan.beams.is_empty() {
         return;
     }
-    let _ = writeln!(h, "<section id=\"maps\">\n<h2>Floor maps</h2>");
+    let _ = writeln!(h, "<section id=\"maps\">\n<h2>Floor maps, routes and beams</h2>");
     for (i, m) in r.maps.iter().enumerate() {
         let first = r.frames.first().map(|f| frame_stem(f.frame)).unwrap_or_default();
         let png = format!("map_{}_{first}.png", m.slug);
+        let targets = m.spec.targets.join("” or “");
         if !have(r, &png) {
             let _ = writeln!(
                 h,
-                "<p>Map {}: no pictures were written (<code>[output] images = false</code>); see <code>maps.csv</code>.</p>",
-                esc(&m.spec.name)
+                "<p>Map {}: no pictures were written (<code>[output] images = false</code>); see <code>maps.csv</code> and <code>map_{}_time_of_loss.npy</code>.</p>",
+                esc(&m.spec.name),
+                esc(&m.slug)
             );
             continue;
         }
         let g = &m.grid;
-        let (w_m, h_m) = (g.nx as f64 * g.spacing_m, g.ny as f64 * g.spacing_m);
-        let (x0, y1) = (g.min_xy[0], g.max_xy[1]);
-        let (x1, y0) = (x0 + w_m, y1 - h_m);
-        // Plot area in SVG pixels, aspect kept.
-        let pw = 420.0f64;
-        let ph = pw * h_m / w_m.max(1e-9);
-        let (left, top, right, bottom) = (56.0, 14.0, 170.0, 46.0);
-        let sx = |x: f64| left + (x - x0) / w_m * pw;
-        let sy = |y: f64| top + (y1 - y) / h_m * ph;
         let _ = writeln!(
             h,
-            "<figure class=\"map\"><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" font-family=\"sans-serif\" font-size=\"12\">",
-            left + pw + right,
-            top + ph + bottom,
-            left + pw + right,
-            top + ph + bottom
-        );
-        let _ = writeln!(
-            h,
-            "<image id=\"map-img-{i}\" href=\"{png}\" x=\"{left}\" y=\"{top}\" width=\"{pw:.1}\" height=\"{ph:.1}\" preserveAspectRatio=\"none\" style=\"image-rendering: pixelated\"/>\n<rect x=\"{left}\" y=\"{top}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" stroke=\"#000\"/>"
-        );
-        for x in ticks(x0, x1) {
-            let px = sx(x);
-            let _ = writeln!(
-                h,
-                "<line x1=\"{px:.1}\" y1=\"{:.1}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"#000\"/><text x=\"{px:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-                top + ph,
-                top + ph + 5.0,
-                top + ph + 18.0,
-                x
-            );
-        }
-        for y in ticks(y0, y1) {
-            let py = sy(y);
-            let _ = writeln!(
-                h,
-                "<line x1=\"{:.1}\" y1=\"{py:.1}\" x2=\"{left}\" y2=\"{py:.1}\" stroke=\"#000\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
-                left - 5.0,
-                left - 8.0,
-                py + 4.0,
-                y
-            );
-        }
-        let _ = writeln!(
-            h,
-            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">x (m)</text><text transform=\"translate(16 {:.1}) rotate(-90)\" text-anchor=\"middle\">y (m)</text>",
-            left + 0.5 * pw,
-            top + ph + 38.0,
-            top + 0.5 * ph
-        );
-        // The targets, where they stand.
-        for t in r.plan.targets.iter().filter(|t| m.spec.targets.contains(&t.rect.name)) {
-            let c = sightline_analysis::maps::centre(&t.rect);
-            let (cx, cy) = (sx(c[0]).clamp(left, left + pw), sy(c[1]).clamp(top, top + ph));
-            let _ = writeln!(
-                h,
-                "<circle cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"6\" fill=\"#ffd43b\" stroke=\"#000\"/>"
-            );
-        }
-        // Legend.
-        let lx = left + pw + 16.0;
-        for (k, (colour, text)) in [
-            (hex(MAP_SEEN), "target seen (τ ≤ C)".to_string()),
-            (hex(MAP_SEEN_NEAR_C), "seen, τ near C".to_string()),
-            (
-                hex(MAP_LOST),
-                format!("lost in smoke (τ > C = {})", m.visibility_factor),
-            ),
-            (hex(MAP_BLOCKED), "a surface blocks it".to_string()),
-            (hex(MAP_NO_DATA), "no one can stand here".to_string()),
-            ("#ffd43b".to_string(), "the target".to_string()),
-        ]
-        .iter()
-        .enumerate()
-        {
-            let y = top + 4.0 + 20.0 * k as f64;
-            let _ = writeln!(
-                h,
-                "<rect x=\"{lx:.1}\" y=\"{y:.1}\" width=\"14\" height=\"14\" fill=\"{colour}\" stroke=\"#000\"/><text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
-                lx + 20.0,
-                y + 11.0,
-                esc(text)
-            );
-        }
-        let _ = writeln!(h, "</svg>");
-        let _ = writeln!(
-            h,
-            "<figcaption id=\"map-caption-{i}\">Where on the floor, at {} m eye height, a person sees “{}” (north up, one square per {} m); follows the frame slider above.</figcaption></figure>",
+            "<figure class=\"map\"><img id=\"map-img-{i}\" src=\"{png}\" alt=\"floor map {}\"><figcaption id=\"map-caption-{i}\">Where on the floor, at {} m eye height, a person sees “{}” (north up, one square per {} m, axes in m, the targets marked); follows the frame slider above.</figcaption></figure>",
+            esc(&m.spec.name),
             m.spec.z_m,
-            esc(&m.spec.targets.join("” or “")),
+            esc(&targets),
             g.spacing_m
+        );
+        let loss = format!("map_{}_time_of_loss.png", m.slug);
+        if have(r, &loss) {
+            let earliest = r
+                .report
+                .maps
+                .get(i)
+                .and_then(|x| x.earliest_time_of_loss_s)
+                .map_or("no point loses its targets".to_string(), |t| {
+                    format!("the first point loses them at {} s", time_label(t))
+                });
+            let _ = writeln!(
+                h,
+                "<figure class=\"map\"><img id=\"loss-img-{i}\" src=\"{loss}\" alt=\"time of loss {}\"><figcaption id=\"loss-caption-{i}\">Time of loss (ASET map): from when on each point at {} m eye height sees none of “{}” for the rest of the run; {earliest}.</figcaption></figure>",
+                esc(&m.spec.name),
+                m.spec.z_m,
+                esc(&targets)
+            );
+        }
+    }
+    if !r.report.routes.is_empty() {
+        let _ = writeln!(
+            h,
+            "<table class=\"routes\"><thead><tr><th>route</th><th>targets</th><th>length</th><th>points</th><th>time of loss</th></tr></thead><tbody>"
+        );
+        for route in &r.report.routes {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{:.1} m</td><td>{}</td><td>{}</td></tr>",
+                esc(&route.name),
+                esc(&route.targets.join(", ")),
+                route.length_m,
+                route.points,
+                route
+                    .time_of_loss_s
+                    .map_or("not lost".into(), |t| format!("{} s", time_label(t)))
+            );
+        }
+        let _ = writeln!(
+            h,
+            "</tbody></table>\n<p class=\"caption\">Each route's time of loss: the earliest time from which some stretch of it sees none of its signs for the rest of the run (<code>routes.csv</code> gives the share that sees one, per frame).</p>"
+        );
+    }
+    if !r.report.beams.is_empty() {
+        let _ = writeln!(
+            h,
+            "<table class=\"beams\"><thead><tr><th>beam</th><th>length</th><th>blocked</th><th>largest obscuration</th><th>at</th></tr></thead><tbody>"
+        );
+        for b in &r.report.beams {
+            let rows = r.beams.iter().filter(|row| row.get(2) == Some(&b.name));
+            let most = rows
+                .filter_map(|row| Some((row.get(6)?.parse::<f64>().ok()?, row.get(1)?.parse::<f64>().ok()?)))
+                .fold(None, |best: Option<(f64, f64)>, (o, t)| match best {
+                    Some((bo, _)) if bo >= o => best,
+                    _ => Some((o, t)),
+                });
+            let (o, t) = most.map_or(("–".into(), "–".into()), |(o, t)| {
+                (format!("{o:.1} %"), format!("{} s", time_label(t)))
+            });
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{:.2} m</td><td>{}</td><td>{o}</td><td>{t}</td></tr>",
+                esc(&b.name),
+                b.length_m,
+                if b.blocked { "yes, by a solid" } else { "no" }
+            );
+        }
+        let _ = writeln!(
+            h,
+            "</tbody></table>\n<p class=\"caption\">Beams like FDS's PATH OBSCURATION device: 100·(1 − exp(−τ)) % along the straight line between the ends (<code>beams.csv</code> per frame).</p>"
         );
     }
     let _ = writeln!(h, "</section>");
@@ -614,7 +573,7 @@ const SCRIPT: &str = r#"(function () {
     label.textContent = 't = ' + f.t + ' s · mean opacity ' + f.mean + ' · λ ' + f.lambda + ' · obscured ' + f.obscured + ' %';
     RUN.maps.forEach(function (m, i) {
       var im = document.getElementById('map-img-' + i);
-      if (im) im.setAttribute('href', 'map_' + m.slug + '_' + f.stem + '.png');
+      if (im) im.setAttribute('src', 'map_' + m.slug + '_' + f.stem + '.png');
       var cap = document.getElementById('map-caption-' + i);
       if (cap) cap.textContent = 'Where on the floor, at ' + m.z + ' m eye height, a person sees “' + m.target + '” at t = ' + f.t + ' s: ' + m.visible[Number(slider.value)] + ' % of the floor sees it (north up); follows the frame slider above.';
     });
@@ -638,13 +597,6 @@ footer{margin:2em 0 1em;color:#666;font-size:.9em}";
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn ticks_are_round() {
-        assert_eq!(ticks(0.0, 30.0), vec![0.0, 10.0, 20.0, 30.0]);
-        assert_eq!(ticks(0.0, 2.0), vec![0.0, 0.5, 1.0, 1.5, 2.0]);
-        assert_eq!(ticks(0.1, 0.7), vec![0.2, 0.4, 0.6]);
-    }
 
     #[test]
     fn text_is_escaped() {
