@@ -316,13 +316,12 @@ fn open_every_real_case() {
         ran += 1;
     }
     // No smoke data at all: the soot SMOKE3D files are not in this snapshot.
-    for c in ["fdsreader_vort3d_plot3d"] {
-        let Some(smv) = real(c) else { return };
-        let e = fds::open(&smv, &FdsOptions::default()).unwrap_err();
-        assert!(matches!(e, InputError::Missing { .. }), "{c}: {e}");
-        println!("{c}: {e}");
-        ran += 1;
-    }
+    let c = "fdsreader_vort3d_plot3d";
+    let Some(smv) = real(c) else { return };
+    let e = fds::open(&smv, &FdsOptions::default()).unwrap_err();
+    assert!(matches!(e, InputError::Missing { .. }), "{c}: {e}");
+    println!("{c}: {e}");
+    ran += 1;
     println!("{ran} real cases opened");
     assert_eq!(ran, 6);
 }

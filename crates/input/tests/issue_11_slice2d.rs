@@ -428,7 +428,8 @@ fn hostile_plane_files() {
         slcf: 1,
     };
     let good = |dir: &Tmp| write_plane(dir, &ms, &p, &|v| 3.0 / v.max(0.1));
-    let cases: Vec<(&str, Box<dyn Fn(&Tmp) -> [i32; 6]>, &str)> = vec![
+    type Make<'a> = Box<dyn Fn(&Tmp) -> [i32; 6] + 'a>;
+    let cases: Vec<(&str, Make, &str)> = vec![
         (
             "header cut",
             Box::new(|d: &Tmp| {

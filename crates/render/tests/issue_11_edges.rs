@@ -135,18 +135,18 @@ fn edge_lines_only_on_geometric_edges() {
     // One pixel spans 2.4 m / 480 at 1 m: 0.005 rad.
     let pixel = 2.4 / w as f64;
     let mut on_edges = 0;
-    for p in 0..cam.pixel_count() {
+    for (p, hit) in hits.iter().enumerate().take(cam.pixel_count()) {
         if scene.colour[p] != edge {
             continue;
         }
         let ray = cam.ray_of_pixel(p);
-        let point = ray.at(hits[p].t);
+        let point = ray.at(hit.t);
         let near = edges
             .iter()
             .map(|s| distance_to_segment(point, s))
             .fold(f64::INFINITY, f64::min);
         assert!(
-            near <= 2.5 * pixel * hits[p].t,
+            near <= 2.5 * pixel * hit.t,
             "edge pixel ({}, {}) sees {point:?}, {near:.3} m from any edge of the geometry",
             p % w,
             p / w

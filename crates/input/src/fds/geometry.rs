@@ -135,10 +135,9 @@ struct SharedFacePiece {
 fn neighbour_beyond(smv: &Smv, mi: usize, m: &SmvMesh, o: &SmvObst, axis: usize, upper: bool) -> bool {
     let mut p = [0.0; 3];
     let mut eps = f64::INFINITY;
-    for a in 0..3 {
-        let n = &m.nodes[a];
+    for (a, (pa, n)) in p.iter_mut().zip(&m.nodes).enumerate() {
         let at = |i: i64| n.get(i.clamp(0, n.len() as i64 - 1) as usize).copied().unwrap_or(0.0);
-        p[a] = 0.5 * (at(o.ijk[2 * a]) + at(o.ijk[2 * a + 1]));
+        *pa = 0.5 * (at(o.ijk[2 * a]) + at(o.ijk[2 * a + 1]));
         for w in n.windows(2) {
             eps = eps.min(w[1] - w[0]);
         }
