@@ -19,6 +19,9 @@ use sightline_field::{Patch, PolyMesh, Surface, SurfaceClass};
 /// Depth (m) a 2-D mesh is extruded to when it is inspected.
 pub const DEPTH_2D_M: f64 = 1.0;
 
+/// Most edges a 2-D cell may have.
+const MAX_2D_CELL_EDGES: usize = 4096;
+
 /// Bytes kept per cell and per face of the built mesh (see the OpenFOAM reader's estimate).
 const KEPT_PER_CELL: u64 = 4 + 24 + 8 + 8;
 const KEPT_PER_FACE: u64 = 4 + 8 + 8 + 4 + 4;
@@ -558,6 +561,15 @@ pub(crate) fn build(
             }
         }
         for (c, es) in edges.iter().enumerate() {
+            // Chaining is quadratic in the edges of a cell: a polygon of more than this many is
+            // a damaged file, not a mesh.
+            if es.len() > MAX_2D_CELL_EDGES {
+                return Err(bad(format!(
+                    "cell {} has {} edges; a 2-D cell of more than {MAX_2D_CELL_EDGES} is not read",
+                    c + 1,
+                    es.len()
+                )));
+            }
             let outline = chain(es).ok_or_else(|| {
                 bad(format!(
                     "cell {}: its {} edges do not form one closed outline",
