@@ -578,7 +578,8 @@ pub fn open_sources(
     let dead = |files: &[std::path::PathBuf]| !files.is_empty() && files.iter().all(|p| !p.exists());
     let forced_2d = options.prefer == Some(SourceKind::FdsSlice2d);
     let mut plane_note = None;
-    if forced_2d || candidates.iter().all(|c| dead(&c.3)) {
+    let planes_added = forced_2d || candidates.iter().all(|c| dead(&c.3));
+    if planes_added {
         let mut chosen: Vec<&PlaneGroup> = planes.iter().collect();
         if let Some(z) = options.slice_z_m {
             // The layer holding z (bounds included); on a shared bound, the one whose centre is
@@ -684,10 +685,18 @@ pub fn open_sources(
         if candidates.is_empty() {
             let word = kind.scene_name().unwrap_or("?");
             let mut have: Vec<String> = names;
-            if !forced_2d {
+            if !planes_added {
                 have.extend(
                     planes
                         .iter()
+                        .filter(|g| {
+                            !dead(
+                                &g.pieces
+                                    .iter()
+                                    .map(|p| smv.file_path(&smv.slices[p.0].file))
+                                    .collect::<Vec<_>>(),
+                            )
+                        })
                         .map(|g| format!("2-D slice {} (source = \"slice2d\")", g.describe())),
                 );
             }
