@@ -51,7 +51,10 @@ pub fn render(plan: &Plan, quiet: bool) -> Result<RunSummary, RunError> {
 /// [`render`] with every option.
 pub fn render_with(plan: &Plan, options: &RunOptions) -> Result<RunSummary, RunError> {
     let clock = Instant::now();
-    let case = open_for(plan)?;
+    let spin = spinner("reading the case", options.quiet);
+    let case = open_for(plan);
+    spin.finish_and_clear();
+    let case = case?;
     let opened = clock.elapsed().as_secs_f64();
     let mut summary = render_case_with(plan, case, options)?;
     for stage in &mut summary.stages {
@@ -71,14 +74,23 @@ pub fn render_case(plan: &Plan, case: Case, quiet: bool) -> Result<RunSummary, R
 pub fn render_case_with(plan: &Plan, case: Case, options: &RunOptions) -> Result<RunSummary, RunError> {
     let clock = Instant::now();
     let folder = FolderSink::new(plan).force(options.force);
-    let job = Job::new(plan.clone(), case, Some(&folder))?;
+    let spin = spinner("building the ray tables", options.quiet);
+    let job = Job::new(plan.clone(), case, Some(&folder));
+    spin.finish_and_clear();
+    let job = job?;
     let tables = clock.elapsed().as_secs_f64();
     let bar = progress(job.frames().len(), options.quiet);
+    let frames = job.frames().len();
     let mut sink = Timed {
         inner: folder,
         finish_s: 0.0,
     };
-    let report = job.run(&mut sink, &|done| bar.set_position(done as u64))?;
+    let report = job.run(&mut sink, &|done| {
+        bar.set_position(done as u64);
+        if done == frames {
+            bar.set_message("figures");
+        }
+    })?;
     bar.finish_and_clear();
     let total = clock.elapsed().as_secs_f64();
     let folder = sink.inner;
@@ -111,6 +123,18 @@ fn progress(len: usize, quiet: bool) -> ProgressBar {
     );
     bar.set_message("frames");
     bar
+}
+
+/// A spinner with `message` on a terminal, for stages without a count (reading the case,
+/// building the ray tables); hidden when stderr is not one or `quiet`.
+fn spinner(message: &'static str, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let spin = ProgressBar::new_spinner();
+    spin.set_message(message);
+    spin.enable_steady_tick(std::time::Duration::from_millis(120));
+    spin
 }
 
 /// A sink that times the inner sink's finish (the figures stage).

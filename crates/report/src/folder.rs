@@ -554,7 +554,7 @@ impl FolderSink {
 
     /// Closes the stacks, writes `run.json`, syncs and swaps the staged run into the output
     /// folder, then copies the figures to the gallery.
-    fn publish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+    fn publish(&mut self, end: &RunEnd, inputs: Vec<crate::manifest::FileEntry>) -> Result<(), SinkError> {
         for (_, stack) in std::mem::take(&mut self.stacks) {
             stack.finish()?;
         }
@@ -562,7 +562,7 @@ impl FolderSink {
             .staging
             .take()
             .ok_or_else(|| folder_err(&self.final_dir, "the run was not begun"))?;
-        let manifest = Manifest::new(&self.plan, &self.inputs, end, staging.path())?;
+        let manifest = Manifest::new(&self.plan, inputs, end, staging.path())?;
         let json = serde_json::to_value(&manifest).map_err(|e| folder_err(&staging.path().join("run.json"), e))?;
         table::write_json(staging.path().join("run.json"), &json)?;
         staging
@@ -667,11 +667,13 @@ impl Sink for FolderSink {
         );
         animation?;
         others?;
+        let inputs = crate::manifest::input_entries(&self.plan, &self.inputs)
+            .map_err(|e| folder_err(&self.plan.data.path, format!("hashing the input files: {e}")))?;
         crate::html::write_report_html(
             self.out("report.html"),
             &crate::html::HtmlReport {
                 plan: &self.plan,
-                inputs: &self.inputs,
+                inputs: &inputs,
                 report: end.report,
                 warnings: end.warnings,
                 frames: &self.rows,
@@ -684,7 +686,7 @@ impl Sink for FolderSink {
         )?;
         let summary = serde_json::to_value(end.report).map_err(|e| folder_err(&self.out("summary.json"), e))?;
         table::write_json(self.out("summary.json"), &summary)?;
-        self.publish(end)
+        self.publish(end, inputs)
     }
 }
 

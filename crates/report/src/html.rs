@@ -12,12 +12,12 @@
 //! lengths in m.
 use crate::error::{ReportError, Result};
 use crate::folder::frame_stem;
-use crate::manifest::{relative, sha256_file};
+use crate::manifest::FileEntry;
 use crate::table::FrameRow;
 use serde_json::json;
 use sightline_job::{MapLayout, Plan, RunReport};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// What the page is made of: the run's plan, inputs, report and per-frame rows, as the folder
 /// sink holds them when it finishes.
@@ -25,8 +25,8 @@ use std::path::{Path, PathBuf};
 pub struct HtmlReport<'a> {
     /// The plan that was run.
     pub plan: &'a Plan,
-    /// The input files read (absolute or relative to the working folder).
-    pub inputs: &'a [PathBuf],
+    /// The input files read, with sizes and SHA-256 (as `run.json` lists them).
+    pub inputs: &'a [FileEntry],
     /// The run's report (`summary.json`).
     pub report: &'a RunReport,
     /// Everything the user was told.
@@ -133,11 +133,6 @@ fn what_was_run(h: &mut String, r: &HtmlReport) -> std::io::Result<()> {
     let plan = r.plan;
     let _ = writeln!(h, "<section id=\"run\">\n<h2>What was run</h2>\n<table class=\"kv\">");
     row(h, "sightline version", &esc(rep.sightline_version));
-    let base = plan
-        .origin
-        .as_ref()
-        .and_then(|p| p.parent().map(Path::to_path_buf))
-        .unwrap_or_else(|| PathBuf::from("."));
     // The scene file by name only: its text names the output folder, so its SHA-256 (in
     // `run.json`) differs between runs whose results are equal, and this page does not.
     match &plan.origin {
@@ -224,13 +219,14 @@ fn what_was_run(h: &mut String, r: &HtmlReport) -> std::io::Result<()> {
     } else {
         let mut rows = String::new();
         let mut total = 0u64;
-        for p in r.inputs {
-            let (bytes, sha) = sha256_file(p)?;
-            total += bytes;
+        for e in r.inputs {
+            total += e.bytes;
             let _ = writeln!(
                 rows,
-                "<tr><td><code>{}</code></td><td>{bytes}</td><td><code>{sha}</code></td></tr>",
-                esc(&relative(p, &base))
+                "<tr><td><code>{}</code></td><td>{}</td><td><code>{}</code></td></tr>",
+                esc(&e.path),
+                e.bytes,
+                esc(e.sha256.as_deref().unwrap_or("–"))
             );
         }
         let _ = writeln!(

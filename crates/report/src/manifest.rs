@@ -80,14 +80,30 @@ pub(crate) fn relative(path: &Path, base: &Path) -> String {
     out.to_string_lossy().replace('\\', "/")
 }
 
+/// The input files of a run with their sizes and SHA-256, paths relative to the scene file's
+/// folder (read once per run; `run.json` and `report.html` both list them).
+pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<FileEntry>> {
+    let base = plan
+        .origin
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    inputs
+        .par_iter()
+        .map(|p| {
+            let (bytes, sha) = sha256_file(p)?;
+            Ok(FileEntry {
+                path: relative(p, &base),
+                bytes,
+                sha256: Some(sha),
+            })
+        })
+        .collect()
+}
+
 impl<'a> Manifest<'a> {
-    /// The manifest of the run staged in `dir`.
-    pub fn new(plan: &Plan, inputs: &[PathBuf], end: &RunEnd<'a>, dir: &Path) -> std::io::Result<Manifest<'a>> {
-        let base = plan
-            .origin
-            .as_ref()
-            .and_then(|p| p.parent().map(Path::to_path_buf))
-            .unwrap_or_else(|| PathBuf::from("."));
+    /// The manifest of the run staged in `dir`, whose inputs are `inputs` ([`input_entries`]).
+    pub fn new(plan: &Plan, inputs: Vec<FileEntry>, end: &RunEnd<'a>, dir: &Path) -> std::io::Result<Manifest<'a>> {
         let scene = match &plan.origin {
             Some(p) if p.is_file() => {
                 let (bytes, sha) = sha256_file(p)?;
@@ -102,17 +118,6 @@ impl<'a> Manifest<'a> {
             }
             _ => None,
         };
-        let inputs = inputs
-            .par_iter()
-            .map(|p| {
-                let (bytes, sha) = sha256_file(p)?;
-                Ok(FileEntry {
-                    path: relative(p, &base),
-                    bytes,
-                    sha256: Some(sha),
-                })
-            })
-            .collect::<std::io::Result<Vec<_>>>()?;
         let mut names: Vec<String> = std::fs::read_dir(dir)?
             .filter_map(|e| e.ok())
             .map(|e| e.file_name().to_string_lossy().to_string())
