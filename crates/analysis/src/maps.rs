@@ -403,7 +403,7 @@ pub fn route_points(spec: &RouteSpec) -> Result<(Vec<[f64; 3]>, f64), MapError> 
             }
         }
     }
-    if points.len() < 2 || !(length > 0.0) {
+    if points.len() < 2 || length.is_nan() || length <= 0.0 {
         return Err(MapError::Route(points.len()));
     }
     Ok((points, length))

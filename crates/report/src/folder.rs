@@ -367,7 +367,7 @@ impl FolderSink {
         layout: &MapLayout,
         title: String,
         colours: &'c [[f32; 3]],
-        legend: Vec<([f32; 3], String)>,
+        legend: Vec<mapfig::LegendEntry>,
     ) -> mapfig::MapFigure<'c> {
         let markers = self
             .plan
@@ -714,7 +714,7 @@ fn map_colours(layout: &MapLayout, m: &MapFrame) -> Vec<[f32; 3]> {
         .collect()
 }
 
-fn map_legend(layout: &MapLayout) -> Vec<([f32; 3], String)> {
+fn map_legend(layout: &MapLayout) -> Vec<mapfig::LegendEntry> {
     vec![
         (MAP_SEEN, "sees a target (τ < C·cos angle)".into()),
         (
@@ -729,7 +729,7 @@ fn map_legend(layout: &MapLayout) -> Vec<([f32; 3], String)> {
 
 /// A time-of-loss map's colours and legend: dark red lost at the first frame, through orange
 /// to pale yellow lost at the last; green never lost; grey blocked; white no data.
-fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<([f32; 3], String)>) {
+fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<mapfig::LegendEntry>) {
     let (lo, hi) = times
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
@@ -747,7 +747,7 @@ fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<([f32; 3], S
             v => ramp(f64::from(v)),
         })
         .collect();
-    let mut legend: Vec<([f32; 3], String)> = (0..5)
+    let mut legend: Vec<mapfig::LegendEntry> = (0..5)
         .map(|k| {
             let t = lo + span * f64::from(k) / 4.0;
             (ramp(t), format!("lost from {} s", round_time(t)))

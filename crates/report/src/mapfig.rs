@@ -15,6 +15,9 @@ use crate::font::{ensure_font, tick_label, FONT_FAMILY};
 use crate::image::{srgb_encode8, write_png_raw, PixelFormat};
 use crate::plot::guarded;
 
+/// A legend entry: a colour (linear RGB) and its text.
+pub type LegendEntry = ([f32; 3], String);
+
 /// A floor map to draw.
 #[derive(Debug, Clone)]
 pub struct MapFigure<'a> {
@@ -26,8 +29,8 @@ pub struct MapFigure<'a> {
     pub colours: &'a [[f32; 3]],
     /// Targets: name and horizontal position (m).
     pub markers: Vec<(String, [f64; 2])>,
-    /// Legend entries: colour (linear RGB) and text.
-    pub legend: Vec<([f32; 3], String)>,
+    /// Legend entries.
+    pub legend: Vec<LegendEntry>,
 }
 
 fn rgb(c: [f32; 3]) -> RGBColor {
