@@ -22,6 +22,7 @@ use std::io::{Read, Write};
 pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &Domain) -> [u8; 32] {
     let mut h = Sha256::new();
     h.update(b"sightline ray table v2\n");
+    h.update(format!("traversal revision {}\n", sightline_render::traverse::REVISION).as_bytes());
     h.update(camera.fingerprint().as_bytes());
     h.update(format!("{method:?}{location:?}").as_bytes());
     match domain {

@@ -12,6 +12,11 @@ use crate::ray::{Hit, Ray, Segment};
 use sightline_field::Domain;
 use thiserror::Error;
 
+/// The revision of what the tracers yield (segments, hits, normals). Saved ray tables carry it
+/// in their key, so a table built by tracers that behaved differently is never reused: bump it
+/// whenever a tracer's output changes. 3: DDA ties at a wall report the wall's normal.
+pub const REVISION: u32 = 3;
+
 pub mod cell_walk;
 pub mod dda;
 pub mod march;
