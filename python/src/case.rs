@@ -118,7 +118,7 @@ fn json<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'
 /// or series (``.vtk``, ``.vtu``, ``.pvd``, ``.vtk.series``, …).
 ///
 /// Keywords are the scene file's ``[data]`` keys: ``quantity`` (a source label or its suffix,
-/// case-insensitive; default the best source), ``source`` (FDS: ``"slice3d"``,
+/// case-insensitive; default the best source), ``source`` (FDS: ``"slice3d"``, ``"slice2d"``,
 /// ``"smoke3d-density"``, ``"smoke3d"``, ``"plot3d"``), ``patches`` (OpenFOAM/VTK: ``{"doors":
 /// "opening"}``), ``missing_mesh_as_clear`` (FDS), and the field names of ``[optics]``
 /// (``density``, ``soot_mass_fraction``, ``extinction``, ``soot_density``). The mesh is read
@@ -151,10 +151,11 @@ pub fn open(
         Some("smoke3d-density") => Some(SourceChoice::Smoke3dDensity),
         Some("smoke3d") => Some(SourceChoice::Smoke3d),
         Some("plot3d") => Some(SourceChoice::Plot3d),
+        Some("slice2d") => Some(SourceChoice::Slice2d { z_m: None }),
         Some(other) => {
             return Err(setting(
                 "data.source",
-                format!("unknown source '{other}'; use slice3d, smoke3d-density, smoke3d or plot3d"),
+                format!("unknown source '{other}'; use slice3d, slice2d, smoke3d-density, smoke3d or plot3d"),
             ))
         }
     };

@@ -116,7 +116,10 @@ fn map_dict<'py>(py: Python<'py>, job: &Job, r: &FrameResult, i: usize) -> PyRes
     d.set_item("name", &spec.name)?;
     d.set_item("target", spec.targets.join(" or "))?;
     d.set_item("targets", spec.targets.clone())?;
-    d.set_item("sees", image(py, m.sees.iter().map(|&b| f32::from(u8::from(b))).collect(), g.ny, g.nx)?)?;
+    d.set_item(
+        "sees",
+        image(py, m.sees.iter().map(|&b| f32::from(u8::from(b))).collect(), g.ny, g.nx)?,
+    )?;
     d.set_item("frame", r.ordinal)?;
     d.set_item("time_s", r.time_s)?;
     d.set_item("x", x.into_pyarray(py))?;
@@ -126,7 +129,13 @@ fn map_dict<'py>(py: Python<'py>, job: &Job, r: &FrameResult, i: usize) -> PyRes
     d.set_item("points", m.points)?;
     d.set_item("visible_fraction", m.visible_fraction)?;
     d.set_item("blocked_fraction", m.blocked_fraction)?;
-    d.set_item("visibility_factor", view.visibility_factor)?;
+    let c = spec
+        .targets
+        .iter()
+        .filter_map(|n| job.plan().targets.iter().find(|t| &t.rect.name == n))
+        .map(|t| t.visibility_factor)
+        .fold(0.0, f64::max);
+    d.set_item("visibility_factor", c)?;
     Ok(d)
 }
 
@@ -603,7 +612,7 @@ impl FloorMapView {
         let spec = &self.job.plan().maps[0];
         format!(
             "<sightline.FloorMapView of '{}' at z = {} m, {nx}×{ny} points, {} frames>",
-            spec.target,
+            spec.targets.join("' or '"),
             spec.z_m,
             self.job.frames().len()
         )
