@@ -73,27 +73,7 @@ fn read_bytes(
         }
         Err(e) => return Err(InputError::io(path, e)),
     };
-    let cap = limits
-        .max_values
-        .max(limits.max_mesh_items)
-        .saturating_mul(64)
-        .saturating_add(1 << 20);
-    if meta.len() > cap {
-        return Err(InputError::Limit {
-            path: path.into(),
-            place: Place::File,
-            message: format!("the file has {} bytes", meta.len()),
-            limit: cap,
-        });
-    }
-    let charge = limits.reserve(
-        path,
-        Place::File,
-        meta.len(),
-        &format!("reading the file ({} bytes)", meta.len()),
-    )?;
-    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
-    Ok((bytes, charge))
+    crate::budget::read_file_charged(path, meta.len(), limits)
 }
 
 fn load_case(path: &Path, limits: &Limits) -> Result<CaseFile, InputError> {

@@ -42,27 +42,7 @@ const POLY_SCRATCH_PER_CELL: u64 = 600;
 /// A file's bytes, charged to the budget (the charge lasts as long as the returned reservation).
 fn read_bytes(path: &Path, limits: &Limits) -> Result<(Vec<u8>, Reservation), InputError> {
     let meta = std::fs::metadata(path).map_err(|e| InputError::io(path, e))?;
-    let cap = limits
-        .max_values
-        .max(limits.max_mesh_items)
-        .saturating_mul(64)
-        .saturating_add(1 << 20);
-    if meta.len() > cap {
-        return Err(InputError::Limit {
-            path: path.into(),
-            place: Place::File,
-            message: format!("the file has {} bytes", meta.len()),
-            limit: cap,
-        });
-    }
-    let charge = limits.reserve(
-        path,
-        Place::File,
-        meta.len(),
-        &format!("reading the file ({} bytes)", meta.len()),
-    )?;
-    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
-    Ok((bytes, charge))
+    crate::budget::read_file_charged(path, meta.len(), limits)
 }
 
 /// Parses one VTK file (legacy or XML, by its first bytes) from bytes; entry point for tests
