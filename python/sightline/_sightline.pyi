@@ -54,6 +54,8 @@ class _TargetFrame(TypedDict):
 class _MapFrame(TypedDict):
     name: str
     target: str
+    targets: list[str]
+    sees: npt.NDArray[np.float32]
     frame: int
     time_s: float
     x: npt.NDArray[np.float64]
@@ -155,7 +157,8 @@ class Optics:
 class Target:
     """A tracked rectangle: a ``[[sign]]`` (``sign=True``, drawn, C = 8) or ``[[target]]``
     (C = 3). Upright, centred at ``centre``, ``width_m`` along the horizontal
-    ``width_direction``, ``height_m`` along z."""
+    ``width_direction``, ``height_m`` along z. ``normal``: the way its face looks (seen at
+    angle θ to it while τ ≤ C·cos θ); ``max_distance_m``: its reading distance head-on."""
 
     def __new__(
         cls,
@@ -168,6 +171,8 @@ class Target:
         sign: bool = False,
         visibility_factor: Optional[float] = None,
         colour: Optional[Tuple[float, float, float]] = None,
+        normal: Optional[_Vec3] = None,
+        max_distance_m: Optional[float] = None,
     ) -> Target: ...
     @property
     def name(self) -> str: ...
