@@ -38,8 +38,8 @@
 pub mod budget;
 pub mod cff;
 pub mod cgns;
-mod error;
 pub mod ensight;
+mod error;
 pub mod fds;
 mod hdf5;
 pub mod listing;
