@@ -84,7 +84,7 @@ fn main() {
     let case = open(&lean.data, None).unwrap();
     let reader = select_source(&lean.data, None, &case).unwrap();
     let tracer = Tracer::new(&case.domain, lean.method).unwrap();
-    let (table, _) = RayTable::build(&tracer, &lean.camera, reader.info().location).unwrap();
+    let (table, _) = RayTable::build(&tracer, &lean.cameras[0].camera, reader.info().location).unwrap();
     let alpha = lean.optics.alpha(&reader.read(48).unwrap()).unwrap();
     let reps = 200;
     let t = Instant::now();

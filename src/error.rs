@@ -44,4 +44,7 @@ pub enum RunError {
     /// The job: settings the case cannot satisfy, the data, the ray table, a sink.
     #[error(transparent)]
     Job(#[from] sightline_job::JobError),
+    /// Shard folders that cannot be merged.
+    #[error(transparent)]
+    Shard(#[from] sightline_report::ShardError),
 }

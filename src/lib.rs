@@ -33,5 +33,8 @@ pub mod scene;
 pub mod view;
 
 pub use error::{RunError, SceneError};
-pub use run::{render, render_case, render_case_with, render_with, RunOptions, RunSummary};
+pub use run::{
+    merge, render, render_case, render_case_with, render_shard, render_with, MergeSummary, RunOptions, RunSummary,
+    ShardSummary,
+};
 pub use sightline_job::Plan;

@@ -38,6 +38,29 @@ enum Command {
         /// memory). A ray table that would not fit is not kept: every frame is traced instead.
         #[arg(long, value_parser = parse_size)]
         memory_limit: Option<u64>,
+        /// Do only shard I of N (`--shard 0/4`): the I-th of N equal, contiguous parts of the
+        /// (frame × camera) work, written to `<output dir>.shard-I-of-N` beside the run folder
+        /// and nothing else; `sightline merge` makes the run folder of all N.
+        #[arg(long, value_parser = sightline_job::Shard::parse)]
+        shard: Option<sightline_job::Shard>,
+    },
+    /// Merge the shard folders of a split run (`render --shard I/N`, all N of them) into the run
+    /// folder OUT, equal to an unsplit run's but for `run.json`'s `merged_from`.
+    Merge {
+        /// The run folder to write.
+        out: PathBuf,
+        /// The shard folders (`<dir>.shard-I-of-N`), in any order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No summary line.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Replace the output folder even when it holds files sightline did not write.
+        #[arg(long)]
+        force: bool,
     },
     /// Describe a case: meshes, obstructions, vents, slices, SMOKE3D and Plot3D entries, times.
     Inspect {
@@ -144,12 +167,30 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             timings,
             force,
             memory_limit,
+            shard,
         } => {
             if let Some(n) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
             }
             let mut plan = sightline::scene::plan_from_file(&scene)?;
             plan.memory_limit_bytes = memory_limit.or(plan.memory_limit_bytes);
+            if let Some(shard) = shard {
+                let s = sightline::render_shard(&plan, shard, &sightline::RunOptions { quiet, force })?;
+                for w in &s.warnings {
+                    eprintln!("warning: {w}");
+                }
+                if !quiet {
+                    eprintln!(
+                        "rendered shard {} (units {}..{} of {}) into {}",
+                        s.shard,
+                        s.units.start,
+                        s.units.end,
+                        s.total,
+                        s.dir.display()
+                    );
+                }
+                return Ok(());
+            }
             let summary = sightline::render_with(&plan, &sightline::RunOptions { quiet, force })?;
             for w in &summary.warnings {
                 eprintln!("warning: {w}");
@@ -174,6 +215,22 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     last = *t;
                 }
                 eprintln!("total: {last:.3} s");
+            }
+            Ok(())
+        }
+        Command::Merge {
+            out,
+            shards,
+            threads,
+            quiet,
+            force,
+        } => {
+            if let Some(n) = threads {
+                rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global()?;
+            }
+            let s = sightline::merge(&out, &shards, &sightline::RunOptions { quiet, force })?;
+            if !quiet {
+                eprintln!("merged {} shard(s) into {}", s.shards, s.out_dir.display());
             }
             Ok(())
         }

@@ -1,5 +1,7 @@
 //! The folder-of-files front-end of the job: open the case, run the job into a
-//! [`FolderSink`], reusing the output folder's saved ray table when its key matches.
+//! [`FolderSink`], reusing the output folder's saved ray table when its key matches; or run one
+//! shard of it into a [`ShardSink`] ([`render_shard`]), and merge the shards into the run
+//! folder ([`merge`]) through the same `FolderSink`.
 //!
 //! Stages, timed for `--timings`: read mesh (open the case), ray table (`Job::new`), frames
 //! (compute and write every frame), figures (the sink's finish: tables, plots, animation,
@@ -7,8 +9,8 @@
 use crate::error::RunError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sightline_input::Case;
-use sightline_job::{open_for, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Sink, SinkError};
-use sightline_report::{normalize, FolderSink};
+use sightline_job::{open_for, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Shard, Sink, SinkError};
+use sightline_report::{normalize, FolderSink, ShardSet, ShardSink};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -30,8 +32,8 @@ pub struct RunSummary {
     pub table_entries: usize,
     /// Wall-clock seconds since the start at the end of each stage.
     pub stages: Vec<(&'static str, f64)>,
-    /// The run's report (`summary.json`).
-    pub report: RunReport,
+    /// The report of each camera (`summary.json`), in plan order.
+    pub reports: Vec<RunReport>,
 }
 
 /// How the command runs a plan.
@@ -73,29 +75,101 @@ pub fn render_case_with(plan: &Plan, case: Case, options: &RunOptions) -> Result
     let folder = FolderSink::new(plan).force(options.force);
     let job = Job::new(plan.clone(), case, Some(&folder))?;
     let tables = clock.elapsed().as_secs_f64();
-    let bar = progress(job.frames().len(), options.quiet);
+    let bar = progress(job.unit_count(), options.quiet);
     let mut sink = Timed {
         inner: folder,
         finish_s: 0.0,
     };
-    let report = job.run(&mut sink, &|done| bar.set_position(done as u64))?;
+    let reports = job.run(&mut sink, &|done| bar.set_position(done as u64))?;
     bar.finish_and_clear();
     let total = clock.elapsed().as_secs_f64();
     let folder = sink.inner;
     let info = job.source();
     Ok(RunSummary {
         out_dir: normalize(folder.dir()),
-        frames: report.frames,
+        frames: job.frames().len(),
         source: format!("'{}' [{}], {}", info.label, info.units, info.kind.describe()),
         warnings: job.warnings(),
         table_reused: job.table_reused(),
-        table_entries: job.camera_view().table.as_ref().map_or(0, |t| t.entry_count()),
+        table_entries: job
+            .camera_view_of(0)
+            .and_then(|v| v.table.as_ref())
+            .map_or(0, |t| t.entry_count()),
         stages: vec![
             ("ray table", tables),
             ("frames", total - sink.finish_s),
             ("figures", total),
         ],
-        report,
+        reports,
+    })
+}
+
+/// What a shard did, for the command's last line.
+#[derive(Debug, Clone)]
+pub struct ShardSummary {
+    /// The shard folder.
+    pub dir: PathBuf,
+    /// Which shard.
+    pub shard: Shard,
+    /// Its units of work (frame × camera), `[start, end)`, of `total`.
+    pub units: std::ops::Range<usize>,
+    /// The units of the whole run.
+    pub total: usize,
+    /// Warnings for the user.
+    pub warnings: Vec<String>,
+}
+
+/// Runs shard `shard` of a plan: the shard's equal, contiguous part of the (frame × camera)
+/// work, written to `<output.dir>.shard-I-of-N` beside the run folder, and nothing else.
+pub fn render_shard(plan: &Plan, shard: Shard, options: &RunOptions) -> Result<ShardSummary, RunError> {
+    let case = open_for(plan)?;
+    // No table cache: a shard folder keeps only what the merge needs.
+    let job = Job::new(plan.clone(), case, None)?;
+    let total = job.unit_count();
+    let units = shard.units(total);
+    let mut sink = ShardSink::new(plan, shard, total).force(options.force);
+    let bar = progress(units.len(), options.quiet);
+    job.run_part(&mut sink, &|done| bar.set_position(done as u64), units.clone())?;
+    bar.finish_and_clear();
+    Ok(ShardSummary {
+        dir: normalize(sink.dir()),
+        shard,
+        units,
+        total,
+        warnings: job.setup_warnings().to_vec(),
+    })
+}
+
+/// What a merge did.
+#[derive(Debug, Clone)]
+pub struct MergeSummary {
+    /// The run folder written.
+    pub out_dir: PathBuf,
+    /// The shards merged.
+    pub shards: usize,
+}
+
+/// Merges the shard folders `shards` (all of one split of one scene, in any order) into the run
+/// folder `out`: checks them (scene and input by SHA-256, every shard once), reads the scene
+/// file again, and feeds their results into a [`FolderSink`], which writes the folder an
+/// unsplit run writes; only `run.json`'s `merged_from` names the shards.
+pub fn merge(out: &std::path::Path, shards: &[PathBuf], options: &RunOptions) -> Result<MergeSummary, RunError> {
+    let set = ShardSet::open(shards)?;
+    let scene = set.scene_path().ok_or_else(|| {
+        sightline_report::ShardError::Mismatch(
+            "the shards were not rendered from a scene file; merge needs the scene file they name".into(),
+        )
+    })?;
+    let plan = crate::scene::plan_from_file(&scene)?;
+    set.check_plan(&plan)?;
+    let mut sink = FolderSink::new(&plan)
+        .with_dir(out)
+        .force(options.force)
+        .merged_from(set.names());
+    set.replay(&plan, &mut sink)?;
+    Ok(MergeSummary {
+        out_dir: normalize(out),
+        shards: shards.len(),
     })
 }
 

@@ -8,10 +8,9 @@ use crate::error::SceneError;
 use serde::Deserialize;
 use sightline_field::SurfaceClass;
 use sightline_job::{
-    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, JobError, Look, MapSpec, OutputSpec, Plan,
-    SourceChoice, TargetSpec,
+    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, JobError, Look, MapSpec, NamedCamera,
+    OutputSpec, Plan, SourceChoice, TargetSpec,
 };
-use sightline_render::camera::Camera;
 use sightline_render::compose::{Palette, Rgb};
 use sightline_render::optics::{Optics, Preset};
 use sightline_render::traverse::Method;
@@ -26,8 +25,9 @@ pub struct SceneFile {
     /// Smoke optics.
     #[serde(default)]
     pub optics: OpticsSection,
-    /// The observer.
-    pub camera: CameraSpec,
+    /// The observers: one `[camera]`, or several `[[camera]]` sections, each with a `name`.
+    #[serde(default, deserialize_with = "one_or_many")]
+    pub camera: Vec<CameraSpec>,
     /// Ray casting.
     #[serde(default)]
     pub trace: TraceSection,
@@ -291,10 +291,15 @@ pub fn plan_from_str(text: &str, path: &Path) -> Result<Plan, SceneError> {
         key: key.to_string(),
         message,
     };
-    let mut plan = Plan::new(
-        resolve(&file.data.path),
-        camera(&file.camera).map_err(|(k, m)| bad(&k, m))?,
-    );
+    let cameras = cameras(&file.camera).map_err(|(k, m)| bad(&k, m))?;
+    let Some(first) = cameras.first() else {
+        return Err(bad(
+            "camera",
+            "the scene needs a [camera] (or [[camera]] sections, each with a name)".into(),
+        ));
+    };
+    let mut plan = Plan::new(resolve(&file.data.path), first.camera.clone());
+    plan.cameras = cameras;
     plan.origin = Some(path.to_path_buf());
     plan.data = data(&file.data, &file.optics, plan.data.path.clone()).map_err(|(k, m)| bad(&k, m))?;
     plan.optics = optics(&file.optics).map_err(|(k, m)| bad(&k, m))?;
@@ -396,9 +401,46 @@ fn optics(o: &OpticsSection) -> Result<Optics, KeyError> {
     optics.validated().map_err(|e| key_err("optics", e.to_string()))
 }
 
-/// `[camera]`: the eye, where it looks, and the viewport ([`CameraSpec::camera`]).
-fn camera(c: &CameraSpec) -> Result<Camera, KeyError> {
-    c.camera().map_err(|(key, message)| key_err(key, message))
+/// `[camera]` or `[[camera]]`: per camera its name, the eye, where it looks, and the viewport
+/// ([`CameraSpec::camera`]); the error names the camera as `camera[i]` when there are several.
+fn cameras(specs: &[CameraSpec]) -> Result<Vec<NamedCamera>, KeyError> {
+    let several = specs.len() > 1;
+    specs
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let camera = c.camera().map_err(|(key, message)| {
+                let key = if several {
+                    key.replacen("camera", &format!("camera[{i}]"), 1)
+                } else {
+                    key.to_string()
+                };
+                key_err(&key, message)
+            })?;
+            Ok(NamedCamera {
+                name: c.name.clone(),
+                camera,
+            })
+        })
+        .collect()
+}
+
+/// `camera` as one table (`[camera]`) or an array of tables (`[[camera]]`).
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<CameraSpec>, D::Error> {
+    struct Visitor;
+    impl<'de> serde::de::Visitor<'de> for Visitor {
+        type Value = Vec<CameraSpec>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a [camera] table or [[camera]] tables")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            CameraSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(|c| vec![c])
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+            Vec::<CameraSpec>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+        }
+    }
+    d.deserialize_any(Visitor)
 }
 
 /// `[trace]`: `exact` or `fixed-step` (with an optional step in m).

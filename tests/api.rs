@@ -126,7 +126,7 @@ fn issue_9_camera_change_rebuilds_the_camera_table_only_and_results_follow() {
     assert_ne!(a.optical_depth, b.optical_depth, "the new camera sees another view");
     // The same as a job built with that camera from the start.
     let mut moved = plan.clone();
-    moved.camera = camera([15.0, 0.5, 2.0], [0.0, 1.0, 0.0]);
+    moved.cameras[0].camera = camera([15.0, 0.5, 2.0], [0.0, 1.0, 0.0]);
     let fresh = Job::new(moved, open(&plan.data, None).unwrap(), None).unwrap();
     assert_eq!(fresh.frame(0).unwrap().optical_depth, b.optical_depth);
     // An impossible camera is refused and the job keeps the old one.
@@ -143,10 +143,11 @@ fn issue_9_memory_sink_holds_what_the_folder_sink_writes() {
     let summary = sightline::render(&plan, true).unwrap();
     let job = Job::new(plan.clone(), open(&plan.data, None).unwrap(), None).unwrap();
     let mut sink = MemorySink::default();
-    let report = job.run(&mut sink, &|_| {}).unwrap();
+    let reports = job.run(&mut sink, &|_| {}).unwrap();
     assert_eq!(sink.frames.len(), 2);
-    assert_eq!(Some(&report), sink.report.as_ref());
-    assert_eq!(report.lambda_max_a, summary.report.lambda_max_a);
+    assert_eq!(Some(&reports), sink.reports.as_ref());
+    let report = &reports[0];
+    assert_eq!(report.lambda_max_a, summary.reports[0].lambda_max_a);
     // The stacked array: T×H×W float32 after numpy.save's 128-byte header, frames in run order.
     let npy = std::fs::read(dir.path().join("out/optical_depth.npy")).unwrap();
     let header = String::from_utf8_lossy(&npy[10..128]).to_string();

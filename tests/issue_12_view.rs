@@ -444,7 +444,7 @@ fn issue_12_concurrent_renders_are_bounded() {
 #[test]
 fn issue_12_a_bare_case_gets_an_observer_who_can_stand() {
     let plan = sightline::view::plan_for(&room_fire_data()).unwrap();
-    let eye = plan.camera.eye();
+    let eye = plan.cameras[0].camera.eye();
     assert!((eye[2] - 1.8).abs() < 1e-9, "{eye:?}");
     let v = Viewer::start(plan, 0).unwrap();
     let (status, body) = get(v.port(), &format!("/api/optical_depth?token={}&t=300", v.token()));

@@ -14,13 +14,13 @@ fn check(scene: &Path, method: Method, max_frames: usize) -> usize {
     let reader = select_source(&plan.data, None, &case).unwrap();
     let info = reader.info().clone();
     let tracer = Tracer::new(&case.domain, plan.method).unwrap();
-    let (table, _) = RayTable::build(&tracer, &plan.camera, info.location).unwrap();
+    let (table, _) = RayTable::build(&tracer, &plan.cameras[0].camera, info.location).unwrap();
     let mut checked = 0;
     let step = (info.times.len() / max_frames).max(1);
     for i in (0..info.times.len()).step_by(step) {
         let alpha = plan.optics.alpha(&reader.read(i).unwrap()).unwrap();
         let fast = table.optical_depth(&alpha).unwrap();
-        let slow = optical_depth_direct(&tracer, &plan.camera, info.location, &alpha).unwrap();
+        let slow = optical_depth_direct(&tracer, &plan.cameras[0].camera, info.location, &alpha).unwrap();
         for (p, (a, b)) in fast.iter().zip(&slow).enumerate() {
             assert!(
                 (a - b).abs() <= 1e-6 * b.abs() + 1e-12,

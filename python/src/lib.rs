@@ -59,7 +59,7 @@ fn render<'py>(py: Python<'py>, scene: PathBuf, threads: Option<usize>) -> PyRes
         stages.set_item(*name, *t)?;
     }
     d.set_item("stages", stages)?;
-    let report = serde_json::to_string(&summary.report).map_err(|e| errors::py_err(&e))?;
+    let report = serde_json::to_string(&summary.reports.first()).map_err(|e| errors::py_err(&e))?;
     d.set_item("report", py.import("json")?.call_method1("loads", (report,))?)?;
     Ok(d)
 }

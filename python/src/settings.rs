@@ -59,6 +59,7 @@ impl Camera {
     ) -> PyResult<Self> {
         // The same conversion, checks and key names as the scene file's `[camera]`.
         let spec = CameraSpec {
+            name: None,
             eye: arr(eye),
             look_at: look_at.map(arr),
             direction: direction.map(arr),

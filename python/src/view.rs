@@ -189,7 +189,8 @@ impl Sink for SeriesSink {
     }
 
     fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
-        for r in batch {
+        // A view has one camera; any other's results are not its.
+        for r in batch.iter().filter(|r| r.camera == 0) {
             self.frame.push(r.ordinal);
             self.time.push(r.time_s);
             self.mean.push(r.stats.mean);
@@ -219,8 +220,11 @@ impl Sink for SeriesSink {
 fn run_series(py: Python<'_>, job: &Job) -> PyResult<(SeriesSink, sightline_job::RunReport)> {
     detached(py, || {
         let mut sink = SeriesSink::default();
-        let report = job.run(&mut sink, &|_| {}).map_err(text)?;
-        Ok((sink, report))
+        let mut reports = job.run(&mut sink, &|_| {}).map_err(text)?;
+        if reports.is_empty() {
+            return Err("the view has no camera".to_string());
+        }
+        Ok((sink, reports.swap_remove(0)))
     })
 }
 
@@ -297,7 +301,7 @@ impl View {
     /// ``(height, width)`` of the images.
     #[getter]
     fn shape(&self) -> (usize, usize) {
-        let c = &self.job.plan().camera;
+        let c = &self.job.plan().cameras[0].camera;
         (c.height(), c.width())
     }
 
@@ -455,7 +459,7 @@ impl View {
     }
 
     fn __repr__(&self) -> String {
-        let c = &self.job.plan().camera;
+        let c = &self.job.plan().cameras[0].camera;
         let e = c.eye();
         format!(
             "<sightline.View {}×{} from ({}, {}, {}), {} frames of '{}'>",

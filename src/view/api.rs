@@ -97,7 +97,7 @@ fn viewport_toml(plan: &Plan, viewport: &Viewport) -> String {
         .as_ref()
         .and_then(|p| std::fs::read_to_string(p).ok())
         .and_then(|t| toml::from_str::<crate::scene::SceneFile>(&t).ok())
-        .map(|s| s.camera);
+        .and_then(|s| s.camera.into_iter().next());
     match section {
         Some(c) if c.vertical_fov_deg.is_some() => format!("vertical_fov_deg = {}", c.vertical_fov_deg.unwrap_or(60.0)),
         Some(c) if c.viewport_distance_m.is_some() => format!(
@@ -125,15 +125,15 @@ impl State {
         // The viewer writes nothing and shows images it composites itself.
         plan.output.images = false;
         plan.output.reuse_table = false;
-        let (hfov, vfov) = plan.camera.field_of_view_deg();
+        let (hfov, vfov) = plan.cameras[0].camera.field_of_view_deg();
         // The scene's field of view as a plane 1 m ahead: the same rays at any resolution.
         let viewport = Viewport::Plane {
             distance_m: 1.0,
             width_m: 2.0 * (0.5 * hfov).to_radians().tan(),
             height_m: 2.0 * (0.5 * vfov).to_radians().tan(),
         };
-        let (w, h) = (plan.camera.width(), plan.camera.height());
-        let eye = plan.camera.eye();
+        let (w, h) = (plan.cameras[0].camera.width(), plan.cameras[0].camera.height());
+        let eye = plan.cameras[0].camera.eye();
         let mut jobs = Vec::with_capacity(super::JOBS);
         for _ in 0..super::JOBS {
             let case = sightline_job::open(&plan.data, plan.origin.as_deref())?;
@@ -141,13 +141,13 @@ impl State {
         }
         let first = &jobs[0];
         // The point looked at: the scene file's, else where the centre ray stops.
-        let forward = plan.camera.forward();
+        let forward = plan.cameras[0].camera.forward();
         let look_at = plan
             .origin
             .as_ref()
             .and_then(|p| std::fs::read_to_string(p).ok())
             .and_then(|t| toml::from_str::<crate::scene::SceneFile>(&t).ok())
-            .and_then(|s| s.camera.look_at)
+            .and_then(|s| s.camera.first().and_then(|c| c.look_at))
             .unwrap_or_else(|| {
                 let hits = &first.camera_view().hits;
                 let d = hits.get((h / 2) * w + w / 2).map(|h| h.t).unwrap_or(5.0).max(1.0);
@@ -188,10 +188,10 @@ impl State {
 /// not known exactly, so the first request of any camera sets its own.
 fn key_of_plan(plan: &Plan) -> CameraKey {
     let mut k = key_of(
-        plan.camera.eye(),
-        plan.camera.forward(),
-        plan.camera.width(),
-        plan.camera.height(),
+        plan.cameras[0].camera.eye(),
+        plan.cameras[0].camera.forward(),
+        plan.cameras[0].camera.width(),
+        plan.cameras[0].camera.height(),
     );
     k[7] = u64::MAX;
     k
@@ -206,7 +206,7 @@ fn scene_json(
     times: &[f64],
 ) -> Value {
     let (lo, hi) = job.case().domain.bounds();
-    let cam = &plan.camera;
+    let cam = &plan.cameras[0].camera;
     let (hfov, vfov) = cam.field_of_view_deg();
     let (hw, hh) = match viewport {
         Viewport::Plane {
@@ -381,7 +381,7 @@ struct View {
 
 impl State {
     fn view(&self, q: &Query, default_size: bool) -> Result<View, ApiError> {
-        let cam = &self.plan.camera;
+        let cam = &self.plan.cameras[0].camera;
         if q.get("eye").is_some() != q.get("look_at").is_some() {
             return Err(bad("give `eye` and `look_at` together"));
         }

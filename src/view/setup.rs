@@ -63,7 +63,7 @@ pub fn plan_for(input: &Path) -> Result<Plan, ViewError> {
         };
         let centre = camera.ray(camera.width() / 2, camera.height() / 2);
         if tracer.trace(&centre, &mut Vec::new()).is_ok() {
-            plan.camera = camera;
+            plan.cameras = vec![sightline_job::NamedCamera { name: None, camera }];
             return Ok(plan);
         }
     }

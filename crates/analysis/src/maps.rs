@@ -25,7 +25,7 @@ const TARGET_TOL: f64 = 0.05;
 pub const MAX_MAP_POINTS: usize = 4_000_000;
 
 /// A floor map as asked for.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapSpec {
     /// Name (file names use its [`slug`]).
     pub name: String,
@@ -69,7 +69,7 @@ pub enum MapError {
 }
 
 /// The placed grid of a map: where its points are.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapGrid {
     /// Columns (x).
     pub nx: usize,
@@ -99,7 +99,7 @@ pub struct MapView {
 }
 
 /// A map at one frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapFrame {
     /// τ per point, row-major (ny × nx): NaN where no one can stand, +∞ where a surface blocks.
     pub optical_depth: Vec<f32>,

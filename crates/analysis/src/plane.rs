@@ -16,7 +16,7 @@ use sightline_render::Ray;
 const PLANE_WIDTH: usize = 480;
 
 /// Values sampled on a plane.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlaneSample {
     /// The axis normal to the plane (0 x, 1 y, 2 z) and its coordinate (m).
     pub plane: (usize, f64),

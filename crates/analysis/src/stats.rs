@@ -5,7 +5,7 @@
 //! result does not depend on threads.
 
 /// Statistics of one opacity image.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImageStats {
     /// Mean opacity Ī.
     pub mean: f64,

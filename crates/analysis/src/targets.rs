@@ -7,7 +7,7 @@
 //! this τ is integrated along the actual line of sight. τ is dimensionless.
 
 /// A target at one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TargetResult {
     /// Pixels that see the target.
     pub pixels: usize,

@@ -6,7 +6,7 @@
 //! (`RayTable::optical_depth_and_distance` in `sightline-render`); this module only summarises.
 
 /// Visibility distances of one frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LineOfSight {
     /// Per pixel, row-major: where τ reaches C, else the hit distance (m).
     pub distance_m: Vec<f32>,

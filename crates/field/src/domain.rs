@@ -6,7 +6,7 @@ use crate::rect::MultiMesh;
 use crate::surface::Surface;
 
 /// Where a field's values sit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Location {
     /// One value per cell (cell-centred, finite-volume).
     Cell,

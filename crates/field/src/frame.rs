@@ -6,7 +6,7 @@
 //! into the extinction coefficient α.
 
 /// Which physical quantity a smoke source provides.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum SmokeQuantity {
     /// Soot mass concentration m_s = ρ·Y_s (kg/m³); α = α_m m_s (paper Eq. 3).
     SootDensity,

@@ -193,7 +193,7 @@ pub fn clamp_negative(frame: &mut SmokeFrame) -> usize {
 }
 
 /// What kind of data a smoke source is read from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum SourceKind {
     /// FDS 3-D slice file (`.sf`, SLCF/SLCC with a volume).
     FdsSlice3d,
@@ -224,7 +224,7 @@ impl SourceKind {
 }
 
 /// Description of one smoke source: what it holds and when.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SourceInfo {
     /// Human label, e.g. `SOOT DENSITY` or `rho*Ysoot`.
     pub label: String,

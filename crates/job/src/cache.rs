@@ -66,9 +66,9 @@ pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &D
 /// Where a job may find a ray table saved by an earlier run (the job itself reads and writes no
 /// files; a folder of files is one such cache).
 pub trait TableCache {
-    /// A reader of the bytes an earlier run saved ([`SavedTable::write_to`]'s layout) and their
-    /// length, if there are any.
-    fn open(&self) -> Option<(Box<dyn Read>, u64)>;
+    /// A reader of the bytes an earlier run saved for camera `camera` of the plan
+    /// ([`SavedTable::write_to`]'s layout) and their length, if there are any.
+    fn open(&self, camera: usize) -> Option<(Box<dyn Read>, u64)>;
 }
 
 const HIT_BYTES: usize = 8 + 4 + 1 + 24;

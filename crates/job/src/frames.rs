@@ -6,7 +6,7 @@ use crate::error::JobError;
 use crate::plan::{FrameSpec, Plan};
 
 /// One output frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FramePick {
     /// Output number (0, 1, …), used in file names.
     pub ordinal: usize,

@@ -1,18 +1,21 @@
 //! The job: a plan and an opened case, with the ray tables built once, yielding one
-//! [`FrameResult`] per requested frame, in memory.
+//! [`FrameResult`] per requested frame and camera, in memory.
 //!
 //! Invariants: tables are built once per geometry state (FDS `HIDE_OBST`/`SHOW_OBST` give more
-//! than one) and kept; a camera change rebuilds only the camera tables, never the maps'. Each
-//! frame is independent and each ray sums in a fixed order, so results do not depend on the
-//! thread count. Only the frames in flight are in memory (a batch of about two per thread).
-//! The job reads the case and writes nothing: results go to a [`Sink`].
+//! than one) and camera, and kept; a camera change rebuilds only the camera tables, never the
+//! maps'. A frame is read once for all cameras. Each frame is independent and each ray sums in a
+//! fixed order, so results do not depend on the thread count, nor on how the work is split into
+//! parts ([`Job::run_part`]: the units of work are (frame, camera) pairs, frame-major; a frame's
+//! camera-free results belong to its first unit). Only the frames in flight are in memory (a
+//! batch of about two per thread). The job reads the case and writes nothing: results go to a
+//! [`Sink`].
 use crate::cache::{read_table, table_key, Cached, Expected, SavedTable, TableCache};
 use crate::error::JobError;
 use crate::frames::{nearest, select_frames, FramePick};
 use crate::plan::Plan;
 use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
-use crate::sink::{Contour, MapLayout, RunEnd, RunStart, Sink};
+use crate::sink::{CameraStart, Contour, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
 use sightline_analysis::maps::{slug, MapGrid, MapView, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
@@ -49,7 +52,8 @@ struct GeometryState {
     prepared: Prepared,
     /// The domain with those solids removed; `None`: the case's own domain.
     changed: Option<Domain>,
-    camera: CameraView,
+    /// Per camera of the plan.
+    cameras: Vec<CameraView>,
     maps: Vec<MapView>,
 }
 
@@ -63,7 +67,8 @@ pub struct Job {
     pick_state: Vec<usize>,
     palette: Palette,
     warnings: Vec<String>,
-    table_reused: bool,
+    /// Per camera: whether its table came from the cache.
+    table_reused: Vec<bool>,
     /// Negative values read and clamped to 0 (densities, mass fractions, extinction).
     clamped: AtomicUsize,
 }
@@ -126,7 +131,7 @@ impl Job {
             pick_state.push(i);
         }
         let mut states = Vec::with_capacity(removed_sets.len());
-        let mut table_reused = false;
+        let mut table_reused = vec![false; plan.cameras.len()];
         let mut budget = TableBudget {
             table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&case.domain, info.location)),
             notes: Vec::new(),
@@ -137,31 +142,40 @@ impl Job {
                 _ => None,
             };
             let domain = changed.as_ref().unwrap_or(&case.domain);
-            // Only the first state's camera table is cached.
-            let cached = match cache {
-                Some(c) if i == 0 && plan.output.reuse_table => cached_table(&plan, c, domain, info.location),
-                _ => Cached::Stale,
-            };
-            let cached = match cached {
-                Cached::Valid(table, hits) => Some((table, hits)),
-                Cached::Stale => None,
-                Cached::Damaged(why) => {
-                    warnings.push(format!("the saved ray table is damaged ({why}); rebuilt and rewritten"));
-                    None
-                }
-            };
-            table_reused |= cached.is_some();
-            let prepared = Prepared::new(domain, plan.method).map_err(|e| camera_error(&plan, e))?;
+            let prepared = Prepared::new(domain, plan.method).map_err(|e| camera_error(&plan, 0, e))?;
             let tracer = tracer_of(domain, &prepared)?;
-            let camera = camera_view(&plan, &tracer, info.location, &palette, cached, &mut budget)?;
-            let kept = camera.table.as_ref().map_or(0, |t| t.size_bytes() as u64);
-            budget.table_bytes = budget.table_bytes.saturating_sub(kept);
+            let mut cameras = Vec::with_capacity(plan.cameras.len());
+            for (c, reused) in table_reused.iter_mut().enumerate() {
+                // Only the first state's camera tables are cached.
+                let cached = match cache {
+                    Some(cache) if i == 0 && plan.output.reuse_table => {
+                        cached_table(&plan, c, cache, domain, info.location)
+                    }
+                    _ => Cached::Stale,
+                };
+                let cached = match cached {
+                    Cached::Valid(table, hits) => Some((table, hits)),
+                    Cached::Stale => None,
+                    Cached::Damaged(why) => {
+                        warnings.push(format!(
+                            "the saved ray table{} is damaged ({why}); rebuilt and rewritten",
+                            camera_label(&plan, c)
+                        ));
+                        None
+                    }
+                };
+                *reused |= cached.is_some();
+                let camera = camera_view(&plan, c, &tracer, info.location, &palette, cached, &mut budget)?;
+                let kept = camera.table.as_ref().map_or(0, |t| t.size_bytes() as u64);
+                budget.table_bytes = budget.table_bytes.saturating_sub(kept);
+                cameras.push(camera);
+            }
             let maps = map_views(&plan, &tracer, info.location)?;
             drop(tracer);
             states.push(GeometryState {
                 prepared,
                 changed,
-                camera,
+                cameras,
                 maps,
             });
         }
@@ -172,12 +186,15 @@ impl Job {
                 states.len()
             ));
         }
-        for (t, px) in plan.targets.iter().zip(&states[0].camera.target_pixels) {
-            if px.is_empty() {
-                warnings.push(format!(
-                    "target '{}' is not seen by any pixel (hidden or outside the view)",
-                    t.rect.name
-                ));
+        for (c, view) in states[0].cameras.iter().enumerate() {
+            for (t, px) in plan.targets.iter().zip(&view.target_pixels) {
+                if px.is_empty() {
+                    warnings.push(format!(
+                        "target '{}' is not seen by any pixel{} (hidden or outside the view)",
+                        t.rect.name,
+                        camera_label(&plan, c)
+                    ));
+                }
             }
         }
         Ok(Job {
@@ -234,23 +251,39 @@ impl Job {
     /// negative values the frames read so far held).
     pub fn warnings(&self) -> Vec<String> {
         let mut w = self.warnings.clone();
-        let clamped = self.clamped.load(Ordering::Relaxed);
-        if clamped > 0 {
-            w.push(format!(
-                "{clamped} negative values in the smoke data (densities, mass fractions or extinction) were read as 0"
-            ));
-        }
+        w.extend(negative_values_warning(self.clamped.load(Ordering::Relaxed)));
         w
     }
 
-    /// Whether the camera table came from the cache.
-    pub fn table_reused(&self) -> bool {
-        self.table_reused
+    /// The warnings of the job's setup (reader, frame selection, tables), without the count of
+    /// negative values read, which depends on the frames read.
+    pub fn setup_warnings(&self) -> &[String] {
+        &self.warnings
     }
 
-    /// What the camera sees of the first geometry state.
+    /// Whether the first camera's table came from the cache.
+    pub fn table_reused(&self) -> bool {
+        self.table_reused.first().copied().unwrap_or(false)
+    }
+
+    /// What the first camera sees of the first geometry state.
+    ///
+    /// # Panics
+    /// When the plan has no camera.
     pub fn camera_view(&self) -> &CameraView {
-        &self.states[0].camera
+        &self.states[0].cameras[0]
+    }
+
+    /// What camera `c` of the plan sees of the first geometry state, if there is such a camera.
+    pub fn camera_view_of(&self, c: usize) -> Option<&CameraView> {
+        self.states[0].cameras.get(c)
+    }
+
+    /// The units of work of a run: one per (frame, camera) pair, or one per frame when the plan
+    /// has no camera. Unit `u` is frame `u / per_frame`, camera `u % per_frame`, where
+    /// `per_frame` is the number of cameras (at least 1).
+    pub fn unit_count(&self) -> usize {
+        self.picks.len() * self.plan.cameras.len().max(1)
     }
 
     /// The floor maps of the first geometry state.
@@ -258,26 +291,34 @@ impl Job {
         &self.states[0].maps
     }
 
-    /// The first state's camera table and hits with their key, to save for a later run
+    /// The first state's table and hits of camera `c` with their key, to save for a later run
     /// (`None` when the plan does not reuse tables).
-    pub fn saved_table(&self) -> Option<SavedTable<'_>> {
+    pub fn saved_table(&self, c: usize) -> Option<SavedTable<'_>> {
         if !self.plan.output.reuse_table {
             return None;
         }
-        let view = &self.states[0].camera;
+        let view = self.states[0].cameras.get(c)?;
         let domain = self.states[0].changed.as_ref().unwrap_or(&self.case.domain);
         Some(SavedTable {
-            key: table_key(&self.plan.camera, self.plan.method, self.source().location, domain),
+            key: table_key(
+                &self.plan.cameras[c].camera,
+                self.plan.method,
+                self.source().location,
+                domain,
+            ),
             table: view.table.as_ref()?,
             hits: &view.hits,
         })
     }
 
-    /// Moves the observer: rebuilds the camera tables of every geometry state and keeps the
-    /// maps. On error the job keeps its old camera.
+    /// Moves the first observer: rebuilds its camera tables of every geometry state and keeps
+    /// the maps and the other cameras. On error the job keeps its old camera.
     pub fn set_camera(&mut self, camera: Camera) -> Result<(), JobError> {
         let mut plan = self.plan.clone();
-        plan.camera = camera;
+        match plan.cameras.first_mut() {
+            Some(first) => first.camera = camera,
+            None => return Err(plan.bad("camera", "the plan has no camera to move")),
+        }
         let location = self.source().location;
         let mut budget = TableBudget {
             table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&self.case.domain, location)),
@@ -287,7 +328,7 @@ impl Job {
         for s in &self.states {
             let domain = s.changed.as_ref().unwrap_or(&self.case.domain);
             let tracer = tracer_of(domain, &s.prepared)?;
-            let view = camera_view(&plan, &tracer, location, &self.palette, None, &mut budget)?;
+            let view = camera_view(&plan, 0, &tracer, location, &self.palette, None, &mut budget)?;
             budget.table_bytes = budget
                 .table_bytes
                 .saturating_sub(view.table.as_ref().map_or(0, |t| t.size_bytes() as u64));
@@ -295,15 +336,16 @@ impl Job {
         }
         self.warnings.append(&mut budget.notes);
         for (s, v) in self.states.iter_mut().zip(views) {
-            s.camera = v;
+            s.cameras[0] = v;
         }
         self.plan = plan;
-        self.table_reused = false;
+        self.table_reused[0] = false;
         Ok(())
     }
 
-    /// Reads frame `pick` (interpolating when it blends two) and converts it to α (1/m).
-    fn alpha(&self, pick: &FramePick) -> Result<Vec<f32>, JobError> {
+    /// Reads frame `pick` (interpolating when it blends two) and converts it to α (1/m), with
+    /// the number of negative values read and clamped to 0.
+    fn alpha(&self, pick: &FramePick) -> Result<(Vec<f32>, usize), JobError> {
         let reader = self.reader();
         let files = reader
             .info()
@@ -316,10 +358,12 @@ impl Job {
             time_s: pick.time_s,
             source,
         };
+        let negative = AtomicUsize::new(0);
         let read = |index: usize| -> Result<SmokeFrame, JobError> {
             let mut frame = reader.read(index)?;
             let clamped = sightline_input::clamp_negative(&mut frame);
             self.clamped.fetch_add(clamped, Ordering::Relaxed);
+            negative.fetch_add(clamped, Ordering::Relaxed);
             Ok(frame)
         };
         let frame = read(pick.index)?;
@@ -330,18 +374,40 @@ impl Job {
                 *a = ((1.0 - w) * f64::from(*a) + w * f64::from(b)) as f32;
             }
         }
-        Ok(alpha)
+        Ok((alpha, negative.into_inner()))
     }
 
-    /// Frame `k` of [`Job::frames`], computed.
+    /// Frame `k` of [`Job::frames`], computed, as the first camera sees it, with the frame's
+    /// camera-free results (maps).
     pub fn frame(&self, k: usize) -> Result<FrameResult, JobError> {
-        let pick = self.picks.get(k).ok_or_else(|| {
-            self.plan.bad(
-                "frames",
-                format!("frame {k} was not selected; the job has {} frames", self.picks.len()),
-            )
-        })?;
-        self.compute(pick, &self.states[self.pick_state[k]])
+        self.check_frame(k)?;
+        let cameras = 0..self.plan.cameras.len().min(1);
+        let mut units = self.compute(k, cameras, true)?;
+        Ok(units.swap_remove(0))
+    }
+
+    /// Frame `k` as camera `c` of the plan sees it (with the camera-free results only for
+    /// camera 0).
+    pub fn frame_of(&self, k: usize, c: usize) -> Result<FrameResult, JobError> {
+        self.check_frame(k)?;
+        if c >= self.plan.cameras.len() {
+            return Err(self.plan.bad(
+                "camera",
+                format!("camera {c} does not exist; the plan has {}", self.plan.cameras.len()),
+            ));
+        }
+        let mut units = self.compute(k, c..c + 1, c == 0)?;
+        Ok(units.swap_remove(0))
+    }
+
+    fn check_frame(&self, k: usize) -> Result<(), JobError> {
+        if k < self.picks.len() {
+            return Ok(());
+        }
+        Err(self.plan.bad(
+            "frames",
+            format!("frame {k} was not selected; the job has {} frames", self.picks.len()),
+        ))
     }
 
     /// The frame nearest time `t` (s) of the selected frames.
@@ -350,10 +416,49 @@ impl Job {
         self.frame(nearest(&times, t))
     }
 
-    fn compute(&self, pick: &FramePick, state: &GeometryState) -> Result<FrameResult, JobError> {
-        let alpha = self.alpha(pick)?;
-        let view = &state.camera;
-        let c = self.plan.output.visibility_factor;
+    /// Frame `k` read once and seen by `cameras` (a range of the plan's cameras), in camera
+    /// order; `frame_level`: the first result also carries the frame's camera-free results
+    /// (maps, the count of negative values). A plan without cameras gives one result with empty
+    /// camera fields.
+    fn compute(
+        &self,
+        k: usize,
+        cameras: std::ops::Range<usize>,
+        frame_level: bool,
+    ) -> Result<Vec<FrameResult>, JobError> {
+        let pick = &self.picks[k];
+        let state = &self.states[self.pick_state[k]];
+        let (alpha, negative) = self.alpha(pick)?;
+        let mut out = Vec::with_capacity(cameras.len().max(1));
+        if self.plan.cameras.is_empty() {
+            out.push(FrameResult::empty(pick.ordinal, pick.time_s));
+        }
+        for c in cameras {
+            out.push(self.camera_frame(pick, state, c, &alpha)?);
+        }
+        if frame_level {
+            let first = &mut out[0];
+            first.maps = state
+                .maps
+                .iter()
+                .map(|m| m.frame(&alpha))
+                .collect::<Result<Vec<_>, _>>()?;
+            first.negative_values = negative;
+        }
+        Ok(out)
+    }
+
+    /// What camera `c` sees of a frame whose α is `alpha`.
+    fn camera_frame(
+        &self,
+        pick: &FramePick,
+        state: &GeometryState,
+        c: usize,
+        alpha: &[f32],
+    ) -> Result<FrameResult, JobError> {
+        let view = &state.cameras[c];
+        let camera = &self.plan.cameras[c].camera;
+        let vf = self.plan.output.visibility_factor;
         // τ per pixel, and where along each line of sight τ reaches C: one pass for cell data,
         // whose rows are in traversal order; for node data the distances come from the cell
         // table of the same rays, fed each cell's mean of its 8 node values.
@@ -361,38 +466,38 @@ impl Job {
         let Some(table) = &view.table else {
             // Over the memory budget: traced for this frame, no distances.
             let tracer = tracer_of(domain, &state.prepared)?;
-            let tau = optical_depth_direct(&tracer, &self.plan.camera, self.source().location, &alpha)?;
-            return self.finish_frame(pick, state, &alpha, tau, None);
+            let tau = optical_depth_direct(&tracer, camera, self.source().location, alpha)?;
+            return Ok(self.finish_frame(pick, view, c, tau, None));
         };
         let (tau, reach) = match (&view.distance_table, domain) {
             (Some(cells), Domain::Rectilinear(mm)) => {
-                let tau = table.optical_depth(&alpha)?;
-                let means = mm.node_to_cell_mean(&alpha).ok_or(TableError::FrameSize {
+                let tau = table.optical_depth(alpha)?;
+                let means = mm.node_to_cell_mean(alpha).ok_or(TableError::FrameSize {
                     found: alpha.len(),
                     expected: mm.node_count(),
                 })?;
-                (tau, Some(cells.distance_to_optical_depth(&means, c)?))
+                (tau, Some(cells.distance_to_optical_depth(&means, vf)?))
             }
             _ if table.is_ordered() => {
-                let (tau, reach) = table.optical_depth_and_distance(&alpha, c)?;
+                let (tau, reach) = table.optical_depth_and_distance(alpha, vf)?;
                 (tau, Some(reach))
             }
-            _ => (table.optical_depth(&alpha)?, None),
+            _ => (table.optical_depth(alpha)?, None),
         };
-        self.finish_frame(pick, state, &alpha, tau, reach)
+        Ok(self.finish_frame(pick, view, c, tau, reach))
     }
 
-    /// A frame's results from its τ per pixel and, where known, the distance per pixel at which
-    /// τ reaches C.
+    /// Camera `c`'s results of a frame from its τ per pixel and, where known, the distance per
+    /// pixel at which τ reaches C. Camera-free results are left empty.
     fn finish_frame(
         &self,
         pick: &FramePick,
-        state: &GeometryState,
-        alpha: &[f32],
+        view: &CameraView,
+        c: usize,
         tau: Vec<f64>,
         reach: Option<Vec<Option<f64>>>,
-    ) -> Result<FrameResult, JobError> {
-        let view = &state.camera;
+    ) -> FrameResult {
+        let camera = &self.plan.cameras[c].camera;
         let op: Vec<f64> = tau.iter().map(|&t| opacity(t)).collect();
         let stats = ImageStats::of(&op, self.plan.output.obscured_threshold);
         let visibility = reach.map(|r| {
@@ -406,30 +511,26 @@ impl Job {
             .zip(&view.target_pixels)
             .map(|(t, px)| TargetResult::of(px, &tau, t.visibility_factor))
             .collect();
-        let maps = state
-            .maps
-            .iter()
-            .map(|m| m.frame(alpha))
-            .collect::<Result<Vec<_>, _>>()?;
         let images = self.plan.wants_images().then(|| FrameImages {
             view: composite(&view.clear.colour, &op, self.palette.smoke),
             smoke: smoke_mask(&op, self.palette.smoke),
         });
-        Ok(FrameResult {
+        FrameResult {
             ordinal: pick.ordinal,
             time_s: pick.time_s,
-            width: self.plan.camera.width(),
-            height: self.plan.camera.height(),
+            camera: c,
+            width: camera.width(),
+            height: camera.height(),
             optical_depth: tau.iter().map(|&t| t as f32).collect(),
             opacity: op.iter().map(|&o| o as f32).collect(),
             stats,
             visibility,
             targets,
-            maps,
+            maps: Vec::new(),
             images,
-        })
+            negative_values: 0,
+        }
     }
-
     /// Plane contours of the smoke field at the plan's figure times (nearest selected frame
     /// each), in the first geometry state.
     pub fn contours(&self) -> Result<Vec<Contour>, JobError> {
@@ -455,7 +556,7 @@ impl Job {
                 .map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?;
             out.push(Contour {
                 time_s: p.time_s,
-                label,
+                label: label.into(),
                 sample,
             });
         }
@@ -463,17 +564,56 @@ impl Job {
     }
 
     /// Streams every selected frame into `sink` in output order, in batches of about two per
-    /// thread, and closes it with the run's report. `progress` is told how many frames are done.
-    pub fn run(&self, sink: &mut dyn Sink, progress: &dyn Fn(usize)) -> Result<RunReport, JobError> {
+    /// thread, and closes it with the run's reports. `progress` is told how many frames are
+    /// done. Returns the report of each camera of the plan.
+    pub fn run(&self, sink: &mut dyn Sink, progress: &dyn Fn(usize)) -> Result<Vec<RunReport>, JobError> {
+        self.run_part(sink, progress, 0..self.unit_count())
+    }
+
+    /// [`Job::run`] for the units of work `part` only (a range of `0..unit_count()`, see
+    /// [`Job::unit_count`]): each frame touched is read once; its camera-free results come with
+    /// the frame's first unit, and the contours with unit 0, so the parts of a split run hold
+    /// every result exactly once. `progress` is told how many units are done. The reports
+    /// cover the frames of the part.
+    pub fn run_part(
+        &self,
+        sink: &mut dyn Sink,
+        progress: &dyn Fn(usize),
+        part: std::ops::Range<usize>,
+    ) -> Result<Vec<RunReport>, JobError> {
+        let total = self.unit_count();
+        if part.start > part.end || part.end > total {
+            return Err(self.plan.bad(
+                "shard",
+                format!("units {}..{} are not within the run's {total}", part.start, part.end),
+            ));
+        }
         let first = &self.states[0];
+        let cameras = self
+            .plan
+            .cameras
+            .iter()
+            .enumerate()
+            .zip(&first.cameras)
+            .map(|((c, _), view)| CameraStart {
+                clear: &view.clear.colour,
+                hit_distance_m: view.hits.iter().map(|h| h.t as f32).collect(),
+                hit_class: view.hits.iter().map(|h| h.class.code()).collect(),
+                table_to_save: if self.table_reused[c] {
+                    None
+                } else {
+                    self.saved_table(c)
+                },
+                table_reused: self.table_reused[c],
+                table_file: None,
+            })
+            .collect();
         let start = RunStart {
             plan: &self.plan,
             source: self.source(),
             frames: &self.picks,
             inputs: self.input_files(),
-            clear: &first.camera.clear.colour,
-            hit_distance_m: first.camera.hits.iter().map(|h| h.t as f32).collect(),
-            hit_class: first.camera.hits.iter().map(|h| h.class.code()).collect(),
+            cameras,
             maps: self
                 .plan
                 .maps
@@ -486,47 +626,90 @@ impl Job {
                     visibility_factor: view.visibility_factor,
                 })
                 .collect(),
-            table_to_save: if self.table_reused { None } else { self.saved_table() },
-            table_reused: self.table_reused,
         };
         sink.begin(&start).map_err(JobError::Sink)?;
+        // The frames the part touches, each with its range of cameras.
+        let per = self.plan.cameras.len().max(1);
+        let ncam = self.plan.cameras.len();
+        let work: Vec<(usize, std::ops::Range<usize>)> = if part.is_empty() {
+            Vec::new()
+        } else {
+            (part.start / per..=(part.end - 1) / per)
+                .map(|k| {
+                    let lo = part.start.max(k * per) - k * per;
+                    let hi = part.end.min((k + 1) * per) - k * per;
+                    (k, lo..hi)
+                })
+                .collect()
+        };
         let batch = 2 * rayon::current_num_threads().max(1);
-        let mut rows = Vec::with_capacity(self.picks.len());
-        let mut done = 0;
-        for (chunk, states) in self.picks.chunks(batch).zip(self.pick_state.chunks(batch)) {
+        let mut rows: Vec<Vec<(f64, ImageStats)>> = vec![Vec::new(); ncam];
+        let (mut done, mut negative) = (0, 0);
+        for chunk in work.chunks(batch) {
             let results = chunk
                 .par_iter()
-                .zip(states)
-                .map(|(pick, &s)| self.compute(pick, &self.states[s]))
+                .map(|(k, cams)| {
+                    let frame_level = cams.start == 0;
+                    self.compute(*k, if ncam == 0 { 0..0 } else { cams.clone() }, frame_level)
+                })
                 .collect::<Result<Vec<_>, _>>()?;
-            rows.extend(results.iter().map(|r| (r.time_s, r.stats)));
+            let results: Vec<FrameResult> = results.into_iter().flatten().collect();
+            for r in &results {
+                if ncam > 0 {
+                    rows[r.camera].push((r.time_s, r.stats));
+                }
+                negative += r.negative_values;
+            }
             sink.frames(&results).map_err(JobError::Sink)?;
             done += results.len();
             progress(done);
         }
-        let view = &first.camera;
-        let report = RunReport::new(
-            &self.plan,
-            &self.case,
-            self.source(),
-            view.table.as_ref(),
-            &view.hits,
-            &view.clear,
-            self.table_reused,
-            &rows,
-        );
-        let contours = self.contours()?;
-        let warnings = self.warnings();
+        let reports: Vec<RunReport> = (0..ncam)
+            .map(|c| {
+                let view = &first.cameras[c];
+                RunReport::new(
+                    &self.plan,
+                    c,
+                    &self.case,
+                    self.source(),
+                    view.table.as_ref(),
+                    &view.hits,
+                    &view.clear,
+                    self.table_reused[c],
+                    &rows[c],
+                )
+            })
+            .collect();
+        let contours = if part.contains(&0) {
+            self.contours()?
+        } else {
+            Vec::new()
+        };
         sink.finish(&RunEnd {
-            report: &report,
+            reports: &reports,
             contours: &contours,
-            warnings: &warnings,
+            setup_warnings: &self.warnings,
+            negative_values: negative,
         })
         .map_err(JobError::Sink)?;
-        Ok(report)
+        Ok(reports)
     }
 }
 
+/// The warning for `n` negative values read as 0 (none for 0).
+pub fn negative_values_warning(n: usize) -> Option<String> {
+    (n > 0).then(|| {
+        format!("{n} negative values in the smoke data (densities, mass fractions or extinction) were read as 0")
+    })
+}
+
+/// ` (camera 'name')` for a named camera of the plan, `""` otherwise: for messages.
+fn camera_label(plan: &Plan, c: usize) -> String {
+    match plan.cameras.get(c).and_then(|n| n.name.as_deref()) {
+        Some(n) => format!(" (camera '{n}')"),
+        None => String::new(),
+    }
+}
 /// What a contour shows from a frame: label and values per sample.
 fn display_field(frame: &SmokeFrame) -> (&'static str, &[f32]) {
     match frame {
@@ -537,18 +720,24 @@ fn display_field(frame: &SmokeFrame) -> (&'static str, &[f32]) {
     }
 }
 
-fn camera_error(plan: &Plan, e: TraceError) -> JobError {
-    plan.bad("camera.eye", e.to_string())
+fn camera_error(plan: &Plan, c: usize, e: TraceError) -> JobError {
+    let key = if plan.cameras.is_empty() {
+        "trace".to_string()
+    } else {
+        format!("{}.eye", plan.camera_key(c))
+    };
+    plan.bad(key, e.to_string())
 }
 
-/// The cached camera table, checked against this camera, method and geometry.
-fn cached_table(plan: &Plan, cache: &dyn TableCache, domain: &Domain, location: Location) -> Cached {
-    let Some((mut reader, len)) = cache.open() else {
+/// The cached table of camera `c`, checked against this camera, method and geometry.
+fn cached_table(plan: &Plan, c: usize, cache: &dyn TableCache, domain: &Domain, location: Location) -> Cached {
+    let Some((mut reader, len)) = cache.open(c) else {
         return Cached::Stale;
     };
+    let camera = &plan.cameras[c].camera;
     let expected = Expected {
-        key: table_key(&plan.camera, plan.method, location, domain),
-        rays: plan.camera.pixel_count(),
+        key: table_key(camera, plan.method, location, domain),
+        rays: camera.pixel_count(),
         samples: domain.sample_count(location).unwrap_or(0),
         location,
         surfaces: domain.surfaces().len(),
@@ -556,10 +745,11 @@ fn cached_table(plan: &Plan, cache: &dyn TableCache, domain: &Domain, location: 
     read_table(&mut reader, len, &expected)
 }
 
-/// The camera's table (traced after checking the eye, unless `cached`), clear scene and target
+/// Camera `c`'s table (traced after checking the eye, unless `cached`), clear scene and target
 /// pixels in `domain`.
 fn camera_view(
     plan: &Plan,
+    c: usize,
     tracer: &Tracer,
     location: Location,
     palette: &Palette,
@@ -567,12 +757,12 @@ fn camera_view(
     budget: &mut TableBudget,
 ) -> Result<CameraView, JobError> {
     let domain = tracer.domain();
-    let camera = &plan.camera;
+    let camera = &plan.cameras[c].camera;
     let trace_error = |e: TableError| match e {
         TableError::Trace { source, .. }
             if matches!(source, TraceError::OutsideDomain(_) | TraceError::InsideSolid { .. }) =>
         {
-            camera_error(plan, source)
+            camera_error(plan, c, source)
         }
         other => other.into(),
     };
@@ -584,7 +774,7 @@ fn camera_view(
             let centre = camera.ray(camera.width() / 2, camera.height() / 2);
             tracer
                 .trace(&centre, &mut Vec::new())
-                .map_err(|e| camera_error(plan, e))?;
+                .map_err(|e| camera_error(plan, c, e))?;
             let estimate = table_estimate_bytes(tracer, camera, location);
             if estimate > budget.table_bytes {
                 budget.notes.push(format!(
@@ -605,18 +795,16 @@ fn camera_view(
         .filter(|t| t.drawn)
         .map(|t| t.rect.clone())
         .collect();
-    let clear = clear_scene(&plan.camera, &hits, domain.surfaces(), domain.vents(), palette, &signs);
+    let clear = clear_scene(camera, &hits, domain.surfaces(), domain.vents(), palette, &signs);
     let target_pixels = plan
         .targets
         .iter()
-        .map(|t| pixels_seeing(&plan.camera, &hits, &t.rect))
+        .map(|t| pixels_seeing(camera, &hits, &t.rect))
         .collect();
     // Node data: distances along the rays need rows in traversal order, which the node table
     // (merged per node) does not keep; a cell table of the same rays gives them.
     let distance_table = match (location, domain, &table) {
-        (Location::Node, Domain::Rectilinear(_), Some(_)) => {
-            Some(RayTable::build(tracer, &plan.camera, Location::Cell)?.0)
-        }
+        (Location::Node, Domain::Rectilinear(_), Some(_)) => Some(RayTable::build(tracer, camera, Location::Cell)?.0),
         _ => None,
     };
     Ok(CameraView {

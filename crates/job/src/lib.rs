@@ -47,17 +47,19 @@ pub mod memory;
 pub mod plan;
 pub mod report;
 pub mod result;
+pub mod shard;
 pub mod sink;
 
 pub use case::{inspect, open, open_for, open_with, select_source, CaseReport, Format};
 pub use error::JobError;
 pub use frames::FramePick;
-pub use job::{CameraView, Job};
+pub use job::{negative_values_warning, CameraView, Job};
 pub use plan::{
-    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, Look, OutputSpec, Plan, SourceChoice,
-    TargetSpec,
+    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, Look, NamedCamera, OutputSpec, Plan,
+    SourceChoice, TargetSpec,
 };
 pub use report::RunReport;
 pub use result::{FrameImages, FrameResult};
+pub use shard::Shard;
 pub use sightline_analysis::MapSpec;
-pub use sink::{Contour, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};
+pub use sink::{CameraStart, Contour, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};

@@ -23,8 +23,10 @@ pub struct Plan {
     pub data: DataSpec,
     /// How smoke dims light (paper Eqs. 2–7).
     pub optics: Optics,
-    /// The observer.
-    pub camera: Camera,
+    /// The observers, in output order: one unnamed camera (the scene's single `[camera]`, whose
+    /// outputs lie at the top of a run folder), or named ones (`[[camera]]`, outputs in
+    /// `cameras/<name>/`). May be empty when the plan has camera-free outputs (maps).
+    pub cameras: Vec<NamedCamera>,
     /// How rays are cast.
     pub method: Method,
     /// Which frames.
@@ -104,6 +106,10 @@ impl Default for FieldNames {
 #[derive(Debug, Clone, Default, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
+    /// The camera's name, which places its outputs in `cameras/<name>/`; needed when a scene has
+    /// several cameras (`[[camera]]`), optional for a single `[camera]`.
+    #[serde(default)]
+    pub name: Option<String>,
     /// Eye position (m).
     pub eye: [f64; 3],
     /// Point looked at (m).
@@ -164,6 +170,26 @@ impl CameraSpec {
             };
             (key, e.to_string())
         })
+    }
+}
+
+/// One camera of a plan and its name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedCamera {
+    /// `None`: the plan's only camera, written at the top of a run folder; otherwise a name of
+    /// letters, digits, `-` and `_`, and the camera's outputs go to `cameras/<name>/`.
+    pub name: Option<String>,
+    /// The camera.
+    pub camera: Camera,
+}
+
+impl NamedCamera {
+    /// The folder of this camera's outputs inside a run folder, with a trailing `/`, or `""`.
+    pub fn prefix(&self) -> String {
+        match &self.name {
+            Some(n) => format!("cameras/{n}/"),
+            None => String::new(),
+        }
     }
 }
 
@@ -339,7 +365,7 @@ impl Plan {
                 field_names: FieldNames::default(),
             },
             optics: Preset::FdsDefault.optics(),
-            camera,
+            cameras: vec![NamedCamera { name: None, camera }],
             method: Method::Exact,
             frames: FrameSpec::all(),
             targets: Vec::new(),
@@ -359,6 +385,7 @@ impl Plan {
     /// Checks every value a type cannot rule out; the error names the key as a scene file
     /// spells it. (The camera and the optics are checked when they are made.)
     pub fn check(&self) -> Result<(), JobError> {
+        self.check_cameras()?;
         self.check_trace()?;
         self.check_frames()?;
         self.check_output()?;
@@ -366,6 +393,54 @@ impl Plan {
         self.check_targets()?;
         self.check_maps()?;
         self.check_figures()
+    }
+
+    /// The key of camera `i`: `camera` for an unnamed one, else `camera[i] (name)`.
+    pub fn camera_key(&self, i: usize) -> String {
+        match &self.cameras[i].name {
+            None => "camera".into(),
+            Some(n) => format!("camera[{i}] ({n})"),
+        }
+    }
+
+    /// The first camera (the only one of a single-camera plan), if any.
+    pub fn camera(&self) -> Option<&Camera> {
+        self.cameras.first().map(|c| &c.camera)
+    }
+
+    fn check_cameras(&self) -> Result<(), JobError> {
+        if self.cameras.is_empty() && self.maps.is_empty() {
+            return Err(self.bad(
+                "camera",
+                "the scene needs a [camera] (or [[camera]] sections) or a [[map]]",
+            ));
+        }
+        for (i, c) in self.cameras.iter().enumerate() {
+            match &c.name {
+                None if self.cameras.len() > 1 => {
+                    return Err(self.bad(
+                        format!("camera[{i}]"),
+                        "several cameras need a name each (`name = \"door\"`)",
+                    ))
+                }
+                None => {}
+                Some(n) => {
+                    let ok = !n.is_empty()
+                        && n.len() <= 64
+                        && n.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_');
+                    if !ok {
+                        return Err(self.bad(
+                            format!("{}.name", self.camera_key(i)),
+                            "must be 1 to 64 letters, digits, '-' or '_' (it names the folder cameras/<name>/)",
+                        ));
+                    }
+                    if self.cameras[..i].iter().any(|o| o.name.as_deref() == Some(n)) {
+                        return Err(self.bad(self.camera_key(i), "two cameras with the same name"));
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     fn check_trace(&self) -> Result<(), JobError> {

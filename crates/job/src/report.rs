@@ -1,19 +1,23 @@
-//! The report of a run (`summary.json` in a folder of files): settings, source, ray table,
-//! where the lines of sight end, λ's marks A and B, the signs seen. Serialised as declared.
+//! The report of a run as one camera saw it (`summary.json` in a folder of files, or in the
+//! camera's folder): settings, source, ray table, where the lines of sight end, λ's marks A and
+//! B, the signs seen. Serialised as declared, and read back without loss (a shard keeps its
+//! reports this way); [`RunReport::set_frames`] recomputes what spans the frames, so a merged
+//! run's marks are computed over all of its frames.
 use crate::plan::Plan;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sightline_analysis::{peak_and_dip, ImageStats, Mark};
 use sightline_input::{Case, SourceInfo};
 use sightline_render::compose::ClearScene;
 use sightline_render::table::RayTable;
 use sightline_render::Hit;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 /// What a run did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunReport {
     /// The version of sightline.
-    pub sightline_version: &'static str,
+    pub sightline_version: Cow<'static, str>,
     /// The scene file's name, when the plan came from one.
     pub scene: Option<String>,
     /// The data read.
@@ -25,7 +29,7 @@ pub struct RunReport {
     /// Ray casting.
     pub trace: TraceReport,
     /// Pixels per kind of surface their line of sight ends at (`wall`, `obstruction`, `opening`).
-    pub hits: BTreeMap<&'static str, usize>,
+    pub hits: BTreeMap<Cow<'static, str>, usize>,
     /// Opacity at which a pixel counts as obscured.
     pub obscured_threshold: f64,
     /// Frames rendered.
@@ -45,20 +49,20 @@ pub struct RunReport {
 }
 
 /// `data` of [`RunReport`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DataReport {
     /// Format and version.
     pub format: String,
     /// Source label.
     pub source: String,
     /// Source kind.
-    pub source_kind: &'static str,
+    pub source_kind: Cow<'static, str>,
     /// Units as the input states them.
     pub units: String,
     /// Quantity.
-    pub quantity: &'static str,
+    pub quantity: Cow<'static, str>,
     /// `cell` or `node`.
-    pub location: &'static str,
+    pub location: Cow<'static, str>,
     /// Frames the source has.
     pub frames_available: usize,
     /// Cells of the domain.
@@ -66,7 +70,7 @@ pub struct DataReport {
 }
 
 /// `optics` of [`RunReport`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OpticsReport {
     /// α_m (m²/g).
     pub mass_extinction_m2_per_g: f64,
@@ -77,7 +81,7 @@ pub struct OpticsReport {
 }
 
 /// `camera` of [`RunReport`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CameraReport {
     /// Eye (m).
     pub eye: [f64; 3],
@@ -90,7 +94,7 @@ pub struct CameraReport {
 }
 
 /// `trace` of [`RunReport`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TraceReport {
     /// Method, e.g. `Exact`.
     pub method: String,
@@ -103,7 +107,7 @@ pub struct TraceReport {
 }
 
 /// A marked frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MarkReport {
     /// Output number.
     pub frame: usize,
@@ -114,7 +118,7 @@ pub struct MarkReport {
 }
 
 /// A sign and the pixels that see it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SignReport {
     /// Name.
     pub name: String,
@@ -133,12 +137,13 @@ impl From<&Mark> for MarkReport {
 }
 
 impl RunReport {
-    /// The report of a run of `plan` on `case` from `source`, whose camera (first geometry
+    /// The report of a run of `plan` on `case` from `source`, whose camera `c` (first geometry
     /// state) has `table`, `hits` and `clear`, after frames whose (time s, statistics) are
     /// `rows`, in order.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         plan: &Plan,
+        c: usize,
         case: &Case,
         source: &SourceInfo,
         table: Option<&RayTable>,
@@ -148,16 +153,14 @@ impl RunReport {
         rows: &[(f64, ImageStats)],
     ) -> RunReport {
         let info = source;
-        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
-        let lambda: Vec<f64> = rows.iter().map(|r| r.1.std_dev).collect();
-        let marks = peak_and_dip(&times, &lambda);
         let mut classes = BTreeMap::new();
         for h in hits {
-            *classes.entry(h.class.name()).or_insert(0usize) += 1;
+            *classes.entry(Cow::Borrowed(h.class.name())).or_insert(0usize) += 1;
         }
-        let (hfov, vfov) = plan.camera.field_of_view_deg();
-        RunReport {
-            sightline_version: env!("CARGO_PKG_VERSION"),
+        let camera = &plan.cameras[c].camera;
+        let (hfov, vfov) = camera.field_of_view_deg();
+        let mut report = RunReport {
+            sightline_version: Cow::Borrowed(env!("CARGO_PKG_VERSION")),
             scene: plan
                 .origin
                 .as_ref()
@@ -166,10 +169,10 @@ impl RunReport {
             data: DataReport {
                 format: case.format.clone(),
                 source: info.label.clone(),
-                source_kind: info.kind.describe(),
+                source_kind: info.kind.describe().into(),
                 units: info.units.clone(),
-                quantity: info.quantity.name(),
-                location: info.location.name(),
+                quantity: info.quantity.name().into(),
+                location: info.location.name().into(),
                 frames_available: info.times.len(),
                 cells: case.domain.cell_count(),
             },
@@ -179,9 +182,9 @@ impl RunReport {
                 mass_optical_density_m2_per_g: plan.optics.mass_optical_density().map(|d| d / 1000.0),
             },
             camera: CameraReport {
-                eye: plan.camera.eye(),
-                forward: plan.camera.forward(),
-                resolution: [plan.camera.width(), plan.camera.height()],
+                eye: camera.eye(),
+                forward: camera.forward(),
+                resolution: [camera.width(), camera.height()],
                 field_of_view_deg: [hfov, vfov],
             },
             trace: TraceReport {
@@ -192,11 +195,11 @@ impl RunReport {
             },
             hits: classes,
             obscured_threshold: plan.output.obscured_threshold,
-            frames: rows.len(),
-            first_time_s: rows.first().map(|r| r.0),
-            last_time_s: rows.last().map(|r| r.0),
-            lambda_max_a: marks.as_ref().map(|(a, _)| a.into()),
-            lambda_min_after_a_b: marks.as_ref().and_then(|(_, b)| b.as_ref().map(Into::into)),
+            frames: 0,
+            first_time_s: None,
+            last_time_s: None,
+            lambda_max_a: None,
+            lambda_min_after_a_b: None,
             signs: plan
                 .targets
                 .iter()
@@ -207,6 +210,21 @@ impl RunReport {
                     pixels_seen: px.len(),
                 })
                 .collect(),
-        }
+        };
+        report.set_frames(rows);
+        report
+    }
+
+    /// Sets what spans the frames from the (time s, statistics) of every frame, in order: the
+    /// count, the first and last times, and λ's marks A and B.
+    pub fn set_frames(&mut self, rows: &[(f64, ImageStats)]) {
+        let times: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let lambda: Vec<f64> = rows.iter().map(|r| r.1.std_dev).collect();
+        let marks = peak_and_dip(&times, &lambda);
+        self.frames = rows.len();
+        self.first_time_s = rows.first().map(|r| r.0);
+        self.last_time_s = rows.last().map(|r| r.0);
+        self.lambda_max_a = marks.as_ref().map(|(a, _)| a.into());
+        self.lambda_min_after_a_b = marks.as_ref().and_then(|(_, b)| b.as_ref().map(Into::into));
     }
 }

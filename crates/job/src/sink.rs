@@ -1,6 +1,6 @@
-//! Where results go. A [`Sink`] receives the run's start (the plan, the clear scene, where the
-//! lines of sight end, the maps' layout), the frames in output order, in batches, and the run's
-//! end (its report and the contour planes). The folder of files (`sightline-report`'s
+//! Where results go. A [`Sink`] receives the run's start (the plan, per camera the clear scene
+//! and where the lines of sight end, the maps' layout), the frames in output order (frame-major,
+//! then camera), in batches, and the run's end (a report per camera and the contour planes). The folder of files (`sightline-report`'s
 //! `FolderSink`) is one sink, [`MemorySink`] another; a viewer's server or the Python package
 //! are others. Sinks write or keep; they compute no physics.
 use crate::frames::FramePick;
@@ -31,27 +31,36 @@ pub struct RunStart<'a> {
     pub plan: &'a Plan,
     /// The smoke source in use.
     pub source: &'a SourceInfo,
-    /// The frames that will come, in order.
+    /// The frames of the run, in order (a part of a split run gets some of them).
     pub frames: &'a [FramePick],
     /// The input files the run reads (the case file and the source's files), sorted.
     pub inputs: Vec<std::path::PathBuf>,
+    /// Per camera of the plan, in order.
+    pub cameras: Vec<CameraStart<'a>>,
+    /// The floor maps, in plan order.
+    pub maps: Vec<MapLayout>,
+}
+
+/// What a sink knows of one camera before the frames come.
+#[derive(Debug)]
+pub struct CameraStart<'a> {
     /// The clear scene (first geometry state), H×W, row 0 at the top.
     pub clear: &'a [Rgb],
     /// Where each line of sight ends (m), H×W.
     pub hit_distance_m: Vec<f32>,
     /// What it ends at: 0 wall, 1 obstruction, 2 opening, H×W.
     pub hit_class: Vec<u8>,
-    /// The floor maps, in plan order.
-    pub maps: Vec<MapLayout>,
     /// A freshly built camera table, to keep for a later run ([`crate::cache::SavedTable::write_to`]);
     /// `None` when it came from the cache or the plan does not reuse tables.
     pub table_to_save: Option<crate::cache::SavedTable<'a>>,
-    /// Whether the camera table came from the cache (the sink keeps its copy).
+    /// Whether the camera table came from the sink's cache (the sink keeps its copy).
     pub table_reused: bool,
+    /// A file holding the saved table to take over instead (a merged run takes a shard's).
+    pub table_file: Option<std::path::PathBuf>,
 }
 
 /// Where a floor map's points are.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapLayout {
     /// The map as asked for.
     pub spec: MapSpec,
@@ -64,12 +73,12 @@ pub struct MapLayout {
 }
 
 /// A smoke field on a plane at one time, for a contour figure.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Contour {
     /// Time of the frame (s).
     pub time_s: f64,
     /// What the values are, with units.
-    pub label: &'static str,
+    pub label: std::borrow::Cow<'static, str>,
     /// The values on the plane.
     pub sample: PlaneSample,
 }
@@ -77,12 +86,24 @@ pub struct Contour {
 /// What a sink gets at the end.
 #[derive(Debug)]
 pub struct RunEnd<'a> {
-    /// The run's report (`summary.json`).
-    pub report: &'a RunReport,
+    /// The report of each camera of the plan (`summary.json`), in plan order.
+    pub reports: &'a [RunReport],
     /// Plane contours at the plan's figure times.
     pub contours: &'a [Contour],
-    /// Everything the user should know about the run.
-    pub warnings: &'a [String],
+    /// What the user should know of the job's setup (reader, frames, tables).
+    pub setup_warnings: &'a [String],
+    /// Negative smoke values read over the run's frames and taken as 0.
+    pub negative_values: usize,
+}
+
+impl RunEnd<'_> {
+    /// Everything the user should know about the run: the setup's warnings, then the count of
+    /// negative values, if any.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = self.setup_warnings.to_vec();
+        w.extend(crate::job::negative_values_warning(self.negative_values));
+        w
+    }
 }
 
 /// Keeps every frame in memory.
@@ -90,14 +111,14 @@ pub struct RunEnd<'a> {
 pub struct MemorySink {
     /// The frames, in output order.
     pub frames: Vec<FrameResult>,
-    /// The report, once the run has finished.
-    pub report: Option<RunReport>,
+    /// The reports (one per camera), once the run has finished.
+    pub reports: Option<Vec<RunReport>>,
 }
 
 impl Sink for MemorySink {
     fn begin(&mut self, _start: &RunStart) -> Result<(), SinkError> {
         self.frames.clear();
-        self.report = None;
+        self.reports = None;
         Ok(())
     }
 
@@ -107,7 +128,7 @@ impl Sink for MemorySink {
     }
 
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
-        self.report = Some(end.report.clone());
+        self.reports = Some(end.reports.to_vec());
         Ok(())
     }
 }

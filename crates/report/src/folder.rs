@@ -6,7 +6,10 @@
 //! files; a sink dropped before that removes its staging folder. An output folder that holds
 //! files sightline did not write (not listed in its `run.json`) is refused unless forced; one that
 //! holds the case's input is refused. Outputs are deterministic: no timestamps, no absolute paths.
-//! File names number frames `NNNN` in output order. Units: s, m; τ dimensionless.
+//! File names number frames `NNNN` in output order. Each camera's files (clear scene, arrays,
+//! images, `frames.csv`, `targets.csv`, plots, animation, `summary.json`, `report.html`) lie at
+//! the top of the folder for a plan's single unnamed camera, in `cameras/<name>/` for named
+//! ones; camera-free files (maps, contours, `run.json`) at the top. Units: s, m; τ dimensionless.
 use crate::error::Result as ReportResult;
 use crate::manifest::{check_run_folder, Manifest};
 use crate::npy::NpyStack;
@@ -15,7 +18,10 @@ use crate::{anim, atomic, contour, grid, image, npy, plot, read, table};
 use rayon::prelude::*;
 use sightline_analysis::Mark;
 use sightline_job::cache::TableCache;
-use sightline_job::{Animation, Contour, FramePick, FrameResult, MapLayout, Plan, RunEnd, RunStart, Sink, SinkError};
+use sightline_job::{
+    Animation, CameraStart, Contour, FramePick, FrameResult, MapLayout, Plan, RunEnd, RunReport, RunStart, Sink,
+    SinkError,
+};
 use std::path::{Path, PathBuf};
 
 /// File stem of frame `n` of a run: `NNNN`.
@@ -36,9 +42,20 @@ pub struct FolderSink {
     inputs: Vec<PathBuf>,
     picks: Vec<FramePick>,
     maps: Vec<MapLayout>,
+    /// Per camera of the plan.
+    cams: Vec<CameraRows>,
+    map_rows: Vec<Vec<String>>,
+    /// The shard folders a merged run was made of (named in `run.json`).
+    merged_from: Option<Vec<String>>,
+}
+
+/// The tables of one camera, as its frames come.
+#[derive(Debug, Default)]
+struct CameraRows {
+    /// Its folder inside the run folder (`""` or `cameras/<name>/`).
+    prefix: String,
     rows: Vec<table::FrameRow>,
     target_rows: Vec<Vec<String>>,
-    map_rows: Vec<Vec<String>>,
     visibility_rows: Vec<Vec<String>>,
 }
 
@@ -71,11 +88,30 @@ impl FolderSink {
             plan: plan.clone(),
             picks: Vec::new(),
             maps: Vec::new(),
-            rows: Vec::new(),
-            target_rows: Vec::new(),
+            cams: plan
+                .cameras
+                .iter()
+                .map(|c| CameraRows {
+                    prefix: c.prefix(),
+                    ..CameraRows::default()
+                })
+                .collect(),
             map_rows: Vec::new(),
-            visibility_rows: Vec::new(),
+            merged_from: None,
         }
+    }
+
+    /// A sink writing into `dir` instead of the plan's output folder.
+    pub fn with_dir(mut self, dir: impl Into<PathBuf>) -> FolderSink {
+        self.final_dir = dir.into();
+        self
+    }
+
+    /// Name the shard folders this run was merged from in `run.json` (`merged_from`), the only
+    /// field in which a merged run differs from an unsplit one.
+    pub fn merged_from(mut self, shards: Vec<String>) -> FolderSink {
+        self.merged_from = Some(shards);
+        self
     }
 
     /// Replace an output folder even when it holds files sightline did not write.
@@ -132,23 +168,31 @@ impl FolderSink {
         let (w, h) = (f.width, f.height);
         let stem = frame_stem(f.ordinal);
         let o = &self.plan.output;
-        if o.arrays && o.per_frame_arrays {
-            npy::write_npy_f32(self.out(&format!("optical_depth_{stem}.npy")), h, w, &f.optical_depth)?;
-            npy::write_npy_f32(self.out(&format!("opacity_{stem}.npy")), h, w, &f.opacity)?;
-            if let Some(v) = &f.visibility {
+        if let Some(cam) = self.cams.get(f.camera) {
+            let p = &cam.prefix;
+            if o.arrays && o.per_frame_arrays {
                 npy::write_npy_f32(
-                    self.out(&format!("visibility_distance_{stem}.npy")),
+                    self.out(&format!("{p}optical_depth_{stem}.npy")),
                     h,
                     w,
-                    &v.distance_m,
+                    &f.optical_depth,
                 )?;
+                npy::write_npy_f32(self.out(&format!("{p}opacity_{stem}.npy")), h, w, &f.opacity)?;
+                if let Some(v) = &f.visibility {
+                    npy::write_npy_f32(
+                        self.out(&format!("{p}visibility_distance_{stem}.npy")),
+                        h,
+                        w,
+                        &v.distance_m,
+                    )?;
+                }
             }
-        }
-        if let Some(images) = &f.images {
-            let (w, h) = (w as u32, h as u32);
-            image::write_opacity_png(self.out(&format!("opacity_{stem}.png")), w, h, &f.opacity)?;
-            image::write_png_rgba8(self.out(&format!("smoke_{stem}.png")), w, h, &images.smoke)?;
-            image::write_png_rgb8(self.out(&format!("view_{stem}.png")), w, h, &images.view)?;
+            if let Some(images) = &f.images {
+                let (w, h) = (w as u32, h as u32);
+                image::write_opacity_png(self.out(&format!("{p}opacity_{stem}.png")), w, h, &f.opacity)?;
+                image::write_png_rgba8(self.out(&format!("{p}smoke_{stem}.png")), w, h, &images.smoke)?;
+                image::write_png_rgb8(self.out(&format!("{p}view_{stem}.png")), w, h, &images.view)?;
+            }
         }
         for (layout, m) in self.maps.iter().zip(&f.maps) {
             let (nx, ny) = (layout.grid.nx, layout.grid.ny);
@@ -167,7 +211,21 @@ impl FolderSink {
     /// The rows of the tables for one frame.
     fn add_rows(&mut self, f: &FrameResult) {
         let (frame, time) = (f.ordinal.to_string(), format!("{:.6}", f.time_s));
-        self.rows.push(table::FrameRow {
+        for (layout, m) in self.maps.iter().zip(&f.maps) {
+            self.map_rows.push(vec![
+                frame.clone(),
+                time.clone(),
+                layout.spec.name.clone(),
+                layout.spec.target.clone(),
+                m.points.to_string(),
+                format!("{:.6}", m.visible_fraction),
+                format!("{:.6}", m.blocked_fraction),
+            ]);
+        }
+        let Some(cam) = self.cams.get_mut(f.camera) else {
+            return;
+        };
+        cam.rows.push(table::FrameRow {
             frame: f.ordinal,
             time_s: f.time_s,
             mean_opacity: f.stats.mean,
@@ -180,7 +238,7 @@ impl FolderSink {
                 Some(true) => "1",
                 Some(false) => "0",
             };
-            self.target_rows.push(vec![
+            cam.target_rows.push(vec![
                 frame.clone(),
                 time.clone(),
                 t.rect.name.clone(),
@@ -191,19 +249,8 @@ impl FolderSink {
                 visible.to_string(),
             ]);
         }
-        for (layout, m) in self.maps.iter().zip(&f.maps) {
-            self.map_rows.push(vec![
-                frame.clone(),
-                time.clone(),
-                layout.spec.name.clone(),
-                layout.spec.target.clone(),
-                m.points.to_string(),
-                format!("{:.6}", m.visible_fraction),
-                format!("{:.6}", m.blocked_fraction),
-            ]);
-        }
         if let Some(v) = &f.visibility {
-            self.visibility_rows.push(vec![
+            cam.visibility_rows.push(vec![
                 frame,
                 time,
                 format!("{:.6}", v.mean_m),
@@ -216,22 +263,8 @@ impl FolderSink {
     /// Per-frame tables: `frames.csv`, and `targets.csv`, `maps.csv`, `visibility.csv` when
     /// the run has targets, maps or visibility distances.
     fn write_tables(&self) -> ReportResult<()> {
-        table::write_frames_csv(self.out("frames.csv"), &self.rows)?;
-        if !self.plan.targets.is_empty() {
-            table::write_csv(
-                self.out("targets.csv"),
-                &[
-                    "frame",
-                    "time_s",
-                    "target",
-                    "pixels",
-                    "mean_optical_depth",
-                    "transmission",
-                    "visibility_factor",
-                    "visible",
-                ],
-                &self.target_rows,
-            )?;
+        for cam in &self.cams {
+            self.write_camera_tables(cam)?;
         }
         if !self.maps.is_empty() {
             table::write_csv(
@@ -248,9 +281,32 @@ impl FolderSink {
                 &self.map_rows,
             )?;
         }
-        if !self.visibility_rows.is_empty() {
+        Ok(())
+    }
+
+    /// One camera's `frames.csv`, `targets.csv` and `visibility.csv`.
+    fn write_camera_tables(&self, cam: &CameraRows) -> ReportResult<()> {
+        let p = &cam.prefix;
+        table::write_frames_csv(self.out(&format!("{p}frames.csv")), &cam.rows)?;
+        if !self.plan.targets.is_empty() {
             table::write_csv(
-                self.out("visibility.csv"),
+                self.out(&format!("{p}targets.csv")),
+                &[
+                    "frame",
+                    "time_s",
+                    "target",
+                    "pixels",
+                    "mean_optical_depth",
+                    "transmission",
+                    "visibility_factor",
+                    "visible",
+                ],
+                &cam.target_rows,
+            )?;
+        }
+        if !cam.visibility_rows.is_empty() {
+            table::write_csv(
+                self.out(&format!("{p}visibility.csv")),
                 &[
                     "frame",
                     "time_s",
@@ -258,32 +314,38 @@ impl FolderSink {
                     "limited_fraction",
                     "visibility_factor",
                 ],
-                &self.visibility_rows,
+                &cam.visibility_rows,
             )?;
         }
         Ok(())
     }
 
     /// λ(t) with the marks of the report, and the opacity series, PNG and SVG.
-    fn write_series_plots(&self, end: &RunEnd) -> ReportResult<()> {
-        let t: Vec<f64> = self.rows.iter().map(|r| r.time_s).collect();
-        let lambda: Vec<f64> = self.rows.iter().map(|r| r.std_opacity).collect();
-        let mean: Vec<f64> = self.rows.iter().map(|r| r.mean_opacity).collect();
-        let obscured: Vec<f64> = self.rows.iter().map(|r| r.obscured_fraction).collect();
+    fn write_series_plots(&self, cam: &CameraRows, report: &RunReport) -> ReportResult<()> {
+        let p = &cam.prefix;
+        let t: Vec<f64> = cam.rows.iter().map(|r| r.time_s).collect();
+        let lambda: Vec<f64> = cam.rows.iter().map(|r| r.std_opacity).collect();
+        let mean: Vec<f64> = cam.rows.iter().map(|r| r.mean_opacity).collect();
+        let obscured: Vec<f64> = cam.rows.iter().map(|r| r.obscured_fraction).collect();
         let mark = |m: &sightline_job::report::MarkReport| Mark {
             index: m.frame,
             time_s: m.time_s,
             value: m.lambda,
         };
-        let marks = end
-            .report
+        let marks = report
             .lambda_max_a
             .as_ref()
-            .map(|a| (mark(a), end.report.lambda_min_after_a_b.as_ref().map(mark)));
-        plot::plot_lambda(self.out("lambda.png"), self.out("lambda.svg"), &t, &lambda, marks)?;
+            .map(|a| (mark(a), report.lambda_min_after_a_b.as_ref().map(mark)));
+        plot::plot_lambda(
+            self.out(&format!("{p}lambda.png")),
+            self.out(&format!("{p}lambda.svg")),
+            &t,
+            &lambda,
+            marks,
+        )?;
         plot::plot_opacity_series(
-            self.out("opacity_series.png"),
-            self.out("opacity_series.svg"),
+            self.out(&format!("{p}opacity_series.png")),
+            self.out(&format!("{p}opacity_series.svg")),
             &t,
             &mean,
             &obscured,
@@ -292,14 +354,16 @@ impl FolderSink {
 
     /// The animation of the composited views, read back one frame at a time from the run's own
     /// `view_NNNN.png`; MP4 beside it when ffmpeg is on PATH.
-    fn write_animation(&self) -> ReportResult<()> {
+    fn write_animation(&self, c: usize) -> ReportResult<()> {
         if self.plan.output.animation == Animation::None {
             return Ok(());
         }
-        let (w, h) = (self.plan.camera.width() as u32, self.plan.camera.height() as u32);
+        let camera = &self.plan.cameras[c].camera;
+        let pre = &self.cams[c].prefix;
+        let (w, h) = (camera.width() as u32, camera.height() as u32);
         let mut err = None;
         let frames = self.picks.iter().map(|p| {
-            match read::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal)))) {
+            match read::read_png_rgb8(self.out(&format!("{pre}view_{}.png", frame_stem(p.ordinal)))) {
                 Ok((_, _, d)) => d,
                 Err(e) => {
                     err.get_or_insert(e);
@@ -308,17 +372,29 @@ impl FolderSink {
             }
         });
         let fps = f64::from(self.plan.output.fps);
-        let written = anim::write_apng(self.out("animation.png"), w, h, image::PixelFormat::Rgb8, frames, fps);
+        let written = anim::write_apng(
+            self.out(&format!("{pre}animation.png")),
+            w,
+            h,
+            image::PixelFormat::Rgb8,
+            frames,
+            fps,
+        );
         if let Some(e) = err {
             return Err(e);
         }
         written?;
-        anim::write_mp4_if_ffmpeg(self.out("animation.mp4"), self.out("view_%04d.png"), fps)?;
+        anim::write_mp4_if_ffmpeg(
+            self.out(&format!("{pre}animation.mp4")),
+            self.out(&format!("{pre}view_%04d.png")),
+            fps,
+        )?;
         Ok(())
     }
 
     /// The grid of views at the figure times (nearest rendered frame each), the paper's Fig. 4.
-    fn write_grid(&self) -> ReportResult<()> {
+    fn write_grid(&self, cam: &CameraRows) -> ReportResult<()> {
+        let pre = &cam.prefix;
         let grid_times = &self.plan.figures.grid_times_s;
         if grid_times.is_empty() {
             return Ok(());
@@ -327,7 +403,7 @@ impl FolderSink {
         let mut images = Vec::new();
         for (k, &t) in grid_times.iter().enumerate() {
             let p = &self.picks[sightline_job::frames::nearest(&times, t)];
-            let (w, h, rgb) = read::read_png_rgb8(self.out(&format!("view_{}.png", frame_stem(p.ordinal))))?;
+            let (w, h, rgb) = read::read_png_rgb8(self.out(&format!("{pre}view_{}.png", frame_stem(p.ordinal))))?;
             let letter = (b'a' + (k % 26) as u8) as char;
             images.push((format!("({letter}) t = {} s", round_time(p.time_s)), w, h, rgb));
         }
@@ -345,7 +421,7 @@ impl FolderSink {
         } else {
             tiles.len()
         };
-        grid::write_image_grid_png(self.out("grid.png"), &tiles, columns)
+        grid::write_image_grid_png(self.out(&format!("{pre}grid.png")), &tiles, columns)
     }
 
     /// Plane contours of the smoke field (the paper's Fig. 5), one colour range for all.
@@ -378,7 +454,7 @@ impl FolderSink {
                 value_range: Some((0.0, vmax.max(f32::MIN_POSITIVE))),
                 colormap: contour::Colormap::Rainbow,
                 levels: Some(12),
-                colorbar_label: c.label,
+                colorbar_label: &c.label,
                 x_extent: s.x_extent,
                 y_extent: s.y_extent,
                 x_label: &x_label,
@@ -398,12 +474,14 @@ impl FolderSink {
         }
         let frames = self.picks.len();
         for f in batch {
-            let mut planes: Vec<(String, usize, usize, &[f32])> = vec![
-                ("optical_depth.npy".into(), f.height, f.width, &f.optical_depth),
-                ("opacity.npy".into(), f.height, f.width, &f.opacity),
-            ];
-            if let Some(v) = &f.visibility {
-                planes.push(("visibility_distance.npy".into(), f.height, f.width, &v.distance_m));
+            let mut planes: Vec<(String, usize, usize, &[f32])> = Vec::new();
+            if let Some(cam) = self.cams.get(f.camera) {
+                let p = &cam.prefix;
+                planes.push((format!("{p}optical_depth.npy"), f.height, f.width, &f.optical_depth));
+                planes.push((format!("{p}opacity.npy"), f.height, f.width, &f.opacity));
+                if let Some(v) = &f.visibility {
+                    planes.push((format!("{p}visibility_distance.npy"), f.height, f.width, &v.distance_m));
+                }
             }
             for (layout, m) in self.maps.iter().zip(&f.maps) {
                 planes.push((
@@ -438,7 +516,9 @@ impl FolderSink {
             .staging
             .take()
             .ok_or_else(|| folder_err(&self.final_dir, "the run was not begun"))?;
-        let manifest = Manifest::new(&self.plan, &self.inputs, end, staging.path())?;
+        let warnings = end.warnings();
+        let mut manifest = Manifest::new(&self.plan, &self.inputs, end.reports, &warnings, staging.path())?;
+        manifest.merged_from = self.merged_from.clone();
         let json = serde_json::to_value(&manifest).map_err(|e| folder_err(&staging.path().join("run.json"), e))?;
         table::write_json(staging.path().join("run.json"), &json)?;
         staging
@@ -453,7 +533,7 @@ impl FolderSink {
         let Some(dir) = &self.plan.figures.gallery_dir else {
             return Ok(());
         };
-        let last_map = format!("_{}.png", frame_stem(self.rows.len().saturating_sub(1)));
+        let last_map = format!("_{}.png", frame_stem(self.picks.len().saturating_sub(1)));
         std::fs::create_dir_all(dir).map_err(|e| folder_err(dir, e))?;
         let entries = std::fs::read_dir(&self.final_dir).map_err(|e| folder_err(&self.final_dir, e))?;
         let mut names: Vec<String> = entries
@@ -484,11 +564,91 @@ impl FolderSink {
 }
 
 impl TableCache for FolderSink {
-    /// `ray_table.bin` of the run already in the output folder.
-    fn open(&self) -> Option<(Box<dyn std::io::Read>, u64)> {
-        let f = std::fs::File::open(self.final_dir.join("ray_table.bin")).ok()?;
+    /// The camera's `ray_table.bin` of the run already in the output folder.
+    fn open(&self, camera: usize) -> Option<(Box<dyn std::io::Read>, u64)> {
+        let prefix = self.cams.get(camera)?.prefix.clone();
+        let f = std::fs::File::open(self.final_dir.join(format!("{prefix}ray_table.bin"))).ok()?;
         let len = f.metadata().ok()?.len();
         Some((Box::new(std::io::BufReader::with_capacity(1 << 20, f)), len))
+    }
+}
+
+impl FolderSink {
+    /// Camera `c`'s files known before the frames: its ray table, clear scene, hit arrays.
+    fn begin_camera(&self, c: usize, cs: &CameraStart) -> Result<(), SinkError> {
+        let p = self.cams[c].prefix.clone();
+        if !p.is_empty() {
+            let dir = self.out(&p);
+            std::fs::create_dir_all(&dir).map_err(|e| folder_err(&dir, e))?;
+        }
+        let camera = &self.plan.cameras[c].camera;
+        let (w, h) = (camera.width(), camera.height());
+        let table = self.out(&format!("{p}ray_table.bin"));
+        let take_over = |old: &Path| -> Result<(), SinkError> {
+            if std::fs::hard_link(old, &table).is_err() {
+                std::fs::copy(old, &table).map_err(|e| folder_err(old, e))?;
+            }
+            Ok(())
+        };
+        if let Some(saved) = &cs.table_to_save {
+            atomic::atomic_write(&table, |f| saved.write_to(f))?;
+        } else if let Some(file) = &cs.table_file {
+            take_over(file)?;
+        } else if cs.table_reused {
+            // The table came from this folder's cache: it goes on into the new run.
+            take_over(&self.final_dir.join(format!("{p}ray_table.bin")))?;
+        }
+        image::write_png_rgb8(self.out(&format!("{p}clear.png")), w as u32, h as u32, cs.clear)?;
+        if self.plan.output.arrays {
+            // Where each line of sight ends (m) and what it ends at: 0 wall, 1 obstruction, 2 opening.
+            let class: Vec<f32> = cs.hit_class.iter().map(|&c| f32::from(c)).collect();
+            npy::write_npy_f32(self.out(&format!("{p}hit_distance_m.npy")), h, w, &cs.hit_distance_m)?;
+            npy::write_npy_f32(self.out(&format!("{p}hit_class.npy")), h, w, &class)?;
+        }
+        Ok(())
+    }
+
+    /// Camera `c`'s figures, `report.html` and `summary.json` at the end.
+    fn finish_camera(&self, c: usize, end: &RunEnd, warnings: &[String]) -> ReportResult<()> {
+        let cam = &self.cams[c];
+        let report = &end.reports[c];
+        let (animation, others) = rayon::join(
+            || self.write_animation(c),
+            || -> ReportResult<()> {
+                self.write_series_plots(cam, report)?;
+                self.write_grid(cam)
+            },
+        );
+        animation?;
+        others?;
+        let p = &cam.prefix;
+        // The camera-free rows go with the page at the top of the folder.
+        let (maps, map_rows): (&[MapLayout], &[Vec<String>]) = if p.is_empty() {
+            (&self.maps, &self.map_rows)
+        } else {
+            (&[], &[])
+        };
+        crate::html::write_report_html(
+            self.out(&format!("{p}report.html")),
+            &crate::html::HtmlReport {
+                plan: &self.plan,
+                inputs: &self.inputs,
+                report,
+                warnings,
+                frames: &cam.rows,
+                targets: &cam.target_rows,
+                maps,
+                map_rows,
+                dir: &self.out(p),
+            },
+        )?;
+        let summary_path = self.out(&format!("{p}summary.json"));
+        let summary = serde_json::to_value(report).map_err(|e| crate::error::ReportError::Write {
+            path: summary_path.clone(),
+            what: "serialising the summary",
+            source: std::io::Error::other(e),
+        })?;
+        table::write_json(summary_path, &summary)
     }
 }
 
@@ -499,23 +659,8 @@ impl Sink for FolderSink {
         self.picks = start.frames.to_vec();
         self.maps = start.maps.clone();
         self.inputs = start.inputs.clone();
-        let camera = &self.plan.camera;
-        let (w, h) = (camera.width(), camera.height());
-        if let Some(saved) = &start.table_to_save {
-            atomic::atomic_write(self.out("ray_table.bin"), |f| saved.write_to(f))?;
-        } else if start.table_reused {
-            // The table came from this folder's cache: it goes on into the new run.
-            let old = self.final_dir.join("ray_table.bin");
-            if std::fs::hard_link(&old, self.out("ray_table.bin")).is_err() {
-                std::fs::copy(&old, self.out("ray_table.bin")).map_err(|e| folder_err(&old, e))?;
-            }
-        }
-        image::write_png_rgb8(self.out("clear.png"), w as u32, h as u32, start.clear)?;
-        if self.plan.output.arrays {
-            // Where each line of sight ends (m) and what it ends at: 0 wall, 1 obstruction, 2 opening.
-            let class: Vec<f32> = start.hit_class.iter().map(|&c| f32::from(c)).collect();
-            npy::write_npy_f32(self.out("hit_distance_m.npy"), h, w, &start.hit_distance_m)?;
-            npy::write_npy_f32(self.out("hit_class.npy"), h, w, &class)?;
+        for (c, cs) in start.cameras.iter().enumerate() {
+            self.begin_camera(c, cs)?;
         }
         Ok(())
     }
@@ -530,34 +675,29 @@ impl Sink for FolderSink {
     }
 
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+        if end.reports.len() != self.cams.len() {
+            return Err(folder_err(
+                &self.final_dir,
+                format!(
+                    "{} camera report(s) for {} camera(s)",
+                    end.reports.len(),
+                    self.cams.len()
+                ),
+            ));
+        }
         self.write_tables()?;
-        // The animation (and ffmpeg's MP4) runs beside the other figures.
-        let (animation, others) = rayon::join(
-            || self.write_animation(),
-            || -> ReportResult<()> {
-                self.write_series_plots(end)?;
-                self.write_grid()?;
-                self.write_contours(end.contours)
+        let warnings = end.warnings();
+        // The animations (and ffmpeg's MP4s) run beside the other figures.
+        let (cameras, contours) = rayon::join(
+            || {
+                (0..self.cams.len())
+                    .into_par_iter()
+                    .try_for_each(|c| self.finish_camera(c, end, &warnings))
             },
+            || self.write_contours(end.contours),
         );
-        animation?;
-        others?;
-        crate::html::write_report_html(
-            self.out("report.html"),
-            &crate::html::HtmlReport {
-                plan: &self.plan,
-                inputs: &self.inputs,
-                report: end.report,
-                warnings: end.warnings,
-                frames: &self.rows,
-                targets: &self.target_rows,
-                maps: &self.maps,
-                map_rows: &self.map_rows,
-                dir: &self.out(""),
-            },
-        )?;
-        let summary = serde_json::to_value(end.report).map_err(|e| folder_err(&self.out("summary.json"), e))?;
-        table::write_json(self.out("summary.json"), &summary)?;
+        cameras?;
+        contours?;
         self.publish(end)
     }
 }

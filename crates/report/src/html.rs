@@ -114,7 +114,7 @@ fn render(r: &HtmlReport) -> std::io::Result<String> {
     let _ = writeln!(
         h,
         "<footer>Written by sightline {} with the run's files beside it; <code>run.json</code> lists every file with its SHA-256.</footer>",
-        esc(r.report.sightline_version)
+        esc(&r.report.sightline_version)
     );
     let _ = writeln!(h, "<script>{}</script>", script(r));
     h.push_str("</body>\n</html>\n");
@@ -129,7 +129,7 @@ fn what_was_run(h: &mut String, r: &HtmlReport) -> std::io::Result<()> {
     let rep = r.report;
     let plan = r.plan;
     let _ = writeln!(h, "<section id=\"run\">\n<h2>What was run</h2>\n<table class=\"kv\">");
-    row(h, "sightline version", &esc(rep.sightline_version));
+    row(h, "sightline version", &esc(&rep.sightline_version));
     let base = plan
         .origin
         .as_ref()

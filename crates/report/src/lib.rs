@@ -46,6 +46,7 @@ mod npy;
 mod plot;
 mod publish;
 mod read;
+pub mod shard;
 mod table;
 
 pub use anim::{write_apng, write_mp4_if_ffmpeg, write_mp4_with};
@@ -60,7 +61,7 @@ pub use image::{
     quantize8, srgb_encode8, write_opacity_png, write_png_gray8, write_png_raw, write_png_rgb8, write_png_rgba8,
     PixelFormat,
 };
-pub use manifest::{check_run_folder, FileEntry, Manifest};
+pub use manifest::{check_run_folder, list_files, FileEntry, Manifest, Settings};
 pub use npy::{write_npy_f32, write_npy_f32_nd, write_npy_f64_nd, NpyStack};
 pub use plot::{
     plot_lambda, plot_opacity_series, write_line_plot_png, write_line_plot_svg, LinePlot, Mark, Series,
@@ -68,4 +69,5 @@ pub use plot::{
 };
 pub use publish::{abandon_all, Staging, STAGING_MARKER};
 pub use read::read_png_rgb8;
+pub use shard::{ShardError, ShardSet, ShardSink};
 pub use table::{csv_field, write_csv, write_csv_columns, write_frames_csv, write_json, FrameRow, FRAMES_CSV_HEADER};

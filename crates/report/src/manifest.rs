@@ -2,13 +2,15 @@
 //! version, the scene file (name and SHA-256), every input file (path relative to the scene
 //! file's folder, size, SHA-256), the settings as applied (the run's report: α_m used, source
 //! chosen, camera, table), every warning, and every file written (size, SHA-256; the ray table
-//! by size only, it carries its own checksum). No timestamps, no absolute paths, so equal runs
-//! give equal bytes. The same list tells a later run which files of the folder are sightline's.
+//! by size only, it carries its own checksum), in the folder and its subfolders (`cameras/<name>/`),
+//! by relative path with `/`. No timestamps, no absolute paths, so equal runs give equal bytes;
+//! a run merged from shards differs from an unsplit one only in `merged_from`, which names the
+//! shards. The same list tells a later run which files of the folder are sightline's.
 use crate::folder::normalize;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use sightline_job::{Plan, RunEnd, RunReport};
+use sightline_job::{Plan, RunReport};
 use std::io::Read;
 use std::path::{Component, Path, PathBuf};
 
@@ -21,12 +23,26 @@ pub struct Manifest<'a> {
     pub scene: Option<FileEntry>,
     /// The input files read.
     pub inputs: Vec<FileEntry>,
-    /// The settings as applied and what the run found (`summary.json`).
-    pub settings: &'a RunReport,
+    /// The settings as applied and what the run found (`summary.json`): the report of a single
+    /// unnamed camera, else each camera's by name.
+    pub settings: Settings<'a>,
     /// Everything the user was told.
     pub warnings: &'a [String],
-    /// Every file of the run folder but `run.json`, by name.
+    /// Every file of the run folder but `run.json`, by path relative to the folder.
     pub files: Vec<FileEntry>,
+    /// The shard folders a merged run was made of; absent for an unsplit run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub merged_from: Option<Vec<String>>,
+}
+
+/// `settings` of `run.json`.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum Settings<'a> {
+    /// The report of the plan's single unnamed camera.
+    One(&'a RunReport),
+    /// The report of each named camera (none for a plan without cameras).
+    ByCamera(std::collections::BTreeMap<String, &'a RunReport>),
 }
 
 /// A file, its size and its SHA-256 (hex; `None` for the ray table).
@@ -81,49 +97,23 @@ pub(crate) fn relative(path: &Path, base: &Path) -> String {
 }
 
 impl<'a> Manifest<'a> {
-    /// The manifest of the run staged in `dir`.
-    pub fn new(plan: &Plan, inputs: &[PathBuf], end: &RunEnd<'a>, dir: &Path) -> std::io::Result<Manifest<'a>> {
-        let base = plan
-            .origin
-            .as_ref()
-            .and_then(|p| p.parent().map(Path::to_path_buf))
-            .unwrap_or_else(|| PathBuf::from("."));
-        let scene = match &plan.origin {
-            Some(p) if p.is_file() => {
-                let (bytes, sha) = sha256_file(p)?;
-                Some(FileEntry {
-                    path: p
-                        .file_name()
-                        .map(|n| n.to_string_lossy().to_string())
-                        .unwrap_or_default(),
-                    bytes,
-                    sha256: Some(sha),
-                })
-            }
-            _ => None,
-        };
-        let inputs = inputs
-            .par_iter()
-            .map(|p| {
-                let (bytes, sha) = sha256_file(p)?;
-                Ok(FileEntry {
-                    path: relative(p, &base),
-                    bytes,
-                    sha256: Some(sha),
-                })
-            })
-            .collect::<std::io::Result<Vec<_>>>()?;
-        let mut names: Vec<String> = std::fs::read_dir(dir)?
-            .filter_map(|e| e.ok())
-            .map(|e| e.file_name().to_string_lossy().to_string())
-            .filter(|n| n != "run.json" && n != crate::publish::STAGING_MARKER)
-            .collect();
-        names.sort();
+    /// The manifest of the run staged in `dir`, whose cameras' reports are `reports` (in plan
+    /// order).
+    pub fn new(
+        plan: &Plan,
+        inputs: &[PathBuf],
+        reports: &'a [RunReport],
+        warnings: &'a [String],
+        dir: &Path,
+    ) -> std::io::Result<Manifest<'a>> {
+        let scene = scene_entry(plan)?;
+        let inputs = input_entries(plan, inputs)?;
+        let names = list_files(dir)?;
         let files = names
             .par_iter()
             .map(|n| {
                 let path = dir.join(n);
-                if n == "ray_table.bin" {
+                if n == "ray_table.bin" || n.ends_with("/ray_table.bin") {
                     let bytes = std::fs::metadata(&path)?.len();
                     return Ok(FileEntry {
                         path: n.clone(),
@@ -139,28 +129,95 @@ impl<'a> Manifest<'a> {
                 })
             })
             .collect::<std::io::Result<Vec<_>>>()?;
+        let settings = match plan.cameras.as_slice() {
+            [only] if only.name.is_none() && reports.len() == 1 => Settings::One(&reports[0]),
+            cameras => Settings::ByCamera(
+                cameras
+                    .iter()
+                    .zip(reports)
+                    .map(|(c, r)| (c.name.clone().unwrap_or_default(), r))
+                    .collect(),
+            ),
+        };
         Ok(Manifest {
             sightline_version: env!("CARGO_PKG_VERSION"),
             scene,
             inputs,
-            settings: end.report,
-            warnings: end.warnings,
+            settings,
+            warnings,
             files,
+            merged_from: None,
         })
     }
+}
+
+/// The scene file's entry (its name, size and SHA-256), when the plan came from one.
+pub fn scene_entry(plan: &Plan) -> std::io::Result<Option<FileEntry>> {
+    match &plan.origin {
+        Some(p) if p.is_file() => {
+            let (bytes, sha) = sha256_file(p)?;
+            Ok(Some(FileEntry {
+                path: p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default(),
+                bytes,
+                sha256: Some(sha),
+            }))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The input files' entries: path relative to the scene file's folder, size, SHA-256.
+pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<FileEntry>> {
+    let base = plan
+        .origin
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    inputs
+        .par_iter()
+        .map(|p| {
+            let (bytes, sha) = sha256_file(p)?;
+            Ok(FileEntry {
+                path: relative(p, &base),
+                bytes,
+                sha256: Some(sha),
+            })
+        })
+        .collect()
+}
+
+/// Every file under `dir` but its `run.json` and staging marker, by path relative to `dir`
+/// with `/`, sorted.
+pub fn list_files(dir: &Path) -> std::io::Result<Vec<String>> {
+    fn walk(dir: &Path, prefix: &str, out: &mut Vec<String>) -> std::io::Result<()> {
+        for e in std::fs::read_dir(dir)? {
+            let e = e?;
+            let name = format!("{prefix}{}", e.file_name().to_string_lossy());
+            if e.file_type()?.is_dir() {
+                walk(&e.path(), &format!("{name}/"), out)?;
+            } else {
+                out.push(name);
+            }
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    walk(dir, "", &mut out)?;
+    out.retain(|n| n != "run.json" && n != crate::publish::STAGING_MARKER);
+    out.sort();
+    Ok(out)
 }
 
 /// An output folder a run may replace: absent, empty, or holding only the files its `run.json`
 /// lists (and `run.json`). The error says which files are foreign and what to do.
 pub fn check_run_folder(dir: &Path) -> Result<(), String> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
+    let Ok(present) = list_files(dir) else {
         return Ok(());
     };
-    let present: Vec<String> = entries
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().to_string())
-        .collect();
-    if present.is_empty() {
+    if present.is_empty() && !dir.join("run.json").exists() {
         return Ok(());
     }
     let listed: Vec<String> = std::fs::read_to_string(dir.join("run.json"))
@@ -168,10 +225,7 @@ pub fn check_run_folder(dir: &Path) -> Result<(), String> {
         .and_then(|t| serde_json::from_str::<Written>(&t).ok())
         .map(|w| w.files.into_iter().map(|f| f.path).collect())
         .unwrap_or_default();
-    let mut foreign: Vec<&String> = present
-        .iter()
-        .filter(|n| *n != "run.json" && !listed.contains(n))
-        .collect();
+    let mut foreign: Vec<&String> = present.iter().filter(|n| !listed.contains(n)).collect();
     if foreign.is_empty() {
         return Ok(());
     }
