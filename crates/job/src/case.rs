@@ -1,6 +1,6 @@
-//! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file)
-//! and VTK (a file or series), for rendering and for inspection alike, and the choice of the
-//! smoke source a plan names.
+//! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file),
+//! VTK (a file or series) and Fluent CFF (`.cas.h5`/`.dat.h5`), for rendering and for
+//! inspection alike, and the choice of the smoke source a plan names.
 //!
 //! [`CaseReport`] is the one description of a case for every format: the common facts (format,
 //! bounds, meshes, patches, smoke sources with their frames, warnings) plus, for FDS, the
@@ -23,6 +23,10 @@ pub enum Format {
     OpenFoam,
     /// A VTK file or series.
     Vtk,
+    /// A Fluent CFF case (`.cas.h5`) or data file (`.dat.h5`).
+    Cff,
+    /// An EnSight Gold case file (`.case`, Fluent's `.encas`).
+    EnSight,
 }
 
 impl Format {
@@ -33,8 +37,16 @@ impl Format {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
         if ext == "smv" {
             Format::Fds
+        } else if ext == "case" || ext == "encas" {
+            Format::EnSight
+        } else if name.ends_with(".cas.h5") || name.ends_with(".dat.h5") {
+            Format::Cff
         } else if path.is_dir() || ext == "foam" {
             Format::OpenFoam
         } else {
@@ -61,6 +73,7 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     if Format::of(path) == Format::Fds {
         let prefer = data.source.map(|s| match s {
             SourceChoice::Slice3d => SourceKind::FdsSlice3d,
+            SourceChoice::Slice2d { .. } => SourceKind::FdsSlice2d,
             SourceChoice::Smoke3dDensity => SourceKind::FdsSmoke3dDensity,
             SourceChoice::Smoke3d => SourceKind::FdsSmoke3d,
             SourceChoice::Plot3d => SourceKind::FdsPlot3d,
@@ -69,6 +82,10 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
             missing_mesh_as_clear: data.missing_mesh_as_clear,
             limits,
             prefer,
+            slice_z_m: match data.source {
+                Some(SourceChoice::Slice2d { z_m }) => z_m,
+                _ => None,
+            },
         };
         return Ok(fds::open(path, &options)?);
     }
@@ -90,8 +107,69 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
     };
     Ok(match Format::of(path) {
         Format::OpenFoam => sightline_input::openfoam::open(path, &options)?,
+        Format::Cff => sightline_input::cff::open(path, &options)?,
+        Format::EnSight => sightline_input::ensight::open(path, &options)?,
         _ => sightline_input::vtk::open(path, &options)?,
     })
+}
+
+/// The domain the plan's lines of sight are traced in when the source brings its own (an FDS
+/// 2-D slice: the one-cell slab of its layer), after checking the plan fits it: no camera view
+/// (the source's message says which FDS lines would give one), and every map's eye height and
+/// every target's centre inside the slab's height (bounds included, 1 µm), named by its key.
+/// `None`: the case's domain serves.
+pub fn own_domain(plan: &crate::plan::Plan, reader: &dyn FrameReader) -> Result<Option<Domain>, JobError> {
+    let Some(own) = reader.domain() else {
+        return Ok(None);
+    };
+    // The height every line of sight must keep: the intersection of the slab's meshes' layers.
+    let (lo, hi) = match own {
+        Domain::Rectilinear(mm) => mm
+            .meshes()
+            .iter()
+            .fold(([0.0, 0.0, f64::NEG_INFINITY], [0.0, 0.0, f64::INFINITY]), |r, g| {
+                ([0.0, 0.0, r.0[2].max(g.min()[2])], [0.0, 0.0, r.1[2].min(g.max()[2])])
+            }),
+        other => other.bounds(),
+    };
+    let m = |x: f64| {
+        let s = format!("{x:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    let layer = format!(
+        "the 2-D slice '{}' holds the layer z = {}–{} m only",
+        reader.info().label,
+        m(lo[2]),
+        m(hi[2])
+    );
+    let inside = |z: f64| z >= lo[2] - 1e-6 && z <= hi[2] + 1e-6;
+    for (i, spec) in plan.maps.iter().enumerate() {
+        if !inside(spec.z_m) {
+            return Err(plan.bad(
+                format!("{}.z_m", plan.map_key(i)),
+                format!(
+                    "eye height {} m: {layer}; its lines of sight would leave it",
+                    m(spec.z_m)
+                ),
+            ));
+        }
+    }
+    for (i, t) in plan.targets.iter().enumerate() {
+        let c = sightline_analysis::maps::centre(&t.rect);
+        if !inside(c[2]) {
+            return Err(plan.bad(
+                plan.target_key(i),
+                format!(
+                    "its centre is at z = {} m: {layer}, so lines of sight to it would leave it (place it inside the layer, or use 3-D data)",
+                    m(c[2])
+                ),
+            ));
+        }
+    }
+    if let Some(why) = reader.no_camera_view() {
+        return Err(plan.bad("camera", why));
+    }
+    Ok(Some(own.clone()))
 }
 
 /// The smoke source `data.quantity` names (its label or the label's suffix, case-insensitive),
@@ -102,11 +180,16 @@ pub fn select_source<'c>(
     case: &'c Case,
 ) -> Result<&'c dyn FrameReader, JobError> {
     if case.sources.is_empty() {
+        // The reader's own account (FDS: which input lines would add smoke) when it gave one.
+        let said = case.warnings.iter().find(|w| w.contains("no smoke source found"));
         return Err(InputError::Request {
-            message: format!(
-                "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
-                data.path.display()
-            ),
+            message: match said {
+                Some(w) => w.clone(),
+                None => format!(
+                    "{}: no smoke data found (no soot density, extinction or density × mass fraction)",
+                    data.path.display()
+                ),
+            },
         }
         .into());
     }
@@ -152,6 +235,9 @@ pub struct CaseReport {
     pub warnings: Vec<String>,
     /// FDS only: the detailed inspection of the `.smv`.
     pub fds: Option<fds::Inspection>,
+    /// Fluent CFF and CGNS: zones and every field with its range.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub listing: Option<sightline_input::listing::Listing>,
 }
 
 /// One rectilinear mesh.
@@ -249,6 +335,21 @@ pub fn inspect(path: &Path) -> Result<CaseReport, JobError> {
                 .collect(),
             warnings: ins.messages.clone(),
             fds: Some(ins),
+            listing: None,
+        });
+    }
+    if Format::of(path) == Format::EnSight {
+        let (case, listing) = sightline_input::ensight::inspect_case(path, &FieldOptions::default())?;
+        return Ok(CaseReport {
+            listing: Some(listing),
+            ..CaseReport::of_case(path, &case)
+        });
+    }
+    if Format::of(path) == Format::Cff {
+        let (case, listing) = sightline_input::cff::inspect(path, &FieldOptions::default())?;
+        return Ok(CaseReport {
+            listing: Some(listing),
+            ..CaseReport::of_case(path, &case)
         });
     }
     let data = DataSpec {
@@ -324,6 +425,7 @@ impl CaseReport {
                 .collect(),
             warnings: case.warnings.clone(),
             fds: None,
+            listing: None,
         }
     }
 
@@ -377,6 +479,9 @@ impl fmt::Display for CaseReport {
                 s.quantity.unwrap_or("?"),
                 s.location.unwrap_or("?")
             )?;
+        }
+        if let Some(l) = &self.listing {
+            write!(f, "{l}")?;
         }
         for w in &self.warnings {
             writeln!(f, "warning: {w}")?;
