@@ -116,7 +116,7 @@ fn cff_box_gives_the_analytic_optical_depth() {
     // 0.75 m of cell 0 and 1 m of each other cell.
     let data = root().join("testdata/cff/box.cas.h5");
     let mut p = plan(data.clone(), [0.25, 0.5, 0.5], [1.0, 0.0, 0.0]);
-    p.camera = Camera::new(
+    p.cameras[0].camera = Camera::new(
         [0.25, 0.5, 0.5],
         Aim::Direction([1.0, 0.0, 0.0]),
         [0.0, 0.0, 1.0],
