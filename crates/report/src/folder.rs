@@ -608,8 +608,8 @@ impl FolderSink {
         Ok(())
     }
 
-    /// Camera `c`'s figures, `report.html` and `summary.json` at the end.
-    fn finish_camera(&self, c: usize, end: &RunEnd, warnings: &[String]) -> ReportResult<()> {
+    /// Camera `c`'s figures at the end.
+    fn camera_figures(&self, c: usize, end: &RunEnd) -> ReportResult<()> {
         let cam = &self.cams[c];
         let report = &end.reports[c];
         let (animation, others) = rayon::join(
@@ -620,7 +620,13 @@ impl FolderSink {
             },
         );
         animation?;
-        others?;
+        others
+    }
+
+    /// Camera `c`'s `report.html` (after every figure it may link) and `summary.json`.
+    fn camera_pages(&self, c: usize, end: &RunEnd, warnings: &[String]) -> ReportResult<()> {
+        let cam = &self.cams[c];
+        let report = &end.reports[c];
         let p = &cam.prefix;
         // The camera-free rows go with the page at the top of the folder.
         let (maps, map_rows): (&[MapLayout], &[Vec<String>]) = if p.is_empty() {
@@ -687,17 +693,21 @@ impl Sink for FolderSink {
         }
         self.write_tables()?;
         let warnings = end.warnings();
-        // The animations (and ffmpeg's MP4s) run beside the other figures.
+        // The animations (and ffmpeg's MP4s) run beside the other figures; the pages come after
+        // all of them, as they link only the figures that are there.
         let (cameras, contours) = rayon::join(
             || {
                 (0..self.cams.len())
                     .into_par_iter()
-                    .try_for_each(|c| self.finish_camera(c, end, &warnings))
+                    .try_for_each(|c| self.camera_figures(c, end))
             },
             || self.write_contours(end.contours),
         );
         cameras?;
         contours?;
+        for c in 0..self.cams.len() {
+            self.camera_pages(c, end, &warnings)?;
+        }
         self.publish(end)
     }
 }
