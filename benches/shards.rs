@@ -13,8 +13,15 @@ use std::time::Instant;
 const REPEATS: usize = 2;
 
 fn sightline(args: &[&str]) {
-    let o = Command::new(env!("CARGO_BIN_EXE_sightline")).args(args).output().unwrap();
-    assert!(o.status.success(), "sightline {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_sightline"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "sightline {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 fn scene(dir: &Path) -> PathBuf {
@@ -62,7 +69,16 @@ fn main() {
         let children: Vec<_> = (0..2)
             .map(|i| {
                 Command::new(env!("CARGO_BIN_EXE_sightline"))
-                    .args(["render", s, "--quiet", "--force", "--threads", "1", "--shard", &format!("{i}/2")])
+                    .args([
+                        "render",
+                        s,
+                        "--quiet",
+                        "--force",
+                        "--threads",
+                        "1",
+                        "--shard",
+                        &format!("{i}/2"),
+                    ])
                     .spawn()
                     .unwrap()
             })
@@ -89,11 +105,17 @@ fn main() {
         .unwrap_or(false);
     println!("room fire, 61 frames, 2 cameras 240x160, 1 map (best of {REPEATS}):");
     println!("  one process, 2 threads:        {one:7.2} s");
-    println!("  2 shards at once, 1 thread:    {two:7.2} s   speed-up {:.2}x", one / two);
+    println!(
+        "  2 shards at once, 1 thread:    {two:7.2} s   speed-up {:.2}x",
+        one / two
+    );
     println!(
         "  merge (2 threads):             {merge:7.2} s   {:.0}% of the unsplit run; shards hold {:.1} MB",
         100.0 * merge / one,
         bytes as f64 / 1e6
     );
-    println!("  merged == unsplit (diff -r, run.json aside): {}", if equal { "yes" } else { "NO" });
+    println!(
+        "  merged == unsplit (diff -r, run.json aside): {}",
+        if equal { "yes" } else { "NO" }
+    );
 }

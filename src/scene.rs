@@ -300,7 +300,7 @@ pub fn plan_from_str(text: &str, path: &Path) -> Result<Plan, SceneError> {
             "the scene needs a [camera] (or [[camera]] sections, each with a name)".into(),
         ));
     };
-    let mut plan = Plan::new(resolve(&file.data.path), first.camera.clone());
+    let mut plan = Plan::new(resolve(&file.data.path), first.camera);
     plan.cameras = cameras;
     plan.origin = Some(path.to_path_buf());
     plan.data = data(&file.data, &file.optics, plan.data.path.clone()).map_err(|(k, m)| bad(&k, m))?;
