@@ -269,6 +269,13 @@ fn issue_14_merge_refuses_missing_repeated_mixed_and_damaged_shards() {
     let dir = tempfile::tempdir().unwrap();
     let scene_a = scene(dir.path(), "a", CAMERAS, 10.0);
     let a3 = shards(&scene_a, 3);
+    // A shard rendered again replaces its folder; a folder with foreign files is refused.
+    let again = shards(&scene_a, 3);
+    assert_eq!(again, a3);
+    std::fs::write(a3[2].join("notes.txt"), "mine").unwrap();
+    let e = fails(&["render", scene_a.to_str().unwrap(), "--shard", "2/3"]);
+    assert!(e.contains("notes.txt") && e.contains("--force"), "{e}");
+    std::fs::remove_file(a3[2].join("notes.txt")).unwrap();
     let out = dir.path().join("out");
     let args = |dirs: &[&PathBuf]| {
         let mut v = vec!["merge".to_string(), out.display().to_string()];

@@ -214,13 +214,20 @@ pub fn list_files(dir: &Path) -> std::io::Result<Vec<String>> {
 /// An output folder a run may replace: absent, empty, or holding only the files its `run.json`
 /// lists (and `run.json`). The error says which files are foreign and what to do.
 pub fn check_run_folder(dir: &Path) -> Result<(), String> {
-    let Ok(present) = list_files(dir) else {
+    check_listed_folder(dir, "run.json")
+}
+
+/// [`check_run_folder`] for a folder whose list of files is `manifest` (`run.json`, or a shard
+/// folder's `shard.json`).
+pub(crate) fn check_listed_folder(dir: &Path, manifest: &str) -> Result<(), String> {
+    let Ok(mut present) = list_files(dir) else {
         return Ok(());
     };
-    if present.is_empty() && !dir.join("run.json").exists() {
+    present.retain(|n| n != manifest);
+    if present.is_empty() && !dir.join(manifest).exists() {
         return Ok(());
     }
-    let listed: Vec<String> = std::fs::read_to_string(dir.join("run.json"))
+    let listed: Vec<String> = std::fs::read_to_string(dir.join(manifest))
         .ok()
         .and_then(|t| serde_json::from_str::<Written>(&t).ok())
         .map(|w| w.files.into_iter().map(|f| f.path).collect())

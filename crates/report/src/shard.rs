@@ -13,7 +13,7 @@
 //! computes them over all frames. Invariants: a merge takes exactly the shards `0..N` of one
 //! split of one scene and input, checks every data file's hash, and reads no record longer than
 //! what is left of its file.
-use crate::manifest::{check_run_folder, input_entries, list_files, relative, scene_entry, sha256_file, FileEntry};
+use crate::manifest::{check_listed_folder, input_entries, list_files, relative, scene_entry, sha256_file, FileEntry};
 use crate::publish::Staging;
 use crate::{atomic, table};
 use serde::{Deserialize, Serialize};
@@ -177,7 +177,7 @@ impl ShardSink {
 impl Sink for ShardSink {
     fn begin(&mut self, start: &RunStart) -> Result<(), SinkError> {
         if !self.force {
-            check_run_folder(&self.final_dir).map_err(|m| sink_err(&self.final_dir, m))?;
+            check_listed_folder(&self.final_dir, "shard.json").map_err(|m| sink_err(&self.final_dir, m))?;
         }
         self.staging = Some(Staging::create(&self.final_dir).map_err(|e| sink_err(&self.final_dir, e))?);
         self.inputs = start.inputs.clone();
