@@ -8,8 +8,8 @@ use crate::error::SceneError;
 use serde::Deserialize;
 use sightline_field::SurfaceClass;
 use sightline_job::{
-    Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, JobError, Look, MapSpec, NamedCamera,
-    OutputSpec, Plan, SourceChoice, TargetSpec,
+    Animation, BeamSpec, CameraSpec, DataSpec, Facing, FieldNames, FiguresSpec, FrameSpec, JobError, Look, MapSpec,
+    NamedCamera, OutputSpec, Plan, RouteSpec, SourceChoice, TargetSpec,
 };
 use sightline_render::compose::{Palette, Rgb};
 use sightline_render::optics::{Optics, Preset};
@@ -52,16 +52,52 @@ pub struct SceneFile {
     /// Floor maps: from where can a target be seen?
     #[serde(default)]
     pub map: Vec<MapSection>,
+    /// Routes: waypoints walked at eye height, looking for signs.
+    #[serde(default)]
+    pub route: Vec<RouteSection>,
+    /// Beams between two points, as FDS's beam detector (PATH OBSCURATION).
+    #[serde(default)]
+    pub beam: Vec<BeamSection>,
 }
 
-/// `[[map]]`: a horizontal grid of observer points looking at one target.
+/// `[[route]]`: waypoints at eye height and the signs looked for along them.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RouteSection {
+    /// Name.
+    pub name: String,
+    /// Waypoints `[[x, y], …]` (m).
+    pub waypoints: Vec<[f64; 2]>,
+    /// Names of `[[sign]]`s or `[[target]]`s.
+    pub targets: Vec<String>,
+    /// Eye height (m, absolute z).
+    pub z_m: f64,
+    /// Spacing of the points along the route (m, default 0.25).
+    pub spacing_m: Option<f64>,
+}
+
+/// `[[beam]]`: a straight line between two points.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BeamSection {
+    /// Name.
+    pub name: String,
+    /// One end (m).
+    pub from: [f64; 3],
+    /// The other end (m).
+    pub to: [f64; 3],
+}
+
+/// `[[map]]`: a horizontal grid of observer points looking at one or more targets.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSection {
     /// Name (file names use it).
     pub name: String,
-    /// Name of a `[[sign]]` or `[[target]]`.
-    pub target: String,
+    /// Name of a `[[sign]]` or `[[target]]` (or give `targets`).
+    pub target: Option<String>,
+    /// Names of `[[sign]]`s or `[[target]]`s: a point sees the map if it sees any of them.
+    pub targets: Option<Vec<String>>,
     /// Eye height of the observers (m, absolute z).
     pub z_m: f64,
     /// Point spacing (m).
@@ -254,6 +290,10 @@ pub struct SignSection {
     /// Visibility constant C of S = C/K: a target counts as visible while its mean optical
     /// depth τ ≤ C. Default 8 for signs (light-emitting), 3 for targets (light-reflecting).
     pub visibility_factor: Option<f64>,
+    /// The direction the face looks: seen at angle θ to it while τ ≤ C·cos θ; default: every way.
+    pub normal: Option<[f64; 3]>,
+    /// The largest reading distance head-on (m), shortened by cos θ (fdsvismap uses 30).
+    pub max_distance_m: Option<f64>,
 }
 
 /// `[figures]`
@@ -310,7 +350,9 @@ pub fn plan_from_str(text: &str, path: &Path) -> Result<Plan, SceneError> {
     plan.output = output(&file.output, resolve(&file.output.dir)).map_err(|(k, m)| bad(&k, m))?;
     plan.look = look(&file.scene);
     plan.targets = targets(&file.sign, &file.target).map_err(|(k, m)| bad(&k, m))?;
-    plan.maps = maps(&file.map);
+    plan.maps = maps(&file.map).map_err(|(k, m)| bad(&k, m))?;
+    plan.routes = routes(&file.route);
+    plan.beams = beams(&file.beam);
     plan.figures = figures(&file.figures, resolve).map_err(|(k, m)| bad(&k, m))?;
     plan.check().map_err(|e| match e {
         JobError::Setting { key, message, .. } => bad(&key, message),
@@ -559,22 +601,63 @@ fn targets(signs: &[SignSection], others: &[SignSection]) -> Result<Vec<TargetSp
             if let Some(c) = sg.colour {
                 t.rect.colour = c;
             }
+            t.facing = Facing {
+                normal: sg.normal,
+                max_distance_m: sg.max_distance_m,
+            };
             out.push(t);
         }
     }
     Ok(out)
 }
 
-/// `[[map]]` (spacing 0.5 m by default).
-fn maps(m: &[MapSection]) -> Vec<MapSpec> {
+/// `[[map]]` (spacing 0.5 m by default; `target` or `targets`).
+fn maps(m: &[MapSection]) -> Result<Vec<MapSpec>, KeyError> {
     m.iter()
-        .map(|m| MapSpec {
-            name: m.name.clone(),
-            target: m.target.clone(),
-            z_m: m.z_m,
-            spacing_m: m.spacing_m.unwrap_or(0.5),
-            min_xy: m.min_xy,
-            max_xy: m.max_xy,
+        .enumerate()
+        .map(|(i, m)| {
+            let targets = match (&m.target, &m.targets) {
+                (Some(t), None) => vec![t.clone()],
+                (None, Some(ts)) => ts.clone(),
+                _ => {
+                    return Err(key_err(
+                        &format!("map[{i}] ({})", m.name),
+                        "give target = \"…\" or targets = [\"…\", …], not both",
+                    ))
+                }
+            };
+            Ok(MapSpec {
+                name: m.name.clone(),
+                targets,
+                z_m: m.z_m,
+                spacing_m: m.spacing_m.unwrap_or(0.5),
+                min_xy: m.min_xy,
+                max_xy: m.max_xy,
+            })
+        })
+        .collect()
+}
+
+/// `[[route]]` (points every 0.25 m by default).
+fn routes(r: &[RouteSection]) -> Vec<RouteSpec> {
+    r.iter()
+        .map(|r| RouteSpec {
+            name: r.name.clone(),
+            waypoints: r.waypoints.clone(),
+            targets: r.targets.clone(),
+            z_m: r.z_m,
+            spacing_m: r.spacing_m.unwrap_or(0.25),
+        })
+        .collect()
+}
+
+/// `[[beam]]`
+fn beams(b: &[BeamSection]) -> Vec<BeamSpec> {
+    b.iter()
+        .map(|b| BeamSpec {
+            name: b.name.clone(),
+            from: b.from,
+            to: b.to,
         })
         .collect()
 }

@@ -266,6 +266,15 @@ fn job_refuses_views_and_targets_outside_the_layer() {
     plan.targets.clear();
     plan.targets
         .push(TargetSpec::upright("exit", [3.9, 0.5, 0.9], 0.3, 0.1, [0.0, 1.0, 0.0], true).unwrap());
+    plan.beams.push(sightline_analysis::BeamSpec {
+        name: "b".into(),
+        from: [0.2, 0.5, 0.9],
+        to: [3.8, 0.5, 0.2],
+    });
+    let case = sightline_job::open(&plan.data, None).unwrap();
+    let e = Job::new(plan.clone(), case, None).unwrap_err().to_string();
+    assert!(e.contains("beam[0] (b)") && e.contains("z = 0.2 m"), "{e}");
+    plan.beams.clear();
     let case = sightline_job::open(&plan.data, None).unwrap();
     let e = Job::new(plan, case, None).unwrap_err().to_string();
     assert!(e.contains("camera") && e.contains("needs 3-D"), "{e}");

@@ -4,7 +4,8 @@
 //! other test checks: the merged folder must equal it byte for byte (every file, in every
 //! subfolder), but for `run.json`'s `merged_from`. The splits are chosen so that a frame's
 //! cameras fall into different shards and λ's peak lies outside shard 0, so marks computed per
-//! shard, a frame read for the wrong camera, or a result lost or repeated would show. The truth
+//! shard, a frame read for the wrong camera, or a result lost or repeated would show; the
+//! scene's floor map, route and beams make times of loss (computed at the merge) part of it. The truth
 //! for a named camera is the same camera alone in a single-`[camera]` scene.
 mod common;
 use common::{room_fire_data, sightline};
@@ -90,6 +91,23 @@ name = "exit at 1.8 m"
 target = "exit"
 z_m = 1.8
 spacing_m = 3.0
+
+[[route]]
+name = "along the room"
+waypoints = [[2.0, 15.0], [28.0, 15.0]]
+targets = ["window"]
+z_m = 1.8
+spacing_m = 1.0
+
+[[beam]]
+name = "across"
+from = [1.0, 15.0, 2.0]
+to = [29.0, 15.0, 2.0]
+
+[[beam]]
+name = "high"
+from = [1.0, 5.0, 6.0]
+to = [29.0, 25.0, 6.0]
 "#,
         data = room_fire_data().display()
     );
@@ -164,6 +182,9 @@ fn issue_14_merged_shards_equal_the_unsplit_run_with_cameras_maps_and_targets() 
         "run.json",
         "maps.csv",
         "map_exit_at_1_8_m.npy",
+        "map_exit_at_1_8_m_time_of_loss.npy",
+        "routes.csv",
+        "beams.csv",
         "contour_t0200.png",
         "cameras/door/frames.csv",
         "cameras/door/targets.csv",

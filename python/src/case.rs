@@ -365,7 +365,7 @@ impl Case {
     ) -> PyResult<FloorMapView> {
         let spec = sightline_job::MapSpec {
             name: target.spec.rect.name.clone(),
-            target: target.spec.rect.name.clone(),
+            targets: vec![target.spec.rect.name.clone()],
             z_m,
             spacing_m,
             min_xy: min_xy.map(|p| [p.0, p.1]),

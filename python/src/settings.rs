@@ -274,7 +274,9 @@ impl Optics {
 /// Upright, centred at ``centre`` (m), ``width_m`` wide along the horizontal
 /// ``width_direction``, ``height_m`` high along z. A target counts as visible while the mean
 /// optical depth τ over the pixels that see it is ≤ C (``visibility_factor`` overrides C).
-/// ``colour`` (linear RGB 0..1) is a sign's colour in the clear scene.
+/// ``colour`` (linear RGB 0..1) is a sign's colour in the clear scene. ``normal`` makes it face
+/// one way (seen at angle θ to it while τ ≤ C·cos θ) and ``max_distance_m`` caps the reading
+/// distance (shortened by cos θ), as the scene file's keys of the same names.
 #[pyclass(module = "sightline", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct Target {
@@ -284,7 +286,8 @@ pub struct Target {
 #[pymethods]
 impl Target {
     #[new]
-    #[pyo3(signature = (name, centre, width_m, height_m, width_direction, *, sign=false, visibility_factor=None, colour=None))]
+    #[pyo3(signature = (name, centre, width_m, height_m, width_direction, *, sign=false, visibility_factor=None, colour=None,
+        normal=None, max_distance_m=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         name: &str,
@@ -295,6 +298,8 @@ impl Target {
         sign: bool,
         visibility_factor: Option<f64>,
         colour: Option<(f32, f32, f32)>,
+        normal: Option<V3>,
+        max_distance_m: Option<f64>,
     ) -> PyResult<Self> {
         let key = format!("{} ({name})", if sign { "sign" } else { "target" });
         let mut spec = TargetSpec::upright(name, arr(centre), width_m, height_m, arr(width_direction), sign)
@@ -306,6 +311,10 @@ impl Target {
             let rgb: Rgb = [c.0, c.1, c.2];
             spec.rect.colour = rgb;
         }
+        spec.facing = sightline_job::Facing {
+            normal: normal.map(arr),
+            max_distance_m,
+        };
         Ok(Target { spec })
     }
 
@@ -369,7 +378,7 @@ impl FloorMap {
         FloorMap {
             spec: sightline_job::MapSpec {
                 name,
-                target,
+                targets: vec![target],
                 z_m,
                 spacing_m,
                 min_xy: min_xy.map(|p| [p.0, p.1]),
@@ -387,7 +396,10 @@ impl FloorMap {
     fn __repr__(&self) -> String {
         format!(
             "FloorMap({:?}, target={:?}, z_m={:?}, spacing_m={:?})",
-            self.spec.name, self.spec.target, self.spec.z_m, self.spec.spacing_m
+            self.spec.name,
+            self.spec.targets.join(" or "),
+            self.spec.z_m,
+            self.spec.spacing_m
         )
     }
 }

@@ -114,7 +114,9 @@ fn map_dict<'py>(py: Python<'py>, job: &Job, r: &FrameResult, i: usize) -> PyRes
     let y: Vec<f64> = (0..g.ny).map(|r| g.point(r, 0, spec.z_m)[1]).collect();
     let d = PyDict::new(py);
     d.set_item("name", &spec.name)?;
-    d.set_item("target", &spec.target)?;
+    d.set_item("target", spec.targets.join(" or "))?;
+    d.set_item("targets", spec.targets.clone())?;
+    d.set_item("sees", image(py, m.sees.iter().map(|&b| f32::from(u8::from(b))).collect(), g.ny, g.nx)?)?;
     d.set_item("frame", r.ordinal)?;
     d.set_item("time_s", r.time_s)?;
     d.set_item("x", x.into_pyarray(py))?;

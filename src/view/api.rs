@@ -240,14 +240,20 @@ fn scene_json(
             json!({
                 "name": spec.name,
                 "slug": sightline_analysis::maps::slug(&spec.name),
-                "target": spec.target,
+                "target": spec.targets.join(" or "),
+                "targets": spec.targets,
                 "z_m": spec.z_m,
                 "nx": view.grid.nx,
                 "ny": view.grid.ny,
                 "min_xy": view.grid.min_xy,
                 "max_xy": view.grid.max_xy,
                 "spacing_m": view.grid.spacing_m,
-                "visibility_factor": view.visibility_factor,
+                "visibility_factor": spec
+                    .targets
+                    .iter()
+                    .filter_map(|n| plan.targets.iter().find(|t| &t.rect.name == n))
+                    .map(|t| t.visibility_factor)
+                    .fold(0.0, f64::max),
             })
         })
         .collect();
@@ -562,12 +568,14 @@ pub fn npy_f32(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
 }
 
 /// Map points as the folder's map pictures class them: 0 no data, 1 blocked, 2 seen, 3 lost.
-fn map_states(tau: &[f32], c: f64) -> Vec<u8> {
-    tau.iter()
-        .map(|&v| match v {
+fn map_states(m: &sightline_analysis::MapFrame) -> Vec<u8> {
+    m.optical_depth
+        .iter()
+        .zip(&m.sees)
+        .map(|(&v, &sees)| match v {
             v if v.is_nan() => 0,
             v if v.is_infinite() => 1,
-            v if f64::from(v) <= c => 2,
+            _ if sees => 2,
             _ => 3,
         })
         .collect()
@@ -595,14 +603,13 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
         .maps
         .iter()
         .zip(&f.maps)
-        .zip(state.pool_map_factors())
-        .map(|((spec, m), c)| {
+        .map(|(spec, m)| {
             json!({
                 "name": spec.name,
                 "points": m.points,
                 "visible_fraction": m.visible_fraction,
                 "blocked_fraction": m.blocked_fraction,
-                "states": map_states(&m.optical_depth, c),
+                "states": map_states(m),
             })
         })
         .collect();
@@ -646,23 +653,6 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
         push(&l.distance_m);
     }
     out
-}
-
-impl State {
-    fn pool_map_factors(&self) -> Vec<f64> {
-        self.plan
-            .maps
-            .iter()
-            .map(|m| {
-                self.plan
-                    .targets
-                    .iter()
-                    .find(|t| t.rect.name == m.target)
-                    .map(|t| t.visibility_factor)
-                    .unwrap_or(3.0)
-            })
-            .collect()
-    }
 }
 
 /// Compares two strings in time independent of where they differ.

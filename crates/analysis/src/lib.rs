@@ -5,7 +5,9 @@
 //! λ, the mean opacity, the obscured fraction); [`series`] marks the paper's points A and B on
 //! λ(t); [`targets`] decides whether an exit sign or opening is visible (τ ≤ C of S = C/K);
 //! [`visibility`] summarises the line-of-sight visibility distance; [`maps`] casts observer grids
-//! to a target and gives τ per floor point; [`plane`] samples a field on a plane for contours.
+//! and routes to their targets and gives τ per point and each point's time of loss; [`beams`]
+//! gives the optical depth and obscuration of straight beams like FDS's beam detector;
+//! [`plane`] samples a field on a plane for contours.
 //!
 //! Units: opacities and τ are dimensionless (opacity in 0..1); times in s; lengths in m.
 //!
@@ -20,6 +22,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod beams;
 pub mod maps;
 pub mod plane;
 pub mod series;
@@ -27,9 +30,10 @@ pub mod stats;
 pub mod targets;
 pub mod visibility;
 
-pub use maps::{MapFrame, MapGrid, MapSpec, MapView, PointState};
+pub use beams::{BeamResult, BeamSpec, BeamView};
+pub use maps::{LossClock, MapFrame, MapGrid, MapSpec, MapView, Observers, PointState, RouteSpec, RouteView};
 pub use plane::PlaneSample;
 pub use series::{peak_and_dip, Mark};
 pub use stats::ImageStats;
-pub use targets::TargetResult;
+pub use targets::{Facing, TargetResult};
 pub use visibility::LineOfSight;

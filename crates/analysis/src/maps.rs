@@ -1,16 +1,19 @@
-//! Floor maps: can a sign (or any target) be seen from each point of a horizontal plane?
+//! Floor maps and routes: can a person standing at each point see any of the map's signs?
 //!
 //! For a map at height z (m), a grid of observer points spaced `spacing_m` apart looks at the
-//! target's centre. Each line of sight is a ray cut just before the target, stored once per
-//! geometry in a ray table like the camera's; every frame then gives τ per point, and the point
-//! sees the target while τ ≤ C (8 for light-emitting signs, 3 for reflecting targets; S = C/K
-//! integrated along the line of sight). Because visibility is "bi-directional" (the paper), the
-//! same map says from where a person could not see that target. A line of sight that reaches a
-//! wall or solid before the target is blocked; points outside the domain or inside solids have
-//! no data.
+//! centre of each of its targets; a route's points are spread along its waypoints. Each line of
+//! sight is a ray cut just before the target, stored once per geometry in a ray table like the
+//! camera's; every frame then gives τ per point and target, and a point sees a target while
+//! τ ≤ its limit (C, or C·cos θ for a sign that faces one way: [`Facing::tau_limit`]; C is 8 for
+//! light-emitting signs, 3 for reflecting targets; S = C/K integrated along the line of sight).
+//! A point sees the map if it sees any of its targets. Because visibility is "bi-directional"
+//! (the paper), the same map says from where a person could not see those targets. A line of
+//! sight that reaches a wall or solid before the target is blocked; points outside the domain or
+//! inside solids have no data. [`LossClock`] turns the frames into each point's time of loss.
 //!
 //! Frames: map row 0 is the largest y (north up), column 0 the smallest x; point (r, c) sits at
-//! the centre of its square. Units: m.
+//! the centre of its square. Units: m, s.
+use crate::targets::Facing;
 use sightline_field::{vec3, Location};
 use sightline_render::compose::Sign;
 use sightline_render::table::{RayTable, TableError};
@@ -29,8 +32,8 @@ pub const MAX_MAP_POINTS: usize = 4_000_000;
 pub struct MapSpec {
     /// Name (file names use its [`slug`]).
     pub name: String,
-    /// Name of the target looked at.
-    pub target: String,
+    /// Names of the targets looked at; a point sees the map if it sees any of them.
+    pub targets: Vec<String>,
     /// Eye height of the observers (m, absolute z).
     pub z_m: f64,
     /// Point spacing (m).
@@ -41,18 +44,44 @@ pub struct MapSpec {
     pub max_xy: Option<[f64; 2]>,
 }
 
-/// What a map point can say.
+/// A route as asked for: a person walking from waypoint to waypoint at eye height `z_m`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteSpec {
+    /// Name.
+    pub name: String,
+    /// Waypoints `[x, y]` (m), at least two.
+    pub waypoints: Vec<[f64; 2]>,
+    /// Names of the targets looked at; a route point sees the route's signs if it sees any.
+    pub targets: Vec<String>,
+    /// Eye height (m, absolute z).
+    pub z_m: f64,
+    /// Spacing of the points along the route (m).
+    pub spacing_m: f64,
+}
+
+/// A target as the observers see it: its rectangle, C and which way it faces.
+#[derive(Debug, Clone, Copy)]
+pub struct Looked<'a> {
+    /// The rectangle.
+    pub rect: &'a Sign,
+    /// Visibility constant C.
+    pub visibility_factor: f64,
+    /// Which way it faces.
+    pub facing: Facing,
+}
+
+/// What a line of sight from an observer point can say.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PointState {
     /// No observer can stand here (outside the domain, in a solid).
     NoData,
-    /// A surface lies between the point and the target.
+    /// A surface lies between the point and the target (for several targets: every one).
     Blocked,
     /// The line of sight is open; its τ decides.
     Open,
 }
 
-/// Why a map cannot be prepared.
+/// Why a map or route cannot be prepared.
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
     /// The area holds no point, or too many.
@@ -63,6 +92,9 @@ pub enum MapError {
         /// Rows.
         ny: usize,
     },
+    /// A route that is too short or too long.
+    #[error("the route gives {0} points; it needs a positive length and at most 4 million points")]
+    Route(usize),
     /// Building the lines of sight.
     #[error(transparent)]
     Table(#[from] TableError),
@@ -84,30 +116,60 @@ pub struct MapGrid {
     pub spacing_m: f64,
 }
 
-/// One map prepared for one geometry: its points, their state and the table of their lines of
-/// sight.
+/// The lines of sight from a set of observer points to one target, for one geometry.
+#[derive(Debug, Clone)]
+pub struct TargetLines {
+    /// State of each point's line.
+    pub state: Vec<PointState>,
+    /// The largest τ at which each point sees the target (C·cos θ; −∞: never, from behind or
+    /// too far).
+    pub limit: Vec<f64>,
+    /// The lines of sight.
+    pub table: RayTable,
+}
+
+/// Observer points (a map's grid or a route's points) looking at one or more targets.
+#[derive(Debug, Clone)]
+pub struct Observers {
+    /// Per target, in the order asked for.
+    pub lines: Vec<TargetLines>,
+    /// Number of points.
+    pub points: usize,
+}
+
+/// One map prepared for one geometry: its grid and the lines of sight of its points.
 #[derive(Debug, Clone)]
 pub struct MapView {
     /// Where the points are.
     pub grid: MapGrid,
-    /// State of each point, row-major, row 0 at the largest y.
-    pub state: Vec<PointState>,
-    /// The lines of sight.
-    pub table: RayTable,
-    /// The visibility constant C of the target.
-    pub visibility_factor: f64,
+    /// The points (row-major, row 0 at the largest y) and their lines of sight.
+    pub observers: Observers,
 }
 
-/// A map at one frame.
+/// One route prepared for one geometry.
+#[derive(Debug, Clone)]
+pub struct RouteView {
+    /// The points along the route (m), from the first waypoint to the last.
+    pub points: Vec<[f64; 3]>,
+    /// The route's length (m).
+    pub length_m: f64,
+    /// Their lines of sight.
+    pub observers: Observers,
+}
+
+/// Observer points at one frame (a map's or a route's).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapFrame {
-    /// τ per point, row-major (ny × nx): NaN where no one can stand, +∞ where a surface blocks.
+    /// τ per point to the target it sees best (smallest τ/limit): NaN where no one can stand,
+    /// +∞ where surfaces block every target.
     pub optical_depth: Vec<f32>,
+    /// Whether each point sees at least one target.
+    pub sees: Vec<bool>,
     /// Points with data.
     pub points: usize,
-    /// Fraction of them that see the target (τ ≤ C).
+    /// Fraction of them that see a target.
     pub visible_fraction: f64,
-    /// Fraction of them whose line of sight a surface blocks.
+    /// Fraction of them whose every line of sight a surface blocks.
     pub blocked_fraction: f64,
 }
 
@@ -158,36 +220,37 @@ impl MapGrid {
             z_m,
         ]
     }
+
+    /// Every point, row-major, at height `z_m` (m).
+    pub fn points(&self, z_m: f64) -> Vec<[f64; 3]> {
+        (0..self.ny)
+            .flat_map(|r| (0..self.nx).map(move |c| (r, c)))
+            .map(|(r, c)| self.point(r, c, z_m))
+            .collect()
+    }
 }
 
-impl MapView {
-    /// Casts the lines of sight of `spec` from its grid to `target`'s centre through the
-    /// tracer's domain, whose bounds are `lo`..`hi` (m).
+impl TargetLines {
+    /// Casts the lines of sight from `points` to `target`'s centre through the tracer's domain.
     pub fn prepare(
         tracer: &Tracer,
-        (lo, hi): ([f64; 3], [f64; 3]),
         location: Location,
-        spec: &MapSpec,
-        target: &Sign,
-        visibility_factor: f64,
-    ) -> Result<MapView, MapError> {
-        let grid = MapGrid::place(spec, lo, hi)?;
-        let goal = centre(target);
-        let n = grid.nx * grid.ny;
+        points: &[[f64; 3]],
+        target: &Looked,
+    ) -> Result<TargetLines, TableError> {
+        let goal = centre(target.rect);
+        let n = points.len();
         let (mut rays, mut limits, mut dist) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
-        for r in 0..grid.ny {
-            for c in 0..grid.nx {
-                let p = grid.point(r, c, spec.z_m);
-                let d = vec3::norm(vec3::sub(goal, p));
-                // A point on the target itself looks nowhere: no data.
-                let ray = Ray::new(p, vec3::sub(goal, p)).filter(|_| d > 2.0 * TARGET_TOL);
-                rays.push(ray.unwrap_or(Ray {
-                    origin: [f64::NAN; 3],
-                    dir: [1.0, 0.0, 0.0],
-                }));
-                limits.push((d - TARGET_TOL).max(0.0));
-                dist.push(d);
-            }
+        for &p in points {
+            let d = vec3::norm(vec3::sub(goal, p));
+            // A point on the target itself looks nowhere: no data.
+            let ray = Ray::new(p, vec3::sub(goal, p)).filter(|_| d > 2.0 * TARGET_TOL);
+            rays.push(ray.unwrap_or(Ray {
+                origin: [f64::NAN; 3],
+                dir: [1.0, 0.0, 0.0],
+            }));
+            limits.push((d - TARGET_TOL).max(0.0));
+            dist.push(d);
         }
         let (table, hits) = RayTable::build_rays(tracer, &rays, &limits, location)?;
         let state = hits
@@ -201,40 +264,254 @@ impl MapView {
                 Some(_) => PointState::Open,
             })
             .collect();
-        Ok(MapView {
-            grid,
-            state,
-            table,
-            visibility_factor,
+        let limit = points
+            .iter()
+            .map(|&p| target.facing.tau_limit(target.visibility_factor, goal, p))
+            .collect();
+        Ok(TargetLines { state, limit, table })
+    }
+}
+
+impl Observers {
+    /// The lines of sight from `points` to each of `targets`.
+    pub fn prepare(
+        tracer: &Tracer,
+        location: Location,
+        points: &[[f64; 3]],
+        targets: &[Looked],
+    ) -> Result<Observers, TableError> {
+        let lines = targets
+            .iter()
+            .map(|t| TargetLines::prepare(tracer, location, points, t))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Observers {
+            lines,
+            points: points.len(),
         })
     }
 
-    /// τ per point for the extinction field `alpha` (1/m), and the fractions that see the
-    /// target and are blocked.
+    /// The points at the frame whose extinction is `alpha` (1/m).
     pub fn frame(&self, alpha: &[f32]) -> Result<MapFrame, TableError> {
-        let tau = self.table.optical_depth(alpha)?;
-        let optical_depth: Vec<f32> = tau
+        let taus = self
+            .lines
             .iter()
-            .zip(&self.state)
-            .map(|(&t, s)| match s {
-                PointState::NoData => f32::NAN,
-                PointState::Blocked => f32::INFINITY,
-                PointState::Open => t as f32,
-            })
-            .collect();
-        let points = self.state.iter().filter(|s| **s != PointState::NoData).count();
-        let blocked = self.state.iter().filter(|s| **s == PointState::Blocked).count();
-        let seen = optical_depth
-            .iter()
-            .zip(&self.state)
-            .filter(|(v, s)| **s == PointState::Open && f64::from(**v) <= self.visibility_factor)
-            .count();
-        let frac = |k: usize| if points > 0 { k as f64 / points as f64 } else { 0.0 };
+            .map(|l| l.table.optical_depth(alpha))
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = self.points;
+        let (mut optical_depth, mut sees) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut with_data, mut blocked, mut seen) = (0usize, 0usize, 0usize);
+        for p in 0..n {
+            // The target seen best: the smallest τ/limit over the open lines (limits ≤ 0 last).
+            let mut best: Option<(f64, f64)> = None; // (score, τ)
+            let (mut any_data, mut any_open, mut sees_one) = (false, false, false);
+            for (lines, tau) in self.lines.iter().zip(&taus) {
+                match lines.state[p] {
+                    PointState::NoData => continue,
+                    PointState::Blocked => any_data = true,
+                    PointState::Open => {
+                        any_data = true;
+                        any_open = true;
+                        let (t, lim) = (tau[p], lines.limit[p]);
+                        sees_one |= t <= lim;
+                        let score = if lim > 0.0 { t / lim } else { f64::INFINITY };
+                        if best.is_none_or(|(s, bt)| score < s || (score == s && t < bt)) {
+                            best = Some((score, t));
+                        }
+                    }
+                }
+            }
+            let value = match (any_data, best) {
+                (false, _) => f32::NAN,
+                (true, Some((_, t))) => t as f32,
+                (true, None) => f32::INFINITY,
+            };
+            with_data += usize::from(any_data);
+            blocked += usize::from(any_data && !any_open);
+            seen += usize::from(sees_one);
+            optical_depth.push(value);
+            sees.push(sees_one);
+        }
+        let frac = |k: usize| {
+            if with_data > 0 {
+                k as f64 / with_data as f64
+            } else {
+                0.0
+            }
+        };
         Ok(MapFrame {
             optical_depth,
-            points,
+            sees,
+            points: with_data,
             visible_fraction: frac(seen),
             blocked_fraction: frac(blocked),
         })
+    }
+
+    /// Whether any line of point `p` has data.
+    pub fn has_data(&self, p: usize) -> bool {
+        self.lines.iter().any(|l| l.state[p] != PointState::NoData)
+    }
+
+    /// Whether every line of point `p` that has data is blocked (and one has data).
+    pub fn all_blocked(&self, p: usize) -> bool {
+        self.has_data(p) && self.lines.iter().all(|l| l.state[p] != PointState::Open)
+    }
+}
+
+impl MapView {
+    /// Casts the lines of sight of `spec` from its grid to each target through the tracer's
+    /// domain, whose bounds are `lo`..`hi` (m).
+    pub fn prepare(
+        tracer: &Tracer,
+        (lo, hi): ([f64; 3], [f64; 3]),
+        location: Location,
+        spec: &MapSpec,
+        targets: &[Looked],
+    ) -> Result<MapView, MapError> {
+        let grid = MapGrid::place(spec, lo, hi)?;
+        let observers = Observers::prepare(tracer, location, &grid.points(spec.z_m), targets)?;
+        Ok(MapView { grid, observers })
+    }
+
+    /// τ per point for the extinction field `alpha` (1/m), and the fractions that see a
+    /// target and are blocked.
+    pub fn frame(&self, alpha: &[f32]) -> Result<MapFrame, TableError> {
+        self.observers.frame(alpha)
+    }
+}
+
+/// The points of a route: from the first waypoint to the last, `spacing_m` apart along each
+/// leg (each leg split into equal steps no longer than that), every waypoint included once.
+pub fn route_points(spec: &RouteSpec) -> Result<(Vec<[f64; 3]>, f64), MapError> {
+    let mut points = Vec::new();
+    let mut length = 0.0;
+    for (i, leg) in spec.waypoints.windows(2).enumerate() {
+        let (a, b) = (leg[0], leg[1]);
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        length += d;
+        let steps = (d / spec.spacing_m).ceil();
+        if !steps.is_finite() || steps > MAX_MAP_POINTS as f64 {
+            return Err(MapError::Route(usize::MAX));
+        }
+        let steps = (steps as usize).max(1);
+        let first = if i == 0 { 0 } else { 1 };
+        for k in first..=steps {
+            let f = k as f64 / steps as f64;
+            points.push([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), spec.z_m]);
+            if points.len() > MAX_MAP_POINTS {
+                return Err(MapError::Route(points.len()));
+            }
+        }
+    }
+    if points.len() < 2 || !(length > 0.0) {
+        return Err(MapError::Route(points.len()));
+    }
+    Ok((points, length))
+}
+
+impl RouteView {
+    /// Casts the lines of sight of the route's points to each target.
+    pub fn prepare(
+        tracer: &Tracer,
+        location: Location,
+        spec: &RouteSpec,
+        targets: &[Looked],
+    ) -> Result<RouteView, MapError> {
+        let (points, length_m) = route_points(spec)?;
+        let observers = Observers::prepare(tracer, location, &points, targets)?;
+        Ok(RouteView {
+            points,
+            length_m,
+            observers,
+        })
+    }
+}
+
+/// What a time-of-loss array holds where no one can stand.
+pub const LOSS_NO_DATA: f32 = -1.0;
+/// What it holds where surfaces block every line of sight in every frame.
+pub const LOSS_BLOCKED: f32 = -2.0;
+
+/// Each point's time of loss over a run: the first frame time from which the point sees none
+/// of its targets for the rest of the run (the time of the first frame after the last one in
+/// which it sees one; the first frame's time if it never sees one); NaN if it still sees one
+/// in the last frame. Frames may come in any order; only their times matter (s).
+#[derive(Debug, Clone, Default)]
+pub struct LossClock {
+    times: Vec<f64>,
+    last_seen_s: Vec<f64>,
+    data: Vec<bool>,
+    open: Vec<bool>,
+}
+
+impl LossClock {
+    /// A clock for `points` points.
+    pub fn new(points: usize) -> LossClock {
+        LossClock {
+            times: Vec::new(),
+            last_seen_s: vec![f64::NEG_INFINITY; points],
+            data: vec![false; points],
+            open: vec![false; points],
+        }
+    }
+
+    /// Records the frame at `time_s`: which points see a target, which have data and which have
+    /// an open line (from [`Observers::has_data`] / [`Observers::all_blocked`]).
+    pub fn record(&mut self, time_s: f64, frame: &MapFrame) {
+        self.times.push(time_s);
+        for (p, &sees) in frame.sees.iter().enumerate().take(self.last_seen_s.len()) {
+            let v = frame.optical_depth[p];
+            self.data[p] |= !v.is_nan();
+            self.open[p] |= v.is_finite();
+            if sees && time_s > self.last_seen_s[p] {
+                self.last_seen_s[p] = time_s;
+            }
+        }
+    }
+
+    /// The time of loss per point (s): NaN never lost, [`LOSS_NO_DATA`], [`LOSS_BLOCKED`].
+    pub fn finish(&self) -> Vec<f32> {
+        let mut times = self.times.clone();
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let last = times.last().copied().unwrap_or(f64::NAN);
+        (0..self.last_seen_s.len())
+            .map(|p| {
+                if !self.data[p] {
+                    return LOSS_NO_DATA;
+                }
+                if !self.open[p] {
+                    return LOSS_BLOCKED;
+                }
+                let seen = self.last_seen_s[p];
+                if seen >= last {
+                    return f32::NAN;
+                }
+                // The first frame after the last one that saw a target.
+                let next = times.partition_point(|&t| t <= seen);
+                times.get(next).map_or(f32::NAN, |&t| t as f32)
+            })
+            .collect()
+    }
+
+    /// The earliest time of loss over points with data (s), NaN when none is lost: a route's
+    /// time of loss, the first time from which some stretch of it sees no sign for the rest of
+    /// the run.
+    pub fn earliest(&self) -> f64 {
+        self.finish()
+            .iter()
+            .filter(|t| t.is_finite() && **t >= 0.0 || **t == LOSS_BLOCKED)
+            .map(|&t| {
+                if t == LOSS_BLOCKED {
+                    self.first_time()
+                } else {
+                    f64::from(t)
+                }
+            })
+            .fold(f64::NAN, f64::min)
+    }
+
+    fn first_time(&self) -> f64 {
+        self.times.iter().copied().fold(f64::NAN, f64::min)
     }
 }

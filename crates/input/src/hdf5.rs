@@ -239,7 +239,10 @@ impl H5 {
         let shape = d.shape().map_err(|e| self.err(object, &e))?;
         let t = d.dtype().map_err(|e| self.err(object, &e))?;
         let size = numeric_size(&t).ok_or_else(|| self.bad(object, format!("holds {t}, not numbers")))?;
-        let n = shape.iter().try_fold(1u64, |a, &s| a.checked_mul(s)).unwrap_or(u64::MAX);
+        let n = shape
+            .iter()
+            .try_fold(1u64, |a, &s| a.checked_mul(s))
+            .unwrap_or(u64::MAX);
         let filtered = !d.filters().is_empty();
         let room = if filtered {
             self.len.saturating_mul(MAX_INFLATION)
@@ -264,7 +267,10 @@ impl H5 {
             ));
         }
         if let Some(chunk) = d.chunk_shape().map_err(|e| self.err(object, &e))? {
-            let c = chunk.iter().try_fold(size, |a, &s| a.checked_mul(s)).unwrap_or(u64::MAX);
+            let c = chunk
+                .iter()
+                .try_fold(size, |a, &s| a.checked_mul(s))
+                .unwrap_or(u64::MAX);
             if c > MAX_CHUNK_BYTES {
                 return Err(self.bad(object, format!("declares chunks of {c} bytes")));
             }
@@ -330,7 +336,10 @@ impl H5 {
         let d = self.file.dataset(object).map_err(|e| self.err(object, &e))?;
         let shape = d.shape().map_err(|e| self.err(object, &e))?;
         let size = d.element_size().map_err(|e| self.err(object, &e))?;
-        let n = shape.iter().try_fold(1u64, |a, &s| a.checked_mul(s)).unwrap_or(u64::MAX);
+        let n = shape
+            .iter()
+            .try_fold(1u64, |a, &s| a.checked_mul(s))
+            .unwrap_or(u64::MAX);
         let bytes = n.saturating_mul(size.max(1));
         let room = if d.filters().is_empty() {
             self.len

@@ -19,7 +19,7 @@
 //! mass fractions and counts them, for the caller's warning.
 //!
 //! Formats: FDS (`.smv` with 3-D slices, SMOKE3D, Plot3D) in [`fds`], OpenFOAM cases in
-//! [`openfoam`], legacy and XML VTK in [`vtk`].
+//! [`openfoam`], legacy and XML VTK in [`vtk`], EnSight Gold (`.case`/`.encas`) in [`ensight`].
 //!
 //! ```
 //! use sightline_input::{openfoam, FieldOptions};

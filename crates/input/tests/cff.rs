@@ -9,7 +9,9 @@ use sightline_input::{cff, FieldOptions, InputError, Limits};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/cff").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/cff")
+        .join(name)
 }
 
 /// (name, min, max, sum) of the scalar cell arrays, as `tools/cff_reference.py` printed them.
@@ -19,8 +21,18 @@ const VTK_ROOM: &[(&str, f64, f64, f64)] = &[
     ("SV_DPM_PARTITION", 0.0, 0.0, 0.0),
     ("SV_H", -15085.8740234375, -10215.7841796875, -59430438.13574219),
     ("SV_K", 0.001269119093194604, 1.8499001264572144, 656.5482688437914),
-    ("SV_MU_LAM", 1.7894000848173164e-05, 1.7894000848173164e-05, 0.07762417567937518),
-    ("SV_MU_T", 0.00010099948121933267, 0.021393876522779465, 16.438217063805496),
+    (
+        "SV_MU_LAM",
+        1.7894000848173164e-05,
+        1.7894000848173164e-05,
+        0.07762417567937518,
+    ),
+    (
+        "SV_MU_T",
+        0.00010099948121933267,
+        0.021393876522779465,
+        16.438217063805496,
+    ),
     ("SV_P", -31.612628936767578, 44.53117752075195, 133146.21919766432),
     ("SV_T", 283.1479187011719, 287.99945068359375, 1234298.4618225098),
     ("SV_U", -7.624338150024414, 4.4533891677856445, 374.9636615662821),
@@ -63,19 +75,32 @@ fn room_counts_and_ranges_match_vtk() {
     let patches: Vec<(&str, u32, &str)> = p
         .patches()
         .iter()
-        .map(|pa| (pa.name.as_str(), pa.count, p.surfaces()[pa.surface as usize].class.name()))
+        .map(|pa| {
+            (
+                pa.name.as_str(),
+                pa.count,
+                p.surfaces()[pa.surface as usize].class.name(),
+            )
+        })
         .collect();
-    assert_eq!(&patches[..5], &[
-        ("wall-4", 232, "wall"),
-        ("wall-5", 100, "wall"),
-        ("wall-6", 100, "wall"),
-        ("inlet", 10, "opening"),
-        ("outlet", 10, "opening"),
-    ]);
+    assert_eq!(
+        &patches[..5],
+        &[
+            ("wall-4", 232, "wall"),
+            ("wall-5", 100, "wall"),
+            ("wall-6", 100, "wall"),
+            ("inlet", 10, "opening"),
+            ("outlet", 10, "opening"),
+        ]
+    );
     assert_eq!(p.internal_face_count(), 20 + 8430);
     // Fields and ranges: VTK's numbers, exactly (f32 values widened to f64).
     for &(name, min, max, _) in VTK_ROOM {
-        let f = listing.fields.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("{name}"));
+        let f = listing
+            .fields
+            .iter()
+            .find(|f| f.name == name)
+            .unwrap_or_else(|| panic!("{name}"));
         assert_eq!((f.components, f.values), (1, 4338), "{name}");
         assert_eq!((f.min, f.max), (min, max), "{name}");
         assert!(f.finite);
@@ -86,7 +111,11 @@ fn room_counts_and_ranges_match_vtk() {
     assert_eq!(listing.times_s, vec![0.0]);
     // The default smoke fields are not there: inspection says so and goes on.
     assert!(case.sources.is_empty());
-    assert!(case.warnings.iter().any(|w| w.contains("2-D case")), "{:?}", case.warnings);
+    assert!(
+        case.warnings.iter().any(|w| w.contains("2-D case")),
+        "{:?}",
+        case.warnings
+    );
 }
 
 #[test]
@@ -113,7 +142,10 @@ fn a_2d_case_is_not_rendered() {
     let e = cff::open(&fixture("room.cas.h5"), &FieldOptions::default()).unwrap_err();
     let m = e.to_string();
     assert!(matches!(e, InputError::Unsupported { .. }), "{m}");
-    assert!(m.contains("2-D") && m.contains("3-D case") && m.contains("room.cas.h5"), "{m}");
+    assert!(
+        m.contains("2-D") && m.contains("3-D case") && m.contains("room.cas.h5"),
+        "{m}"
+    );
     // Through the data file too.
     let e = cff::open(&fixture("room.dat.h5"), &FieldOptions::default()).unwrap_err();
     assert!(e.to_string().contains("3-D case"), "{e}");

@@ -7,7 +7,10 @@ use sightline_input::{cff, FieldOptions, InputError, Limits};
 use std::path::{Path, PathBuf};
 
 fn testdata(dir: &str, name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata").join(dir).join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata")
+        .join(dir)
+        .join(name)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,11 +37,23 @@ fn every_bad_case_file_gives_a_clear_error() {
         ("cell_count_small.cas.h5", Malformed, "names cell 4, not within 1..3"),
         ("dimension_4.cas.h5", Malformed, "dimension is 4"),
         ("c0_out_of_range.cas.h5", Malformed, "face 4 names cell 99"),
-        ("node_nan.cas.h5", Malformed, "node 2 has a coordinate that is not finite"),
-        ("nnodes_wrong.cas.h5", Malformed, "node ids where the node counts add up to 85"),
+        (
+            "node_nan.cas.h5",
+            Malformed,
+            "node 2 has a coordinate that is not finite",
+        ),
+        (
+            "nnodes_wrong.cas.h5",
+            Malformed,
+            "node ids where the node counts add up to 85",
+        ),
         ("c0_missing.cas.h5", Malformed, "/meshes/1/faces/c0"),
         ("zones_overlap.cas.h5", Malformed, "face 3 is in two face zones"),
-        ("interior_one_sided.cas.h5", Malformed, "face 4 is in interior zone 'interior' but has a cell on one side only"),
+        (
+            "interior_one_sided.cas.h5",
+            Malformed,
+            "face 4 is in interior zone 'interior' but has a cell on one side only",
+        ),
         ("coords_huge.cas.h5", Limit, "2147483648 values"),
         ("not_hdf5.cas.h5", Malformed, "not an HDF5 file"),
     ];
@@ -71,7 +86,10 @@ fn every_bad_data_file_gives_a_clear_error() {
         let e = cff::parse_data_bytes(&path, bytes, 4, &Limits::default()).unwrap_err();
         let m = e.to_string();
         assert_eq!(kind(&e), Some(want), "{name}: {m}");
-        assert!(m.contains(text) && m.contains(name), "{name}: '{m}' should say '{text}'");
+        assert!(
+            m.contains(text) && m.contains(name),
+            "{name}: '{m}' should say '{text}'"
+        );
     }
 }
 
@@ -96,12 +114,18 @@ fn bad_data_through_the_case() {
     let e = cff::open(&cas, &names).unwrap_err();
     let m = e.to_string();
     assert_eq!(kind(&e), Some(Want::Request), "{m}");
-    assert!(m.contains("SV_YSOOT") && m.contains("SV_DENSITY, SV_EXT, SV_VEL"), "{m}");
+    assert!(
+        m.contains("SV_YSOOT") && m.contains("SV_DENSITY, SV_EXT, SV_VEL"),
+        "{m}"
+    );
     // NaN density: the case opens, the frame read fails naming the cell and the file.
     let cas = box_with(&testdata("bad/cff", "density_nan.dat.h5"), "nan");
     let case = cff::open(&cas, &names).unwrap();
     let e = case.sources[0].read(0).unwrap_err();
-    assert!(e.to_string().contains("cell 2 has value NaN") && e.to_string().contains("b.dat.h5"), "{e}");
+    assert!(
+        e.to_string().contains("cell 2 has value NaN") && e.to_string().contains("b.dat.h5"),
+        "{e}"
+    );
     assert!(case.sources[0].read(1).is_err(), "one frame only");
     // A vector field is not a scalar.
     let vel = FieldOptions {
@@ -115,7 +139,10 @@ fn bad_data_through_the_case() {
     let lone = std::env::temp_dir().join(format!("sightline-cff-{}-lone.dat.h5", std::process::id()));
     std::fs::copy(testdata("cff", "box.dat.h5"), &lone).unwrap();
     let e = cff::open(&lone, &names).unwrap_err();
-    assert!(matches!(e, InputError::Missing { .. }) && e.to_string().contains("lone.cas.h5"), "{e}");
+    assert!(
+        matches!(e, InputError::Missing { .. }) && e.to_string().contains("lone.cas.h5"),
+        "{e}"
+    );
     // A memory budget too small for the mesh.
     let tight = FieldOptions {
         limits: Limits::default().with_memory_limit(4000),
@@ -137,9 +164,16 @@ fn the_box_reads_as_built() {
     let sightline_field::Domain::Polyhedral(p) = &case.domain else {
         panic!()
     };
-    assert!(p.cell_volumes().iter().all(|v| (v - 1.0).abs() < 1e-12), "{:?}", p.cell_volumes());
+    assert!(
+        p.cell_volumes().iter().all(|v| (v - 1.0).abs() < 1e-12),
+        "{:?}",
+        p.cell_volumes()
+    );
     let c = p.cell_centres()[3];
-    assert!((c[0] - 3.5).abs() + (c[1] - 0.5).abs() + (c[2] - 0.5).abs() < 1e-12, "{c:?}");
+    assert!(
+        (c[0] - 3.5).abs() + (c[1] - 0.5).abs() + (c[2] - 0.5).abs() < 1e-12,
+        "{c:?}"
+    );
     let src = &case.sources[0];
     assert_eq!(src.info().times, vec![42.0]);
     assert_eq!(
@@ -152,7 +186,12 @@ fn the_box_reads_as_built() {
     assert_eq!((vel.components, vel.min, vel.max), (3, 0.0, 11.0));
 }
 
-fn no_panic_prefixes(path: &Path, bytes: &[u8], step: usize, parse: &dyn Fn(Vec<u8>) -> Result<(), InputError>) -> usize {
+fn no_panic_prefixes(
+    path: &Path,
+    bytes: &[u8],
+    step: usize,
+    parse: &dyn Fn(Vec<u8>) -> Result<(), InputError>,
+) -> usize {
     let mut errors = 0;
     let mut len = 0;
     while len < bytes.len() {

@@ -8,7 +8,9 @@ use sightline_input::{cgns, FieldOptions, InputError, Limits};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/cgns").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/cgns")
+        .join(name)
 }
 
 fn ext_options() -> FieldOptions {
@@ -36,7 +38,9 @@ fn fixtures_match_vtk() {
         assert!((volume - 4.0).abs() < 1e-12, "{name}: volume {volume}");
         assert!(p.cell_volumes().iter().all(|&v| v > 0.0), "{name}");
         // Every cell of cube i holds EXT = 0.5 (i + 1): the cube is where its centre lies.
-        let SmokeFrame::Extinction(ext) = case.sources[0].read(0).unwrap() else { panic!() };
+        let SmokeFrame::Extinction(ext) = case.sources[0].read(0).unwrap() else {
+            panic!()
+        };
         for (c, &k) in ext.iter().enumerate() {
             let cube = p.cell_centres()[c][0].floor();
             assert_eq!(k as f64, 0.5 * (cube + 1.0), "{name}: cell {c}");
@@ -52,7 +56,9 @@ fn fixtures_match_vtk() {
                 ..FieldOptions::default()
             };
             let case = cgns::open(&fixture(name), &opts).unwrap();
-            let SmokeFrame::SootDensity(v) = case.sources[0].read(0).unwrap() else { panic!() };
+            let SmokeFrame::SootDensity(v) = case.sources[0].read(0).unwrap() else {
+                panic!()
+            };
             let s: f64 = v.iter().map(|&x| x as f64).sum();
             assert!((s - want).abs() < 1e-6, "{name} {field}: {s} vs {want}");
         }
@@ -70,14 +76,24 @@ fn boundary_conditions_become_patches() {
         let v: Vec<(String, String, u32, &'static str)> = p
             .patches()
             .iter()
-            .map(|pa| (pa.name.clone(), pa.kind.clone(), pa.count, p.surfaces()[pa.surface as usize].class.name()))
+            .map(|pa| {
+                (
+                    pa.name.clone(),
+                    pa.kind.clone(),
+                    pa.count,
+                    p.surfaces()[pa.surface as usize].class.name(),
+                )
+            })
             .collect();
         (v, p.internal_face_count())
     };
     let s = |a: &str, b: &str, n: u32, c: &'static str| (a.to_string(), b.to_string(), n, c);
     assert_eq!(
         patches("hexa.cgns"),
-        (vec![s("ends", "BCOutflow", 2, "opening"), s("walls", "BCWall", 16, "wall")], 3)
+        (
+            vec![s("ends", "BCOutflow", 2, "opening"), s("walls", "BCWall", 16, "wall")],
+            3
+        )
     );
     // Two zones: the nodes on x = 2 are merged, so the faces there are internal.
     assert_eq!(
@@ -108,7 +124,10 @@ fn adf_files_are_refused_with_the_conversion() {
     let e = cgns::open(&fixture("hexa_adf.cgns"), &FieldOptions::default()).unwrap_err();
     let m = e.to_string();
     assert!(matches!(e, InputError::Unsupported { .. }), "{m}");
-    assert!(m.contains("ADF") && m.contains("adf2hdf") && m.contains("cgns-convert") && m.contains("hexa_adf.cgns"), "{m}");
+    assert!(
+        m.contains("ADF") && m.contains("adf2hdf") && m.contains("cgns-convert") && m.contains("hexa_adf.cgns"),
+        "{m}"
+    );
     let bytes = std::fs::read(fixture("hexa_adf.cgns")).unwrap();
     assert!(cgns::parse_bytes(Path::new("x.cgns"), bytes, &Limits::default()).is_err());
 }
@@ -116,8 +135,19 @@ fn adf_files_are_refused_with_the_conversion() {
 #[test]
 fn listing_names_zones_and_sections() {
     let (_, l) = cgns::inspect(&fixture("ngon.cgns"), &FieldOptions::default()).unwrap();
-    let z: Vec<(&str, &str, u64)> = l.zones.iter().map(|z| (z.name.as_str(), z.kind.as_str(), z.count)).collect();
-    assert_eq!(z, vec![("box", "Unstructured", 4), ("box/cells", "NFACE_n", 4), ("box/faces", "NGON_n", 21)]);
+    let z: Vec<(&str, &str, u64)> = l
+        .zones
+        .iter()
+        .map(|z| (z.name.as_str(), z.kind.as_str(), z.count))
+        .collect();
+    assert_eq!(
+        z,
+        vec![
+            ("box", "Unstructured", 4),
+            ("box/cells", "NFACE_n", 4),
+            ("box/faces", "NGON_n", 21)
+        ]
+    );
     let (_, l) = cgns::inspect(&fixture("mixed.cgns"), &FieldOptions::default()).unwrap();
     assert_eq!(l.zones[1].kind, "MIXED");
     let names: Vec<&str> = l.fields.iter().map(|f| f.name.as_str()).collect();

@@ -8,7 +8,10 @@ use sightline_input::{cgns, FieldOptions, InputError, Limits};
 use std::path::{Path, PathBuf};
 
 fn testdata(dir: &str, name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata").join(dir).join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata")
+        .join(dir)
+        .join(name)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,16 +44,28 @@ fn every_bad_file_gives_a_clear_error() {
         ("zone_size_huge.cgns", Limit, "claims 1099511627776 vertices"),
         ("conn_out_of_range.cgns", Malformed, "refers to vertex 99"),
         ("range_wrong.cgns", Malformed, "32 entries for 5 elements of 8 nodes"),
-        ("coord_nan.cgns", Malformed, "vertex 3 has a coordinate that is not finite"),
+        (
+            "coord_nan.cgns",
+            Malformed,
+            "vertex 3 has a coordinate that is not finite",
+        ),
         ("coord_missing.cgns", Malformed, "CoordinateZ"),
-        ("cells_count_wrong.cgns", Malformed, "4 volume elements but its size says 5 cells"),
+        (
+            "cells_count_wrong.cgns",
+            Malformed,
+            "4 volume elements but its size says 5 cells",
+        ),
         ("field_short.cgns", Malformed, "3 values for the zone's 4 cells"),
         ("mixed_bad_type.cgns", Malformed, "element 1 has type 99"),
         ("ngon_offsets_bad.cgns", Malformed, "offsets"),
         ("nface_bad_face.cgns", Malformed, "face 99 is not an NGON_n element"),
         ("structured.cgns", Unsupported, "zone 'box' is Structured"),
         ("base_2d.cgns", Unsupported, "a camera view needs a 3-D case"),
-        ("bc_bad_element.cgns", Malformed, "BC 'walls' names element 23, which no section holds"),
+        (
+            "bc_bad_element.cgns",
+            Malformed,
+            "BC 'walls' names element 23, which no section holds",
+        ),
         ("coords_huge.cgns", Limit, "2147483648 values"),
         ("not_cgns.cgns", Malformed, "not a CGNS file"),
     ];
@@ -68,7 +83,10 @@ fn every_bad_file_gives_a_clear_error() {
     // NaN in a field: the case opens, the frame read names the cell.
     let case = cgns::open(&testdata("bad/cgns", "field_nan.cgns"), &ext()).unwrap();
     let e = case.sources[0].read(0).unwrap_err();
-    assert!(e.to_string().contains("cell 2 has value NaN") && e.to_string().contains("field_nan.cgns"), "{e}");
+    assert!(
+        e.to_string().contains("cell 2 has value NaN") && e.to_string().contains("field_nan.cgns"),
+        "{e}"
+    );
     // A field the optics need and the file lacks.
     let opts = FieldOptions {
         density: "rho".into(),
@@ -76,13 +94,19 @@ fn every_bad_file_gives_a_clear_error() {
         ..FieldOptions::default()
     };
     let e = cgns::open(&testdata("cgns", "hexa.cgns"), &opts).unwrap_err();
-    assert!(matches!(e, InputError::Request { .. }) && e.to_string().contains("Density, EXT, Ysoot"), "{e}");
+    assert!(
+        matches!(e, InputError::Request { .. }) && e.to_string().contains("Density, EXT, Ysoot"),
+        "{e}"
+    );
     // A budget too small for the mesh.
     let tight = FieldOptions {
         limits: Limits::default().with_memory_limit(2000),
         ..ext()
     };
-    assert!(matches!(cgns::open(&testdata("cgns", "hexa.cgns"), &tight).unwrap_err(), InputError::Budget { .. }));
+    assert!(matches!(
+        cgns::open(&testdata("cgns", "hexa.cgns"), &tight).unwrap_err(),
+        InputError::Budget { .. }
+    ));
 }
 
 #[test]

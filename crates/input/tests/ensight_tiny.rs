@@ -186,8 +186,10 @@ fn two_hexes_with_a_boundary_part_in_every_encoding_and_id_mode() {
             v.write(&d.join("two.ysoot"));
             let vars = "scalar per element: rho two.rho\nscalar per element: Ysoot two.ysoot\n";
             std::fs::write(d.join("two.case"), case_text("two.geo", vars, "")).unwrap();
-            let mut o = FieldOptions::default();
-            o.patch_classes = vec![("outlet".into(), SurfaceClass::Opening)];
+            let o = FieldOptions {
+                patch_classes: vec![("outlet".into(), SurfaceClass::Opening)],
+                ..FieldOptions::default()
+            };
             let c = open(&d.join("two.case"), &o).unwrap();
             let p = poly(&c.domain);
             assert_eq!(p.cell_count(), 2, "{enc:?} {nid} {eid}");
@@ -215,8 +217,10 @@ fn two_hexes_with_a_boundary_part_in_every_encoding_and_id_mode() {
             }
             assert_eq!(c.sources[0].info().times, [0.0]);
             // A class for a part that does not exist names the parts.
-            let mut o = FieldOptions::default();
-            o.patch_classes = vec![("door".into(), SurfaceClass::Opening)];
+            let o = FieldOptions {
+                patch_classes: vec![("door".into(), SurfaceClass::Opening)],
+                ..FieldOptions::default()
+            };
             let e = open(&d.join("two.case"), &o).unwrap_err().to_string();
             assert!(e.contains("'door'") && e.contains("outlet, inlet"), "{e}");
         }
@@ -274,7 +278,8 @@ fn each_volume_element_type_has_its_volume_and_centre() {
         for (ty, pts, conn, vol, centre) in &cases {
             let d = tmp(&format!("one_{ty}_{enc:?}"));
             let mut g = W::geo(enc, "off", "off");
-            g.part(1, "cell", pts, false).elems(ty, &[conn.clone()], false);
+            g.part(1, "cell", pts, false)
+                .elems(ty, std::slice::from_ref(conn), false);
             g.write(&d.join("c.geo"));
             let mut v = W::new(enc);
             v.s("K").s("part").i(&[1]).s(ty).f(&[0.5]);
@@ -288,8 +293,8 @@ fn each_volume_element_type_has_its_volume_and_centre() {
                 "{ty}: {}",
                 p.cell_volumes()[0]
             );
-            for k in 0..3 {
-                assert!((p.cell_centres()[0][k] - centre[k]).abs() < 1e-12, "{ty} {enc:?}");
+            for (k, want) in centre.iter().enumerate() {
+                assert!((p.cell_centres()[0][k] - want).abs() < 1e-12, "{ty} {enc:?}");
             }
             assert_eq!(values(&c, 0), [0.5]);
         }

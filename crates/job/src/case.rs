@@ -1,6 +1,7 @@
 //! Opening a case: one dispatcher over FDS (`.smv`), OpenFOAM (a case folder or `.foam` file),
-//! VTK (a file or series), Fluent CFF (`.cas.h5`/`.dat.h5`) and CGNS/HDF5 (`.cgns`), for
-//! rendering and for inspection alike, and the choice of the smoke source a plan names.
+//! VTK (a file or series), Fluent CFF (`.cas.h5`/`.dat.h5`), CGNS/HDF5 (`.cgns`) and EnSight
+//! Gold (`.case`/`.encas`), for rendering and for inspection alike, and the choice of the smoke
+//! source a plan names.
 //!
 //! [`CaseReport`] is the one description of a case for every format: the common facts (format,
 //! bounds, meshes, patches, smoke sources with their frames, warnings) plus, for FDS, the
@@ -45,7 +46,7 @@ impl Format {
             .unwrap_or_default();
         if ext == "smv" {
             Format::Fds
-        } else if ext == "case" || ext == "encas" {
+        } else if (ext == "case" || ext == "encas") && !path.is_dir() {
             Format::EnSight
         } else if name.ends_with(".cas.h5") || name.ends_with(".dat.h5") {
             Format::Cff
@@ -120,8 +121,9 @@ pub fn open_with(data: &DataSpec, origin: Option<&Path>, limits: Limits) -> Resu
 
 /// The domain the plan's lines of sight are traced in when the source brings its own (an FDS
 /// 2-D slice: the one-cell slab of its layer), after checking the plan fits it: no camera view
-/// (the source's message says which FDS lines would give one), and every map's eye height and
-/// every target's centre inside the slab's height (bounds included, 1 µm), named by its key.
+/// (the source's message says which FDS lines would give one), and every map's and route's eye
+/// height, every beam's ends and every target's centre inside the slab's height (bounds
+/// included, 1 µm), named by its key.
 /// `None`: the case's domain serves.
 pub fn own_domain(plan: &crate::plan::Plan, reader: &dyn FrameReader) -> Result<Option<Domain>, JobError> {
     let Some(own) = reader.domain() else {
@@ -156,6 +158,22 @@ pub fn own_domain(plan: &crate::plan::Plan, reader: &dyn FrameReader) -> Result<
                     "eye height {} m: {layer}; its lines of sight would leave it",
                     m(spec.z_m)
                 ),
+            ));
+        }
+    }
+    for (i, r) in plan.routes.iter().enumerate() {
+        if !inside(r.z_m) {
+            return Err(plan.bad(
+                format!("{}.z_m", plan.route_key(i)),
+                format!("eye height {} m: {layer}; its lines of sight would leave it", m(r.z_m)),
+            ));
+        }
+    }
+    for (i, b) in plan.beams.iter().enumerate() {
+        if let Some(z) = [b.from[2], b.to[2]].into_iter().find(|&z| !inside(z)) {
+            return Err(plan.bad(
+                plan.beam_key(i),
+                format!("an end at z = {} m: {layer}; the beam would leave it", m(z)),
             ));
         }
     }

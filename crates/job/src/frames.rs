@@ -86,6 +86,21 @@ pub fn select_frames(plan: &Plan, times: &[f64], notes: &mut Vec<String>) -> Res
                     };
                     out.push(pick);
                 } else {
+                    // Half a frame interval of slack at each end: FDS writes 179.98 s for 180 s.
+                    let slack = if times.len() > 1 {
+                        0.5 * (last - first) / (times.len() - 1) as f64
+                    } else {
+                        1e-9
+                    };
+                    if t < first - slack || t > last + slack {
+                        return Err(err(
+                            "frames.times_s",
+                            format!(
+                                "{t} s is outside the data, which has {} frames from {first} s to {last} s",
+                                times.len()
+                            ),
+                        ));
+                    }
                     let index = nearest(times, t);
                     out.push(FramePick {
                         ordinal,
@@ -113,6 +128,24 @@ pub fn select_frames(plan: &Plan, times: &[f64], notes: &mut Vec<String>) -> Res
             "{} of the {asked} requested times give a frame already selected; each frame is rendered once",
             asked - picks.len()
         ));
+    }
+    if let FrameSpec::Range { start_s, end_s, .. } = &plan.frames {
+        let beyond: Vec<String> = [
+            (*start_s, start_s.is_finite() && *start_s < first - 1e-9),
+            (*end_s, end_s.is_finite() && *end_s > last + 1e-9),
+        ]
+        .iter()
+        .filter(|(_, out)| *out)
+        .map(|(t, _)| format!("{t} s"))
+        .collect();
+        if !beyond.is_empty() && !picks.is_empty() {
+            notes.push(format!(
+                "frames: {} lies outside the data ({first} s to {last} s); frames {} s to {} s are rendered",
+                beyond.join(" and "),
+                picks[0].time_s,
+                picks[picks.len() - 1].time_s
+            ));
+        }
     }
     if picks.is_empty() {
         return Err(err(

@@ -15,11 +15,11 @@ use crate::frames::{nearest, select_frames, FramePick};
 use crate::plan::Plan;
 use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
-use crate::sink::{CameraStart, Contour, MapLayout, RunEnd, RunStart, Sink};
+use crate::sink::{CameraStart, Contour, Losses, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
-use sightline_analysis::maps::{slug, MapGrid, MapView, MAX_MAP_POINTS};
+use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
-use sightline_analysis::{ImageStats, LineOfSight, TargetResult};
+use sightline_analysis::{BeamView, ImageStats, LineOfSight, LossClock, TargetResult};
 use sightline_field::{Domain, Location, SmokeFrame};
 use sightline_input::{Case, FrameReader, SourceInfo};
 use sightline_render::camera::Camera;
@@ -55,6 +55,8 @@ struct GeometryState {
     /// Per camera of the plan.
     cameras: Vec<CameraView>,
     maps: Vec<MapView>,
+    routes: Vec<RouteView>,
+    beams: BeamView,
 }
 
 /// A plan running on a case.
@@ -176,15 +178,24 @@ impl Job {
                 cameras.push(camera);
             }
             let maps = map_views(&plan, &tracer, info.location)?;
+            let routes = route_views(&plan, &tracer, info.location)?;
+            let beams = BeamView::prepare(&tracer, info.location, &plan.beams).map_err(|(i, e)| match e {
+                sightline_analysis::beams::BeamError::Table(t) => JobError::Table(t),
+                other => plan.bad(plan.beam_key(i), other.to_string()),
+            })?;
             drop(tracer);
             states.push(GeometryState {
                 prepared,
                 changed,
                 cameras,
                 maps,
+                routes,
+                beams,
             });
         }
         warnings.append(&mut budget.notes);
+        warnings.extend(optics_notes(&plan, &info));
+        warnings.extend(figure_notes(&plan, &picks));
         if states.len() > 1 {
             warnings.push(format!(
                 "obstructions change during the run: {} geometry states, one ray table each",
@@ -448,6 +459,12 @@ impl Job {
                 .iter()
                 .map(|m| m.frame(&alpha))
                 .collect::<Result<Vec<_>, _>>()?;
+            first.routes = state
+                .routes
+                .iter()
+                .map(|r| r.observers.frame(&alpha))
+                .collect::<Result<Vec<_>, _>>()?;
+            first.beams = state.beams.frame(&alpha)?;
             first.negative_values = negative;
         }
         Ok(out)
@@ -509,12 +526,18 @@ impl Job {
             let hit_t: Vec<f64> = view.hits.iter().map(|h| h.t).collect();
             LineOfSight::from_reach(&r, &hit_t)
         });
+        let eye = camera.eye();
         let targets = self
             .plan
             .targets
             .iter()
             .zip(&view.target_pixels)
-            .map(|(t, px)| TargetResult::of(px, &tau, t.visibility_factor))
+            .map(|(t, px)| {
+                let limit = t
+                    .facing
+                    .tau_limit(t.visibility_factor, sightline_analysis::maps::centre(&t.rect), eye);
+                TargetResult::of(px, &tau, limit)
+            })
             .collect();
         let images = self.plan.wants_images().then(|| FrameImages {
             view: composite(&view.clear.colour, &op, self.palette.smoke),
@@ -532,6 +555,8 @@ impl Job {
             visibility,
             targets,
             maps: Vec::new(),
+            routes: Vec::new(),
+            beams: Vec::new(),
             images,
             negative_values: 0,
         }
@@ -628,7 +653,12 @@ impl Job {
                     slug: slug(&spec.name),
                     spec: spec.clone(),
                     grid: view.grid,
-                    visibility_factor: view.visibility_factor,
+                    visibility_factor: spec
+                        .targets
+                        .iter()
+                        .filter_map(|n| self.plan.targets.iter().find(|t| &t.rect.name == n))
+                        .map(|t| t.visibility_factor)
+                        .fold(0.0, f64::max),
                 })
                 .collect(),
         };
@@ -650,6 +680,7 @@ impl Job {
         let batch = 2 * rayon::current_num_threads().max(1);
         let mut rows: Vec<Vec<(f64, ImageStats)>> = vec![Vec::new(); ncam];
         let (mut done, mut negative) = (0, 0);
+        let mut clocks = LossClocks::default();
         for chunk in work.chunks(batch) {
             let results = chunk
                 .par_iter()
@@ -664,6 +695,7 @@ impl Job {
                     rows[r.camera].push((r.time_s, r.stats));
                 }
                 negative += r.negative_values;
+                clocks.record(r);
             }
             sink.frames(&results).map_err(JobError::Sink)?;
             done += results.len();
@@ -672,7 +704,7 @@ impl Job {
         let reports: Vec<RunReport> = (0..ncam)
             .map(|c| {
                 let view = &first.cameras[c];
-                RunReport::new(
+                let mut report = RunReport::new(
                     &self.plan,
                     c,
                     &self.case,
@@ -682,7 +714,9 @@ impl Job {
                     &view.clear,
                     self.table_reused[c],
                     &rows[c],
-                )
+                );
+                report.add_observers(&self.plan, &first.maps, &first.routes, &first.beams, &clocks.finish(c));
+                report
             })
             .collect();
         let contours = if part.contains(&0) {
@@ -690,11 +724,13 @@ impl Job {
         } else {
             Vec::new()
         };
+        let losses = clocks.finish(0);
         sink.finish(&RunEnd {
             reports: &reports,
             contours: &contours,
             setup_warnings: &self.warnings,
             negative_values: negative,
+            losses: &losses,
         })
         .map_err(JobError::Sink)?;
         Ok(reports)
@@ -715,6 +751,147 @@ fn camera_label(plan: &Plan, c: usize) -> String {
         None => String::new(),
     }
 }
+
+/// Times of loss over a run, per camera target, map point and route point, from the frame
+/// results in output order (a run's, or a merge's from its shards: the clocks are sized by the
+/// first result of each kind).
+#[derive(Debug, Default)]
+pub struct LossClocks {
+    /// Per camera, per target.
+    targets: Vec<Vec<LossClock>>,
+    maps: Vec<LossClock>,
+    routes: Vec<LossClock>,
+}
+
+impl LossClocks {
+    /// Takes the next frame result (units in output order).
+    pub fn record(&mut self, r: &FrameResult) {
+        if self.targets.len() <= r.camera {
+            self.targets.resize_with(r.camera + 1, Vec::new);
+        }
+        let targets = &mut self.targets[r.camera];
+        if targets.is_empty() {
+            *targets = r.targets.iter().map(|_| LossClock::new(1)).collect();
+        }
+        for (clock, t) in targets.iter_mut().zip(&r.targets) {
+            clock.record(r.time_s, &target_point(t));
+        }
+        // Camera-free results ride on camera 0's units.
+        if r.camera != 0 {
+            return;
+        }
+        if self.maps.is_empty() {
+            self.maps = r.maps.iter().map(|m| LossClock::new(m.optical_depth.len())).collect();
+        }
+        if self.routes.is_empty() {
+            self.routes = r.routes.iter().map(|m| LossClock::new(m.optical_depth.len())).collect();
+        }
+        for (clock, m) in self.maps.iter_mut().zip(&r.maps) {
+            clock.record(r.time_s, m);
+        }
+        for (clock, m) in self.routes.iter_mut().zip(&r.routes) {
+            clock.record(r.time_s, m);
+        }
+    }
+
+    /// The times of loss, with camera `camera`'s targets.
+    pub fn finish(&self, camera: usize) -> Losses {
+        Losses {
+            targets: self
+                .targets
+                .get(camera)
+                .map(|t| t.iter().map(|c| f64::from(c.finish()[0])).collect())
+                .unwrap_or_default(),
+            maps: self.maps.iter().map(LossClock::finish).collect(),
+            routes: self.routes.iter().map(LossClock::earliest).collect(),
+        }
+    }
+}
+
+/// A camera target at one frame as a single observer point: seen while visible; no data when
+/// no pixel sees it.
+fn target_point(t: &TargetResult) -> sightline_analysis::MapFrame {
+    let seen = t.visible == Some(true);
+    sightline_analysis::MapFrame {
+        optical_depth: vec![if t.pixels == 0 {
+            f32::NAN
+        } else {
+            t.mean_optical_depth as f32
+        }],
+        sees: vec![seen],
+        points: usize::from(t.pixels > 0),
+        visible_fraction: if seen { 1.0 } else { 0.0 },
+        blocked_fraction: 0.0,
+    }
+}
+
+/// Figure times that show the same frame, or fall outside the rendered frames (each figure
+/// shows the frame nearest its time).
+fn figure_notes(plan: &Plan, picks: &[FramePick]) -> Vec<String> {
+    let times: Vec<f64> = picks.iter().map(|p| p.time_s).collect();
+    let (first, last) = (times[0], times[times.len() - 1]);
+    let mut notes = Vec::new();
+    for (key, asked) in [
+        ("figures.grid_times_s", &plan.figures.grid_times_s),
+        ("figures.contour_times_s", &plan.figures.contour_times_s),
+    ] {
+        let mut by_frame: Vec<(usize, Vec<f64>)> = Vec::new();
+        for &t in asked {
+            let k = nearest(&times, t);
+            match by_frame.iter_mut().find(|(f, _)| *f == k) {
+                Some((_, ts)) => ts.push(t),
+                None => by_frame.push((k, vec![t])),
+            }
+        }
+        for (k, ts) in by_frame.iter().filter(|(_, ts)| ts.len() > 1) {
+            let list: Vec<String> = ts.iter().map(|t| format!("{t} s")).collect();
+            notes.push(format!(
+                "{key}: {} all show the same frame ({} s); the panels will be identical",
+                list.join(", "),
+                times[*k]
+            ));
+        }
+        let outside: Vec<String> = asked
+            .iter()
+            .filter(|&&t| t < first.min(last) - 1e-9 || t > first.max(last) + 1e-9)
+            .map(|t| format!("{t} s"))
+            .collect();
+        if !outside.is_empty() {
+            notes.push(format!(
+                "{key}: {} outside the rendered frames ({first} s to {last} s); the nearest frame is shown",
+                outside.join(", ")
+            ));
+        }
+    }
+    notes
+}
+
+/// Notes on the optics as applied: α_m not used when the file holds K itself; an α_m outside
+/// 1–30 m²/g (measured values for flaming soot are 7–10 m²/g) is likely a unit mistake.
+fn optics_notes(plan: &Plan, info: &SourceInfo) -> Vec<String> {
+    let am = plan.optics.mass_extinction_m2_per_kg / 1000.0;
+    if info.quantity == sightline_field::SmokeQuantity::Extinction {
+        return vec![format!(
+            "the source holds the extinction coefficient K itself ({}): mass_extinction_m2_per_g is not used",
+            info.label
+        )];
+    }
+    if info.quantity == sightline_field::SmokeQuantity::FuelConcentration || (1.0..=30.0).contains(&am) {
+        return Vec::new();
+    }
+    let hint = if am > 30.0 {
+        format!(
+            "a value in m²/kg typed into the m²/g key? {am} m²/kg is {} m²/g",
+            am / 1000.0
+        )
+    } else {
+        format!("a value in m²/mg or a typo? measured values for soot are 7–10 m²/g (FDS: 8.7)")
+    };
+    vec![format!(
+        "optics.mass_extinction_m2_per_g = {am} is outside 1–30 m²/g ({hint})"
+    )]
+}
+
 /// What a contour shows from a frame: label and values per sample.
 fn display_field(frame: &SmokeFrame) -> (&'static str, &[f32]) {
     match frame {
@@ -916,27 +1093,36 @@ fn map_views(plan: &Plan, tracer: &Tracer, location: Location) -> Result<Vec<Map
     }
     let mut out = Vec::with_capacity(plan.maps.len());
     for (i, spec) in plan.maps.iter().enumerate() {
-        let target = plan
-            .targets
-            .iter()
-            .find(|t| t.rect.name == spec.target)
-            .ok_or_else(|| {
-                plan.bad(
-                    plan.map_key(i),
-                    format!("target '{}' is not a [[sign]] or [[target]] of the scene", spec.target),
-                )
-            })?;
-        let view = MapView::prepare(
-            tracer,
-            domain.bounds(),
-            location,
-            spec,
-            &target.rect,
-            target.visibility_factor,
-        )
-        .map_err(|e| match e {
+        let looked = looked(plan, &spec.targets);
+        let view = MapView::prepare(tracer, domain.bounds(), location, spec, &looked).map_err(|e| match e {
             sightline_analysis::maps::MapError::Table(t) => JobError::Table(t),
             size => plan.bad(plan.map_key(i), size.to_string()),
+        })?;
+        out.push(view);
+    }
+    Ok(out)
+}
+
+/// The targets named, as observers see them (names were checked by [`Plan::check`]).
+fn looked<'p>(plan: &'p Plan, names: &[String]) -> Vec<Looked<'p>> {
+    names
+        .iter()
+        .filter_map(|n| plan.targets.iter().find(|t| &t.rect.name == n))
+        .map(|t| Looked {
+            rect: &t.rect,
+            visibility_factor: t.visibility_factor,
+            facing: t.facing,
+        })
+        .collect()
+}
+
+/// Every route of the plan in the tracer's domain.
+fn route_views(plan: &Plan, tracer: &Tracer, location: Location) -> Result<Vec<RouteView>, JobError> {
+    let mut out = Vec::with_capacity(plan.routes.len());
+    for (i, spec) in plan.routes.iter().enumerate() {
+        let view = RouteView::prepare(tracer, location, spec, &looked(plan, &spec.targets)).map_err(|e| match e {
+            sightline_analysis::maps::MapError::Table(t) => JobError::Table(t),
+            size => plan.bad(plan.route_key(i), size.to_string()),
         })?;
         out.push(view);
     }

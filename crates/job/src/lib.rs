@@ -53,7 +53,7 @@ pub mod sink;
 pub use case::{inspect, open, open_for, open_with, select_source, CaseReport, Format};
 pub use error::JobError;
 pub use frames::FramePick;
-pub use job::{negative_values_warning, CameraView, Job};
+pub use job::{negative_values_warning, CameraView, Job, LossClocks};
 pub use plan::{
     Animation, CameraSpec, DataSpec, FieldNames, FiguresSpec, FrameSpec, Look, NamedCamera, OutputSpec, Plan,
     SourceChoice, TargetSpec,
@@ -61,5 +61,5 @@ pub use plan::{
 pub use report::RunReport;
 pub use result::{FrameImages, FrameResult};
 pub use shard::Shard;
-pub use sightline_analysis::MapSpec;
-pub use sink::{CameraStart, Contour, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};
+pub use sightline_analysis::{BeamSpec, Facing, MapSpec, RouteSpec};
+pub use sink::{CameraStart, Contour, Losses, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};

@@ -6,7 +6,8 @@
 //! a scene file spells it, and nothing downstream re-checks. Units: m, s, m²/kg inside; colours
 //! are linear RGB in 0..1.
 use crate::error::JobError;
-use sightline_analysis::maps::{slug, MapSpec};
+use sightline_analysis::maps::{slug, MapSpec, RouteSpec};
+use sightline_analysis::{BeamSpec, Facing};
 use sightline_field::SurfaceClass;
 use sightline_render::camera::Camera;
 use sightline_render::compose::{Palette, Rgb, Sign};
@@ -35,6 +36,10 @@ pub struct Plan {
     pub targets: Vec<TargetSpec>,
     /// Floor maps.
     pub maps: Vec<MapSpec>,
+    /// Routes: waypoints walked at eye height, looking for their signs.
+    pub routes: Vec<RouteSpec>,
+    /// Beams between two points (FDS's PATH OBSCURATION).
+    pub beams: Vec<BeamSpec>,
     /// Thresholds and what a folder of files holds.
     pub output: OutputSpec,
     /// The clear scene's colours.
@@ -243,6 +248,8 @@ pub struct TargetSpec {
     pub visibility_factor: f64,
     /// Drawn in the clear scene (an emissive sign) or only tracked (a door, a window).
     pub drawn: bool,
+    /// Which way it faces and how far it can be read (default: every way, any distance).
+    pub facing: Facing,
 }
 
 /// Exit-sign green.
@@ -283,6 +290,7 @@ impl TargetSpec {
             },
             visibility_factor: if drawn { 8.0 } else { 3.0 },
             drawn,
+            facing: Facing::default(),
         })
     }
 }
@@ -377,6 +385,8 @@ impl Plan {
             frames: FrameSpec::all(),
             targets: Vec::new(),
             maps: Vec::new(),
+            routes: Vec::new(),
+            beams: Vec::new(),
             output: OutputSpec::default(),
             look: Look::default(),
             figures: FiguresSpec::default(),
@@ -399,6 +409,8 @@ impl Plan {
         self.check_look()?;
         self.check_targets()?;
         self.check_maps()?;
+        self.check_routes()?;
+        self.check_beams()?;
         self.check_figures()
     }
 
@@ -543,6 +555,87 @@ impl Plan {
                 return Err(self.bad(self.target_key(i), "visibility_factor must be positive"));
             }
             self.check_colour(&self.target_key(i), r.colour)?;
+            if let Some(n) = t.facing.normal {
+                let len = sightline_field::vec3::norm(n);
+                if !(len.is_finite() && len > 0.0) {
+                    return Err(self.bad(
+                        format!("{}.normal", self.target_key(i)),
+                        "must be a finite, non-zero direction",
+                    ));
+                }
+            }
+            if let Some(m) = t.facing.max_distance_m {
+                if !(m.is_finite() && m > 0.0) {
+                    return Err(self.bad(
+                        format!("{}.max_distance_m", self.target_key(i)),
+                        format!("must be a positive distance in m, got {m}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that every name in `names` (the targets of `key`) is a target of the plan.
+    fn check_target_names(&self, key: &str, names: &[String]) -> Result<(), JobError> {
+        if names.is_empty() {
+            return Err(self.bad(key, "needs at least one target (targets = [\"…\"])"));
+        }
+        for name in names {
+            if !self.targets.iter().any(|t| &t.rect.name == name) {
+                let known: Vec<&str> = self.targets.iter().map(|t| t.rect.name.as_str()).collect();
+                return Err(self.bad(
+                    key,
+                    format!(
+                        "target '{name}' is not a [[sign]] or [[target]] of the scene; known: {}",
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The key of route `i`: `route[i] (name)`.
+    pub fn route_key(&self, i: usize) -> String {
+        format!("route[{i}] ({})", self.routes[i].name)
+    }
+
+    fn check_routes(&self) -> Result<(), JobError> {
+        for (i, r) in self.routes.iter().enumerate() {
+            let key = self.route_key(i);
+            if r.waypoints.len() < 2 || r.waypoints.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(self.bad(format!("{key}.waypoints"), "needs at least two finite [x, y] points"));
+            }
+            if !(r.spacing_m.is_finite() && r.spacing_m > 0.0 && r.z_m.is_finite()) {
+                return Err(self.bad(&key, "spacing_m must be positive and z_m finite"));
+            }
+            self.check_target_names(&key, &r.targets)?;
+            if self.routes[..i].iter().any(|o| o.name == r.name) {
+                return Err(self.bad(&key, "two routes with the same name"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The key of beam `i`: `beam[i] (name)`.
+    pub fn beam_key(&self, i: usize) -> String {
+        format!("beam[{i}] ({})", self.beams[i].name)
+    }
+
+    fn check_beams(&self) -> Result<(), JobError> {
+        for (i, b) in self.beams.iter().enumerate() {
+            let key = self.beam_key(i);
+            if b.from.iter().chain(&b.to).any(|v| !v.is_finite()) || b.from == b.to {
+                return Err(self.bad(&key, "from and to must be two different, finite points"));
+            }
+            if self.beams[..i].iter().any(|o| o.name == b.name) {
+                return Err(self.bad(&key, "two beams with the same name"));
+            }
         }
         Ok(())
     }
@@ -562,12 +655,7 @@ impl Plan {
                     return Err(self.bad(self.map_key(i), "min_xy must be below max_xy in x and y"));
                 }
             }
-            if !self.targets.iter().any(|t| t.rect.name == m.target) {
-                return Err(self.bad(
-                    self.map_key(i),
-                    format!("target '{}' is not a [[sign]] or [[target]] of the scene", m.target),
-                ));
-            }
+            self.check_target_names(&self.map_key(i), &m.targets)?;
             if self.maps[..i].iter().any(|o| slug(&o.name) == slug(&m.name)) {
                 return Err(self.bad(self.map_key(i), "two maps with the same name"));
             }
@@ -576,6 +664,14 @@ impl Plan {
     }
 
     fn check_figures(&self) -> Result<(), JobError> {
+        for (key, times) in [
+            ("figures.grid_times_s", &self.figures.grid_times_s),
+            ("figures.contour_times_s", &self.figures.contour_times_s),
+        ] {
+            if let Some(t) = times.iter().find(|t| !t.is_finite()) {
+                return Err(self.bad(key, format!("every time must be a finite number of seconds, got {t}")));
+            }
+        }
         if let Some((axis, coord)) = self.figures.contour_plane {
             if axis > 2 || !coord.is_finite() {
                 return Err(self.bad(

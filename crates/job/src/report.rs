@@ -4,8 +4,10 @@
 //! reports this way); [`RunReport::set_frames`] recomputes what spans the frames, so a merged
 //! run's marks are computed over all of its frames.
 use crate::plan::Plan;
+use crate::sink::Losses;
 use serde::{Deserialize, Serialize};
-use sightline_analysis::{peak_and_dip, ImageStats, Mark};
+use sightline_analysis::maps::{slug, LOSS_BLOCKED, LOSS_NO_DATA};
+use sightline_analysis::{peak_and_dip, BeamView, ImageStats, MapView, Mark, RouteView};
 use sightline_input::{Case, SourceInfo};
 use sightline_render::compose::ClearScene;
 use sightline_render::table::RayTable;
@@ -46,6 +48,91 @@ pub struct RunReport {
     pub lambda_min_after_a_b: Option<MarkReport>,
     /// The signs drawn and how many pixels see each.
     pub signs: Vec<SignReport>,
+    /// Every target (signs and others) and its time of loss in the camera's view.
+    pub targets: Vec<TargetReport>,
+    /// The floor maps: where their points are, so the arrays can be placed on a floor plan.
+    pub maps: Vec<MapReport>,
+    /// The routes and their times of loss.
+    pub routes: Vec<RouteReport>,
+    /// The beams.
+    pub beams: Vec<BeamReport>,
+}
+
+/// A target in [`RunReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetReport {
+    /// Name.
+    pub name: String,
+    /// C of S = C/K.
+    pub visibility_factor: f64,
+    /// The direction its face looks, if it faces one way.
+    pub normal: Option<[f64; 3]>,
+    /// The largest reading distance (m), if set.
+    pub max_distance_m: Option<f64>,
+    /// First time from which the camera does not see it again (s); `null`: still seen at the
+    /// last frame, or never seen by any pixel.
+    pub time_of_loss_s: Option<f64>,
+}
+
+/// A floor map in [`RunReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapReport {
+    /// Name.
+    pub name: String,
+    /// File stem of its arrays (`map_<slug>.npy`, `map_<slug>_time_of_loss.npy`).
+    pub slug: String,
+    /// Its targets.
+    pub targets: Vec<String>,
+    /// Eye height (m).
+    pub z_m: f64,
+    /// Point spacing (m).
+    pub spacing_m: f64,
+    /// Lower corner `[x, y]` of the area (m).
+    pub min_xy: [f64; 2],
+    /// Upper corner `[x, y]` (m).
+    pub max_xy: [f64; 2],
+    /// Columns (x) and rows (y); row 0 is the largest y, column 0 the smallest x, point (r, c)
+    /// at `(min_x + (c + ½)·spacing, max_y − (r + ½)·spacing)`.
+    pub shape: [usize; 2],
+    /// Points where someone can stand.
+    pub points_with_data: usize,
+    /// Of those, how many lose every target during the run.
+    pub points_lost: usize,
+    /// The earliest time of loss over the map (s); `null` when no point loses its targets.
+    pub earliest_time_of_loss_s: Option<f64>,
+}
+
+/// A route in [`RunReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RouteReport {
+    /// Name.
+    pub name: String,
+    /// Its targets.
+    pub targets: Vec<String>,
+    /// Length along its waypoints (m).
+    pub length_m: f64,
+    /// Points sampled along it.
+    pub points: usize,
+    /// Eye height (m).
+    pub z_m: f64,
+    /// First time from which some part of it sees none of its targets for the rest of the run
+    /// (s); `null` when none is lost.
+    pub time_of_loss_s: Option<f64>,
+}
+
+/// A beam in [`RunReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BeamReport {
+    /// Name.
+    pub name: String,
+    /// Ends (m).
+    pub from: [f64; 3],
+    /// Ends (m).
+    pub to: [f64; 3],
+    /// Length (m).
+    pub length_m: f64,
+    /// Whether a surface strictly between the ends stops it.
+    pub blocked: bool,
 }
 
 /// `data` of [`RunReport`].
@@ -78,6 +165,8 @@ pub struct OpticsReport {
     pub soot_yield: Option<f64>,
     /// δ_m (m²/g), if known (Eq. 6).
     pub mass_optical_density_m2_per_g: Option<f64>,
+    /// Whether α_m was used: not when the source holds the extinction coefficient itself.
+    pub mass_extinction_used: bool,
 }
 
 /// `camera` of [`RunReport`].
@@ -180,6 +269,10 @@ impl RunReport {
                 mass_extinction_m2_per_g: plan.optics.mass_extinction_m2_per_kg / 1000.0,
                 soot_yield: plan.optics.soot_yield,
                 mass_optical_density_m2_per_g: plan.optics.mass_optical_density().map(|d| d / 1000.0),
+                mass_extinction_used: !matches!(
+                    info.quantity,
+                    sightline_field::SmokeQuantity::Extinction | sightline_field::SmokeQuantity::FuelConcentration
+                ),
             },
             camera: CameraReport {
                 eye: camera.eye(),
@@ -210,6 +303,10 @@ impl RunReport {
                     pixels_seen: px.len(),
                 })
                 .collect(),
+            targets: Vec::new(),
+            maps: Vec::new(),
+            routes: Vec::new(),
+            beams: Vec::new(),
         };
         report.set_frames(rows);
         report
@@ -226,5 +323,107 @@ impl RunReport {
         self.last_time_s = rows.last().map(|r| r.0);
         self.lambda_max_a = marks.as_ref().map(|(a, _)| a.into());
         self.lambda_min_after_a_b = marks.as_ref().and_then(|(_, b)| b.as_ref().map(Into::into));
+    }
+
+    /// Adds the targets, maps, routes and beams of the plan (first geometry state) with their
+    /// times of loss.
+    pub fn add_observers(
+        &mut self,
+        plan: &Plan,
+        maps: &[MapView],
+        routes: &[RouteView],
+        beams: &BeamView,
+        losses: &Losses,
+    ) {
+        let time = |t: f64| t.is_finite().then_some(t);
+        self.targets = plan
+            .targets
+            .iter()
+            .enumerate()
+            .map(|(i, t)| TargetReport {
+                name: t.rect.name.clone(),
+                visibility_factor: t.visibility_factor,
+                normal: t.facing.normal,
+                max_distance_m: t.facing.max_distance_m,
+                time_of_loss_s: losses.targets.get(i).copied().and_then(time),
+            })
+            .collect();
+        self.maps = plan
+            .maps
+            .iter()
+            .zip(maps)
+            .enumerate()
+            .map(|(i, (spec, view))| {
+                let loss = losses.maps.get(i).map(Vec::as_slice).unwrap_or(&[]);
+                let with_data = loss.iter().filter(|&&t| t != LOSS_NO_DATA).count();
+                let lost: Vec<f64> = loss
+                    .iter()
+                    .filter(|t| t.is_finite() && **t != LOSS_NO_DATA && **t != LOSS_BLOCKED)
+                    .map(|&t| f64::from(t))
+                    .collect();
+                MapReport {
+                    name: spec.name.clone(),
+                    slug: slug(&spec.name),
+                    targets: spec.targets.clone(),
+                    z_m: spec.z_m,
+                    spacing_m: view.grid.spacing_m,
+                    min_xy: view.grid.min_xy,
+                    max_xy: view.grid.max_xy,
+                    shape: [view.grid.nx, view.grid.ny],
+                    points_with_data: with_data,
+                    points_lost: lost.len(),
+                    earliest_time_of_loss_s: lost.iter().copied().reduce(f64::min),
+                }
+            })
+            .collect();
+        self.routes = plan
+            .routes
+            .iter()
+            .zip(routes)
+            .enumerate()
+            .map(|(i, (spec, view))| RouteReport {
+                name: spec.name.clone(),
+                targets: spec.targets.clone(),
+                length_m: view.length_m,
+                points: view.observers.points,
+                z_m: spec.z_m,
+                time_of_loss_s: losses.routes.get(i).copied().and_then(time),
+            })
+            .collect();
+        self.beams = plan
+            .beams
+            .iter()
+            .zip(&beams.lines)
+            .map(|(b, line)| BeamReport {
+                name: b.name.clone(),
+                from: b.from,
+                to: b.to,
+                length_m: line.length_m,
+                blocked: line.blocked,
+            })
+            .collect();
+    }
+
+    /// Sets the times of loss of the targets, maps and routes from `losses` (over every frame:
+    /// a merged run sets them from all of its shards' frames).
+    pub fn set_losses(&mut self, losses: &Losses) {
+        let time = |t: f64| t.is_finite().then_some(t);
+        for (i, t) in self.targets.iter_mut().enumerate() {
+            t.time_of_loss_s = losses.targets.get(i).copied().and_then(time);
+        }
+        for (i, m) in self.maps.iter_mut().enumerate() {
+            let loss = losses.maps.get(i).map(Vec::as_slice).unwrap_or(&[]);
+            let lost: Vec<f64> = loss
+                .iter()
+                .filter(|t| t.is_finite() && **t != LOSS_NO_DATA && **t != LOSS_BLOCKED)
+                .map(|&t| f64::from(t))
+                .collect();
+            m.points_with_data = loss.iter().filter(|&&t| t != LOSS_NO_DATA).count();
+            m.points_lost = lost.len();
+            m.earliest_time_of_loss_s = lost.iter().copied().reduce(f64::min);
+        }
+        for (i, r) in self.routes.iter_mut().enumerate() {
+            r.time_of_loss_s = losses.routes.get(i).copied().and_then(time);
+        }
     }
 }

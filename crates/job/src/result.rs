@@ -4,7 +4,7 @@
 //! camera only, the frame's camera-free results (maps). Serialisable without loss (a shard
 //! keeps its results this way until they are merged). Units: m; τ dimensionless; colours linear
 //! RGB.
-use sightline_analysis::{ImageStats, LineOfSight, MapFrame, TargetResult};
+use sightline_analysis::{BeamResult, ImageStats, LineOfSight, MapFrame, TargetResult};
 use sightline_render::compose::Rgb;
 
 /// One frame as one camera sees it, computed.
@@ -33,6 +33,11 @@ pub struct FrameResult {
     pub targets: Vec<TargetResult>,
     /// Per map of the plan, in the result of camera 0; empty in the other cameras' results.
     pub maps: Vec<MapFrame>,
+    /// Per route of the plan (its points, from the first waypoint to the last), in the result
+    /// of camera 0.
+    pub routes: Vec<MapFrame>,
+    /// Per beam of the plan, in the result of camera 0.
+    pub beams: Vec<BeamResult>,
     /// The composited view and the smoke mask, when the plan asks for images.
     pub images: Option<FrameImages>,
     /// Negative smoke values read for this frame and taken as 0, in the result of camera 0.
@@ -54,6 +59,8 @@ impl FrameResult {
             visibility: None,
             targets: Vec::new(),
             maps: Vec::new(),
+            routes: Vec::new(),
+            beams: Vec::new(),
             images: None,
             negative_values: 0,
         }

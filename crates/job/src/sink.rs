@@ -68,7 +68,7 @@ pub struct MapLayout {
     pub slug: String,
     /// Its placed grid.
     pub grid: MapGrid,
-    /// C of its target.
+    /// The largest C of its targets (the scale pictures shade τ against).
     pub visibility_factor: f64,
 }
 
@@ -94,6 +94,8 @@ pub struct RunEnd<'a> {
     pub setup_warnings: &'a [String],
     /// Negative smoke values read over the run's frames and taken as 0.
     pub negative_values: usize,
+    /// Times of loss over the run (the targets: of the first camera).
+    pub losses: &'a Losses,
 }
 
 impl RunEnd<'_> {
@@ -104,6 +106,20 @@ impl RunEnd<'_> {
         w.extend(crate::job::negative_values_warning(self.negative_values));
         w
     }
+}
+
+/// Times of loss over a run (s; see `sightline_analysis::LossClock`): the first time from which
+/// a target, a map point or part of a route is not seen again until the end of the run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Losses {
+    /// Per camera target: NaN if still seen at the last frame or never seen by a pixel.
+    pub targets: Vec<f64>,
+    /// Per map, per point (row-major, row 0 at the largest y): NaN never lost,
+    /// `LOSS_NO_DATA` (−1) where no one can stand, `LOSS_BLOCKED` (−2) where surfaces block every
+    /// line of sight.
+    pub maps: Vec<Vec<f32>>,
+    /// Per route: the earliest time of loss of its points; NaN when none is lost.
+    pub routes: Vec<f64>,
 }
 
 /// Keeps every frame in memory.

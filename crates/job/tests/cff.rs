@@ -58,7 +58,11 @@ fn cff_room_fire_renders_as_its_openfoam_original() {
         let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
         eprintln!("view from {eye:?}: largest |τ_OpenFOAM − τ_CFF| = {worst:e}");
         let smoky = a.iter().filter(|&&t| t > 0.1).count();
-        assert!(smoky > a.len() / 10, "the view sees smoke ({smoky} of {} pixels)", a.len());
+        assert!(
+            smoky > a.len() / 10,
+            "the view sees smoke ({smoky} of {} pixels)",
+            a.len()
+        );
         for (i, (x, y)) in a.iter().zip(&b).enumerate() {
             assert!(
                 (x - y).abs() <= 1e-6 * x.abs().max(1.0),
@@ -104,7 +108,10 @@ fn a_2d_cff_case_is_inspected_but_not_rendered() {
     let r = inspect(&room).unwrap();
     assert_eq!(r.cells, 4338);
     let text = r.to_string();
-    assert!(text.contains("2-D mesh") && text.contains("field 'SV_T' (cell data): 4338 values"), "{text}");
+    assert!(
+        text.contains("2-D mesh") && text.contains("field 'SV_T' (cell data): 4338 values"),
+        "{text}"
+    );
     let e = open_for(&plan(room, [1.0, 1.0, 0.5], [1.0, 0.0, 0.0])).unwrap_err();
     assert!(e.to_string().contains("a camera view needs a 3-D case"), "{e}");
 }

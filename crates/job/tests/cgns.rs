@@ -7,7 +7,9 @@ use sightline_render::camera::{Aim, Camera, Viewport};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/cgns").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/cgns")
+        .join(name)
 }
 
 /// A near-parallel 3 × 3 bundle along +x from (0.25, 0.3, 0.4): the centre ray crosses 0.75 m

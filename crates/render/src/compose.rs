@@ -3,8 +3,10 @@
 //!
 //! The clear scene is flat colour by surface class, with no lighting, as in the paper: walls,
 //! floor, ceiling, obstructions and openings each have a colour, any surface may have its own,
-//! optional edge lines outline where the surface changes, and exit signs are emissive
-//! rectangles. Colours are linear RGB in 0..1. Compositing is pixel = T·clear + (1 − T)·smoke.
+//! optional edge lines outline the geometry's edges (where neighbouring pixels see differently
+//! facing surfaces, surfaces at different depths, an opening's rim or a sign's border — not
+//! where a flat wall is merely split into pieces, meshes or painted vents), and exit signs are
+//! emissive rectangles. Colours are linear RGB in 0..1. Compositing is pixel = T·clear + (1 − T)·smoke.
 //! Pixel order as in [`crate::camera`]: row 0 at the top.
 use crate::camera::Camera;
 use crate::ray::Hit;
@@ -221,12 +223,28 @@ pub fn clear_scene(
     }
     if let Some(edge) = palette.edges {
         let (w, h) = (camera.width(), camera.height());
+        let px: Vec<Seen> = (0..n.min(hits.len()))
+            .map(|p| {
+                let ray = camera.ray_of_pixel(p);
+                Seen {
+                    point: ray.at(hits[p].t),
+                    normal: hits[p].normal,
+                    t: hits[p].t,
+                    category: cats[p],
+                    sign: (cats[p] == Category::Sign).then_some(ids[p]),
+                }
+            })
+            .collect();
         let mut edged = colour.clone();
         for r in 0..h {
             for c in 0..w {
                 let p = r * w + c;
-                let differs = (c + 1 < w && ids[p + 1] != ids[p]) || (r + 1 < h && ids[p + w] != ids[p]);
-                if differs {
+                if p >= px.len() {
+                    continue;
+                }
+                let right = c + 1 < w && p + 1 < px.len() && geometric_edge(&px[p], &px[p + 1]);
+                let below = r + 1 < h && p + w < px.len() && geometric_edge(&px[p], &px[p + w]);
+                if right || below {
                     edged[p] = edge;
                 }
             }
@@ -238,6 +256,44 @@ pub fn clear_scene(
         category: cats,
         sign_pixels,
     }
+}
+
+/// What one pixel sees, for edge lines.
+struct Seen {
+    point: [f64; 3],
+    normal: [f64; 3],
+    t: f64,
+    category: Category,
+    /// The sign's identity when the pixel shows one.
+    sign: Option<u64>,
+}
+
+/// Cosine below which two surface normals make a crease (about 2.6°).
+const CREASE_COS: f64 = 0.999;
+
+/// Whether neighbouring pixels `a` and `b` straddle an edge of the geometry: their surfaces face
+/// differently (a corner), lie at different depths (a silhouette: `b`'s point is off `a`'s plane
+/// by more than 1 mm + 0.1 % of the distance, or the reverse), one is an opening and the other
+/// is not (an opening's rim), or they show different signs (a sign's border). Pieces of one flat
+/// surface (mesh boundaries, FDS's vent patches, painted vents, several openings side by side)
+/// are not edges: their colours already tell them apart where they differ.
+fn geometric_edge(a: &Seen, b: &Seen) -> bool {
+    if a.sign != b.sign {
+        return true;
+    }
+    if (a.category == Category::Opening) != (b.category == Category::Opening) {
+        return true;
+    }
+    if dot(a.normal, b.normal) < CREASE_COS {
+        return true;
+    }
+    let tol = 1e-3 + 1e-3 * a.t.max(b.t);
+    let d = [
+        b.point[0] - a.point[0],
+        b.point[1] - a.point[1],
+        b.point[2] - a.point[2],
+    ];
+    dot(a.normal, d).abs() > tol || dot(b.normal, d).abs() > tol
 }
 
 /// pixel = T·clear + (1 − T)·smoke in linear RGB, with T = 1 − opacity.

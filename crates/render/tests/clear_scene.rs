@@ -1,6 +1,6 @@
 //! The clear scene: flat colour by surface class, floor and ceiling told apart by the way the
 //! wall faces, vents painted over the surface they lie on, signs emissive, edges where the
-//! surface changes.
+//! geometry has one (not around a vent painted on a flat wall).
 use sightline_field::{Domain, Location, MultiMesh, RectGrid, Surface, SurfaceClass, Vent};
 use sightline_render::camera::{Aim, Camera, Viewport};
 use sightline_render::compose::{clear_scene, Category, Palette, Sign};
@@ -85,18 +85,28 @@ fn classes_vents_and_signs() {
     p2.per_vent = vec![Some([0.0, 0.0, 1.0])];
     let scene2 = clear_scene(&cam, &hits, domain.surfaces(), domain.vents(), &p2, &[]);
     assert_eq!(scene2.colour[vent_px], [0.0, 0.0, 1.0]);
-    // Edges: where the surface changes (room corners, the box, the vent's outline).
+    // Edges: where the geometry has one (room corners, the box), not around the painted vent.
     let edged = Palette::default();
     let edge = edged.edges.unwrap();
     let scene3 = clear_scene(&cam, &hits, domain.surfaces(), domain.vents(), &edged, &[]);
     assert!(scene.colour.iter().all(|&c| c != edge));
     assert!(scene3.colour.iter().filter(|&&c| c == edge).count() > 20);
+    // Edge pixels whose point lies on the vent or within 0.1 m of its rim (the room's corners
+    // are 0.5 m away).
     let around_vent = (0..cam.pixel_count()).filter(|&p| {
         scene3.colour[p] == edge && {
-            let (c, r) = ((p % 64) as i64, (p / 64) as i64);
-            let (vc, vr) = ((vent_px % 64) as i64, (vent_px / 64) as i64);
-            (c - vc).abs() <= 3 && (r - vr).abs() <= 3
+            let q = cam.ray_of_pixel(p).at(hits[p].t);
+            q[0] > 9.99 && (2.4..=3.6).contains(&q[1]) && (1.4..=2.6).contains(&q[2])
         }
     });
-    assert!(around_vent.count() > 0, "the vent is outlined");
+    assert_eq!(around_vent.count(), 0, "a vent painted on a flat wall is not an edge");
+    assert_eq!(scene3.colour[vent_px], [1.0, 0.0, 0.0], "the vent keeps its colour");
+    let box_edges = (0..cam.pixel_count()).filter(|&p| {
+        scene3.colour[p] == edge && {
+            let r = cam.ray_of_pixel(p);
+            let q = r.at(hits[p].t);
+            (5.9..7.1).contains(&q[0]) && q[1] < 1.1 && q[2] < 1.1
+        }
+    });
+    assert!(box_edges.count() > 3, "the box is outlined");
 }

@@ -12,10 +12,12 @@
 //! ones; camera-free files (maps, contours, `run.json`) at the top. Units: s, m; τ dimensionless.
 use crate::error::Result as ReportResult;
 use crate::manifest::{check_run_folder, Manifest};
+use crate::mapfig;
 use crate::npy::NpyStack;
 use crate::publish::Staging;
 use crate::{anim, atomic, contour, grid, image, npy, plot, read, table};
 use rayon::prelude::*;
+use sightline_analysis::MapFrame;
 use sightline_analysis::Mark;
 use sightline_job::cache::TableCache;
 use sightline_job::{
@@ -45,6 +47,8 @@ pub struct FolderSink {
     /// Per camera of the plan.
     cams: Vec<CameraRows>,
     map_rows: Vec<Vec<String>>,
+    route_rows: Vec<Vec<String>>,
+    beam_rows: Vec<Vec<String>>,
     /// The shard folders a merged run was made of (named in `run.json`).
     merged_from: Option<Vec<String>>,
 }
@@ -98,6 +102,8 @@ impl FolderSink {
                 .collect(),
             map_rows: Vec::new(),
             merged_from: None,
+            route_rows: Vec::new(),
+            beam_rows: Vec::new(),
         }
     }
 
@@ -201,8 +207,18 @@ impl FolderSink {
                 npy::write_npy_f32(self.out(&format!("{name}.npy")), ny, nx, &m.optical_depth)?;
             }
             if o.images {
-                let (pw, ph, rgb) = map_picture(layout, &m.optical_depth);
-                image::write_png_rgb8(self.out(&format!("{name}.png")), pw, ph, &rgb)?;
+                let colours = map_colours(layout, m);
+                let title = format!(
+                    "{}: sees {} at {} m eye height, t = {} s",
+                    layout.spec.name,
+                    layout.spec.targets.join(" or "),
+                    layout.spec.z_m,
+                    round_time(f.time_s)
+                );
+                mapfig::write_map_png(
+                    self.out(&format!("{name}.png")),
+                    &self.map_figure(layout, title, &colours, map_legend(layout)),
+                )?;
             }
         }
         Ok(())
@@ -216,10 +232,33 @@ impl FolderSink {
                 frame.clone(),
                 time.clone(),
                 layout.spec.name.clone(),
-                layout.spec.target.clone(),
+                layout.spec.targets.join(" "),
                 m.points.to_string(),
                 format!("{:.6}", m.visible_fraction),
                 format!("{:.6}", m.blocked_fraction),
+            ]);
+        }
+        for (spec, m) in self.plan.routes.iter().zip(&f.routes) {
+            self.route_rows.push(vec![
+                frame.clone(),
+                time.clone(),
+                spec.name.clone(),
+                spec.targets.join(" "),
+                m.points.to_string(),
+                format!("{:.6}", m.visible_fraction),
+                format!("{:.6}", m.blocked_fraction),
+            ]);
+        }
+        for (spec, b) in self.plan.beams.iter().zip(&f.beams) {
+            self.beam_rows.push(vec![
+                frame.clone(),
+                time.clone(),
+                spec.name.clone(),
+                format!("{:.6}", b.length_m),
+                format!("{:.6}", b.optical_depth),
+                format!("{:.6}", b.transmission),
+                format!("{:.6}", b.obscuration_percent),
+                b.blocked.to_string(),
             ]);
         }
         let Some(cam) = self.cams.get_mut(f.camera) else {
@@ -281,6 +320,37 @@ impl FolderSink {
                 &self.map_rows,
             )?;
         }
+        if !self.plan.routes.is_empty() {
+            table::write_csv(
+                self.out("routes.csv"),
+                &[
+                    "frame",
+                    "time_s",
+                    "route",
+                    "targets",
+                    "points",
+                    "visible_fraction",
+                    "blocked_fraction",
+                ],
+                &self.route_rows,
+            )?;
+        }
+        if !self.plan.beams.is_empty() {
+            table::write_csv(
+                self.out("beams.csv"),
+                &[
+                    "frame",
+                    "time_s",
+                    "name",
+                    "length_m",
+                    "optical_depth",
+                    "transmission",
+                    "obscuration_percent",
+                    "blocked",
+                ],
+                &self.beam_rows,
+            )?;
+        }
         Ok(())
     }
 
@@ -318,6 +388,60 @@ impl FolderSink {
             )?;
         }
         Ok(())
+    }
+
+    /// Per map, `map_<slug>_time_of_loss.npy` (ny × nx, s; NaN never lost, −1 no data, −2
+    /// blocked) and its picture.
+    fn write_time_of_loss(&self, end: &RunEnd) -> ReportResult<()> {
+        let times: Vec<f64> = self.picks.iter().map(|p| p.time_s).collect();
+        for (layout, loss) in self.maps.iter().zip(&end.losses.maps) {
+            let (nx, ny) = (layout.grid.nx, layout.grid.ny);
+            let name = format!("map_{}_time_of_loss", layout.slug);
+            if self.plan.output.arrays {
+                npy::write_npy_f32(self.out(&format!("{name}.npy")), ny, nx, loss)?;
+            }
+            if self.plan.output.images {
+                let (colours, legend) = loss_colours(loss, &times);
+                let title = format!(
+                    "{}: time of loss of {} at {} m eye height",
+                    layout.spec.name,
+                    layout.spec.targets.join(" or "),
+                    layout.spec.z_m
+                );
+                mapfig::write_map_png(
+                    self.out(&format!("{name}.png")),
+                    &self.map_figure(layout, title, &colours, legend),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A map figure of `layout` with its targets marked.
+    fn map_figure<'c>(
+        &self,
+        layout: &MapLayout,
+        title: String,
+        colours: &'c [[f32; 3]],
+        legend: Vec<([f32; 3], String)>,
+    ) -> mapfig::MapFigure<'c> {
+        let markers = self
+            .plan
+            .targets
+            .iter()
+            .filter(|t| layout.spec.targets.contains(&t.rect.name))
+            .map(|t| {
+                let c = sightline_analysis::maps::centre(&t.rect);
+                (t.rect.name.clone(), [c[0], c[1]])
+            })
+            .collect();
+        mapfig::MapFigure {
+            title,
+            grid: layout.grid,
+            colours,
+            markers,
+            legend,
+        }
     }
 
     /// λ(t) with the marks of the report, and the opacity series, PNG and SVG.
@@ -692,6 +816,7 @@ impl Sink for FolderSink {
             ));
         }
         self.write_tables()?;
+        self.write_time_of_loss(end)?;
         let warnings = end.warnings();
         // The animations (and ffmpeg's MP4s) run beside the other figures; the pages come after
         // all of them, as they link only the figures that are there.
@@ -712,35 +837,73 @@ impl Sink for FolderSink {
     }
 }
 
-/// A floor map as a picture: each point a square of pixels (so small maps are readable), north
-/// up. Green: seen (lighter as τ approaches C); red: too much smoke; grey: blocked; white: no
-/// data.
-fn map_picture(layout: &MapLayout, tau: &[f32]) -> (u32, u32, Vec<[f32; 3]>) {
-    let (nx, ny) = (layout.grid.nx, layout.grid.ny);
+const MAP_NO_DATA: [f32; 3] = [1.0, 1.0, 1.0];
+const MAP_BLOCKED: [f32; 3] = [0.25, 0.25, 0.25];
+const MAP_LOST: [f32; 3] = [0.75, 0.05, 0.05];
+const MAP_SEEN: [f32; 3] = [0.05, 0.55, 0.05];
+
+/// A floor map's colours at one frame: green where a target is seen (lighter as τ approaches
+/// C), red where none is, grey where surfaces block every target, white where no one can stand.
+fn map_colours(layout: &MapLayout, m: &MapFrame) -> Vec<[f32; 3]> {
     let c = layout.visibility_factor;
-    let rgb: Vec<[f32; 3]> = tau
+    m.optical_depth
         .iter()
-        .map(|&v| match v {
-            v if v.is_nan() => [1.0, 1.0, 1.0],
-            v if v.is_infinite() => [0.25, 0.25, 0.25],
-            v if f64::from(v) <= c => {
-                let f = (f64::from(v) / c) as f32;
+        .zip(&m.sees)
+        .map(|(&v, &sees)| match v {
+            v if v.is_nan() => MAP_NO_DATA,
+            v if v.is_infinite() => MAP_BLOCKED,
+            v if sees => {
+                let f = (f64::from(v) / c).clamp(0.0, 1.0) as f32;
                 [0.05 + 0.5 * f, 0.55 + 0.3 * f, 0.05 + 0.3 * f]
             }
-            _ => [0.75, 0.05, 0.05],
+            _ => MAP_LOST,
+        })
+        .collect()
+}
+
+fn map_legend(layout: &MapLayout) -> Vec<([f32; 3], String)> {
+    vec![
+        (MAP_SEEN, "sees a target (τ ≤ C·cos θ)".into()),
+        (
+            [0.55, 0.85, 0.35],
+            format!("seen, τ near C = {}", layout.visibility_factor),
+        ),
+        (MAP_LOST, "lost in smoke".into()),
+        (MAP_BLOCKED, "a surface blocks every target".into()),
+        (MAP_NO_DATA, "no one can stand here".into()),
+    ]
+}
+
+/// A time-of-loss map's colours and legend: dark red lost at the first frame, through orange
+/// to pale yellow lost at the last; green never lost; grey blocked; white no data.
+fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<([f32; 3], String)>) {
+    let (lo, hi) = times
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let ramp = |t: f64| {
+        let f = ((t - lo) / span).clamp(0.0, 1.0) as f32;
+        [0.45 + 0.55 * f, 0.02 + 0.9 * f, 0.02 + 0.5 * f * f]
+    };
+    let colours = loss
+        .iter()
+        .map(|&v| match v {
+            v if v.is_nan() => MAP_SEEN,
+            v if v == sightline_analysis::maps::LOSS_NO_DATA => MAP_NO_DATA,
+            v if v == sightline_analysis::maps::LOSS_BLOCKED => MAP_BLOCKED,
+            v => ramp(f64::from(v)),
         })
         .collect();
-    let k = (480 / nx.max(ny)).clamp(1, 16);
-    let mut big = Vec::with_capacity(rgb.len() * k * k);
-    for r in 0..ny {
-        let row = &rgb[r * nx..(r + 1) * nx];
-        for _ in 0..k {
-            for c in row {
-                big.extend(std::iter::repeat_n(*c, k));
-            }
-        }
-    }
-    ((nx * k) as u32, (ny * k) as u32, big)
+    let mut legend: Vec<([f32; 3], String)> = (0..5)
+        .map(|k| {
+            let t = lo + span * f64::from(k) / 4.0;
+            (ramp(t), format!("lost from {} s", round_time(t)))
+        })
+        .collect();
+    legend.push((MAP_SEEN, "never lost".into()));
+    legend.push((MAP_BLOCKED, "always blocked".into()));
+    legend.push((MAP_NO_DATA, "no one can stand here".into()));
+    (colours, legend)
 }
 
 /// A time for labels: FDS writes times such as 30.0042 s; one decimal at most, no trailing zero.

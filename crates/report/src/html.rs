@@ -475,8 +475,8 @@ fn maps(h: &mut String, r: &HtmlReport) {
             top + ph + 38.0,
             top + 0.5 * ph
         );
-        // The target, where it stands.
-        if let Some(t) = r.plan.targets.iter().find(|t| t.rect.name == m.spec.target) {
+        // The targets, where they stand.
+        for t in r.plan.targets.iter().filter(|t| m.spec.targets.contains(&t.rect.name)) {
             let c = sightline_analysis::maps::centre(&t.rect);
             let (cx, cy) = (sx(c[0]).clamp(left, left + pw), sy(c[1]).clamp(top, top + ph));
             let _ = writeln!(
@@ -514,7 +514,7 @@ fn maps(h: &mut String, r: &HtmlReport) {
             h,
             "<figcaption id=\"map-caption-{i}\">Where on the floor, at {} m eye height, a person sees “{}” (north up, one square per {} m); follows the frame slider above.</figcaption></figure>",
             m.spec.z_m,
-            esc(&m.spec.target),
+            esc(&m.spec.targets.join("” or “")),
             g.spacing_m
         );
     }
@@ -593,7 +593,7 @@ fn script(r: &HtmlReport) -> String {
                         .unwrap_or_default()
                 })
                 .collect();
-            json!({"slug": m.slug, "name": m.spec.name, "target": m.spec.target, "z": m.spec.z_m, "visible": fractions})
+            json!({"slug": m.slug, "name": m.spec.name, "target": m.spec.targets.join("” or “"), "z": m.spec.z_m, "visible": fractions})
         })
         .collect();
     let data = json!({"frames": frames, "maps": maps})

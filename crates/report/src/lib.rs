@@ -42,6 +42,7 @@ mod grid;
 mod html;
 mod image;
 mod manifest;
+mod mapfig;
 mod npy;
 mod plot;
 mod publish;

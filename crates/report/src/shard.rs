@@ -20,7 +20,8 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use sightline_input::SourceInfo;
 use sightline_job::{
-    CameraStart, Contour, FramePick, FrameResult, MapLayout, Plan, RunEnd, RunReport, RunStart, Shard, Sink, SinkError,
+    CameraStart, Contour, FramePick, FrameResult, LossClocks, MapLayout, Plan, RunEnd, RunReport, RunStart, Shard,
+    Sink, SinkError,
 };
 use sightline_render::compose::Rgb;
 use std::io::{BufReader, BufWriter, Read, Write};
@@ -527,6 +528,7 @@ impl ShardSet {
         let mut negative = 0;
         let mut contours = Vec::new();
         let mut rows = vec![Vec::new(); plan.cameras.len()];
+        let mut clocks = LossClocks::default();
         let cameras = plan
             .cameras
             .iter()
@@ -576,6 +578,7 @@ impl ShardSet {
                 if let Some(r) = rows.get_mut(f.camera) {
                     r.push((f.time_s, f.stats));
                 }
+                clocks.record(&f);
                 seen += 1;
                 batch.push(f);
                 if batch.len() == MERGE_BATCH {
@@ -605,14 +608,18 @@ impl ShardSet {
                 "holds reports of other cameras; render the shards again",
             ));
         }
-        for (r, rows) in reports.iter_mut().zip(&rows) {
+        // What spans frames, over all of them.
+        for (c, (r, rows)) in reports.iter_mut().zip(&rows).enumerate() {
             r.set_frames(rows);
+            r.set_losses(&clocks.finish(c));
         }
+        let losses = clocks.finish(0);
         sink.finish(&RunEnd {
             reports: &reports,
             contours: &contours,
             setup_warnings: &end0.setup_warnings,
             negative_values: negative,
+            losses: &losses,
         })
         .map_err(ShardError::Sink)
     }

@@ -240,7 +240,13 @@ pub(crate) fn read(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<CffM
         return Err(h.bad("/meshes/1", "more than 2^32 nodes, faces or cells"));
     }
     // Nodes.
-    limits.grow(ledger, h.path(), Place::File, 24 * n_nodes, "the mesh's node coordinates")?;
+    limits.grow(
+        ledger,
+        h.path(),
+        Place::File,
+        24 * n_nodes,
+        "the mesh's node coordinates",
+    )?;
     let mut nodes = vec![[f64::NAN; 3]; n_nodes as usize];
     let mut seen = 0u64;
     for s in sections(h, "/meshes/1/nodes/coords", false)? {
@@ -253,7 +259,10 @@ pub(crate) fn read(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<CffM
         let (lo, _) = id_range(h, &obj, n_nodes, Some(shape[0]))?;
         for (k, c) in v.chunks_exact(d).enumerate() {
             if c.iter().any(|x| !x.is_finite()) {
-                return Err(h.bad(&obj, format!("node {} has a coordinate that is not finite", lo + k as u64)));
+                return Err(h.bad(
+                    &obj,
+                    format!("node {} has a coordinate that is not finite", lo + k as u64),
+                ));
             }
             let p = &mut nodes[(lo - 1) as usize + k];
             *p = [c[0], c[1], if d == 3 { c[2] } else { 0.0 }];
@@ -290,7 +299,12 @@ pub(crate) fn read(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<CffM
             counts[(lo - 1) as usize + k] = c as u32;
             total += c as u64;
         }
-        let (ids, _) = h.read_i64(&format!("{obj}/nodes"), limits.max_mesh_items.saturating_mul(16), limits, ledger)?;
+        let (ids, _) = h.read_i64(
+            &format!("{obj}/nodes"),
+            limits.max_mesh_items.saturating_mul(16),
+            limits,
+            ledger,
+        )?;
         if ids.len() as u64 != total {
             return Err(h.bad(
                 &format!("{obj}/nodes"),
@@ -298,7 +312,10 @@ pub(crate) fn read(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<CffM
             ));
         }
         if let Some(&bad) = ids.iter().find(|&&i| i < 1 || i as u64 > n_nodes) {
-            return Err(h.bad(&format!("{obj}/nodes"), format!("node id {bad} is not within 1..{n_nodes}")));
+            return Err(h.bad(
+                &format!("{obj}/nodes"),
+                format!("node id {bad} is not within 1..{n_nodes}"),
+            ));
         }
         starts.push((lo, per_face.len()));
         per_face.push(ids.into_iter().map(|i| (i - 1) as u32).collect());
@@ -310,7 +327,13 @@ pub(crate) fn read(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<CffM
     if total > u32::MAX as u64 {
         return Err(h.bad("/meshes/1/faces/nodes", "more than 2^32 face nodes"));
     }
-    limits.grow(ledger, h.path(), Place::File, 4 * (n_faces + 1 + total), "the faces' nodes")?;
+    limits.grow(
+        ledger,
+        h.path(),
+        Place::File,
+        4 * (n_faces + 1 + total),
+        "the faces' nodes",
+    )?;
     let mut face_offsets = Vec::with_capacity(n_faces as usize + 1);
     face_offsets.push(0u32);
     for &c in &counts {
@@ -465,20 +488,23 @@ pub(crate) fn build(
     }
     // Groups: internal, then one per boundary zone, then the 2-D caps.
     let boundary_zones: Vec<usize> = (0..m.face_zones.len()).filter(|&z| m.face_zones[z].kind != 2).collect();
-    let group_of_zone = |z: usize| boundary_zones.iter().position(|&b| b == z);
+    let mut group_of = vec![None; m.face_zones.len()];
+    for (g, &z) in boundary_zones.iter().enumerate() {
+        group_of[z] = Some(g);
+    }
     let n_groups = boundary_zones.len() + if two_d { 2 } else { 0 };
     let mut internal: Vec<Item> = Vec::new();
     let mut groups: Vec<Vec<Item>> = (0..n_groups).map(|_| Vec::new()).collect();
     let mut skipped_parent = 0usize;
-    for f in 0..n_faces {
-        let z = zone_of[f] as usize;
+    for (f, &z) in zone_of.iter().enumerate() {
+        let z = z as usize;
         let zone = &m.face_zones[z];
         let (a, b) = (m.c0[f] - 1, m.c1[f]);
         if zone.kind == 31 {
             skipped_parent += 1;
             continue;
         }
-        match group_of_zone(z) {
+        match group_of[z] {
             None => {
                 if b == 0 {
                     return Err(bad(format!(
@@ -621,7 +647,11 @@ pub(crate) fn build(
             }
             (z.name.clone(), t.to_string(), class)
         } else {
-            let side = if g == boundary_zones.len() { "2d-front" } else { "2d-back" };
+            let side = if g == boundary_zones.len() {
+                "2d-front"
+            } else {
+                "2d-back"
+            };
             (side.to_string(), "extrusion".to_string(), SurfaceClass::Opening)
         };
         let count = items.len() as u32;
@@ -638,11 +668,12 @@ pub(crate) fn build(
         surfaces.push(Surface::new(name, class));
         start += count;
     }
-    let mut poly = PolyMesh::new(points, offsets, fpts, owner, neighbour, patches, surfaces)
-        .map_err(|source| InputError::Mesh {
+    let mut poly = PolyMesh::new(points, offsets, fpts, owner, neighbour, patches, surfaces).map_err(|source| {
+        InputError::Mesh {
             path: path.to_path_buf(),
             source,
-        })?;
+        }
+    })?;
     if poly.cell_count() != n_cells {
         return Err(bad(format!(
             "the faces name {} cells but /meshes/1 says {n_cells}",

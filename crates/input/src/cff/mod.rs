@@ -4,7 +4,7 @@
 //!
 //! Invariants: cell `i` is Fluent cell `i + 1`, and frame value `i` belongs to it; face zones
 //! other than `interior` become patches named after the zone (`wall` zones stop rays, every
-//! other boundary is an opening unless the scene says otherwise; see [`mesh`]). Only 3-D
+//! other boundary is an opening unless the scene says otherwise; see [`default_zone_class`]). Only 3-D
 //! cases open for rendering ([`open`]); a 2-D case opens for inspection ([`inspect`]), extruded
 //! by 1 m, and [`open`] says a camera view needs a 3-D case. A field name `n` of
 //! [`FieldOptions`] is looked up as `n`, then `SV_` + `n` in capitals; the default density
@@ -12,9 +12,9 @@
 //! `flow-time` (0 for a steady case). Units: SI, as Fluent writes them (m, kg/m³, kg/kg,
 //! 1/m), time in s.
 //!
-//! Memory: the mesh arrays and the [`PolyMesh`] are charged to the run's budget before they
+//! Memory: the mesh arrays and the `PolyMesh` are charged to the run's budget before they
 //! are allocated and stay charged for the run; a frame's arrays while it is read. Datasets are
-//! checked against the file's size and [`Limits`] before they are read (see [`crate::hdf5`]).
+//! checked against the file's size and [`Limits`] before they are read (the crate's HDF5 module).
 use crate::hdf5::H5;
 use crate::listing::{FieldEntry, Listing};
 use crate::{Case, FieldOptions, FrameReader, InputError, Limits, Place, Reservation, SourceInfo, SourceKind};
@@ -30,13 +30,18 @@ const CELLS: &str = "/results/1/phase-1/cells";
 /// The case file and the data file of `path` (either of the two): `X.cas.h5` and `X.dat.h5`,
 /// the data file only when it exists.
 pub fn files_of(path: &Path) -> (PathBuf, Option<PathBuf>) {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let dir = path.parent().unwrap_or(Path::new(""));
     let lower = name.to_ascii_lowercase();
     if let Some(stem) = lower.strip_suffix(".dat.h5").map(|s| &name[..s.len()]) {
         return (dir.join(format!("{stem}.cas.h5")), Some(path.to_path_buf()));
     }
-    let stem = lower.strip_suffix(".cas.h5").map_or(name.as_str(), |s| &name[..s.len()]);
+    let stem = lower
+        .strip_suffix(".cas.h5")
+        .map_or(name.as_str(), |s| &name[..s.len()]);
     let dat = dir.join(format!("{stem}.dat.h5"));
     let dat = dat.is_file().then_some(dat);
     (path.to_path_buf(), dat)
@@ -94,7 +99,12 @@ fn read_field(
         let k = match shape.as_slice() {
             [_] => 1,
             [_, k] if (1..=9).contains(k) => *k as usize,
-            _ => return Err(h.bad(&obj, format!("shape {shape:?}; (cells) or (cells, components) expected"))),
+            _ => {
+                return Err(h.bad(
+                    &obj,
+                    format!("shape {shape:?}; (cells) or (cells, components) expected"),
+                ))
+            }
         };
         let (lo, hi) = mesh::id_range(h, &obj, n_cells, Some(shape[0]))?;
         if comps == 0 {
@@ -191,7 +201,10 @@ fn to_f32(h: &H5, name: &str, v: &[f64], comps: usize) -> Result<Vec<f32>, Input
         if !y.is_finite() {
             return Err(h.bad(
                 &obj,
-                format!("cell {} has value {x}, which is not a finite single-precision number", i + 1),
+                format!(
+                    "cell {} has value {x}, which is not a finite single-precision number",
+                    i + 1
+                ),
             ));
         }
         out.push(y);
@@ -273,7 +286,11 @@ fn read(path: &Path, options: &FieldOptions, inspecting: bool) -> Result<Opened,
                 "{} holds no cell field {} (fields: {})",
                 dat.as_deref().unwrap_or(&cas).display(),
                 want.fields.join(" and "),
-                if available.is_empty() { "none".into() } else { available.join(", ") }
+                if available.is_empty() {
+                    "none".into()
+                } else {
+                    available.join(", ")
+                }
             );
             if want.required && !inspecting {
                 return Err(InputError::Request {

@@ -120,18 +120,17 @@ impl Section {
 }
 
 /// Reads the section at `object` (a group labelled `Elements_t`).
-pub fn read(
-    h: &H5,
-    object: &str,
-    name: &str,
-    limits: &Limits,
-    ledger: &Reservation,
-) -> Result<Section, InputError> {
+pub fn read(h: &H5, object: &str, name: &str, limits: &Limits, ledger: &Reservation) -> Result<Section, InputError> {
     let head = h.read_i64(&format!("{object}/ data"), 2, limits, ledger)?.0;
     let kind = *head.first().ok_or_else(|| h.bad(object, "no element type"))?;
-    let r = h.read_i64(&format!("{object}/ElementRange/ data"), 2, limits, ledger)?.0;
+    let r = h
+        .read_i64(&format!("{object}/ElementRange/ data"), 2, limits, ledger)?
+        .0;
     if r.len() != 2 || r[0] < 1 || r[1] < r[0] {
-        return Err(h.bad(&format!("{object}/ElementRange"), format!("range {r:?} is not start ≥ 1 .. end ≥ start")));
+        return Err(h.bad(
+            &format!("{object}/ElementRange"),
+            format!("range {r:?} is not start ≥ 1 .. end ≥ start"),
+        ));
     }
     let n = (r[1] - r[0] + 1) as u64;
     if n > limits.max_mesh_items {
@@ -143,7 +142,9 @@ pub fn read(
         });
     }
     let conn_obj = format!("{object}/ElementConnectivity/ data");
-    let conn = h.read_i64(&conn_obj, limits.max_mesh_items.saturating_mul(32), limits, ledger)?.0;
+    let conn = h
+        .read_i64(&conn_obj, limits.max_mesh_items.saturating_mul(32), limits, ledger)?
+        .0;
     let offs_obj = format!("{object}/ElementStartOffset/ data");
     let given: Option<Vec<i64>> = if h.is_dataset(&offs_obj) {
         Some(h.read_i64(&offs_obj, n + 1, limits, ledger)?.0)
@@ -151,7 +152,13 @@ pub fn read(
         None
     };
     let n = n as usize;
-    limits.grow(ledger, h.path(), crate::Place::File, 8 * (n as u64 + 1) * 2, &format!("the offsets of section '{name}'"))?;
+    limits.grow(
+        ledger,
+        h.path(),
+        crate::Place::File,
+        8 * (n as u64 + 1) * 2,
+        &format!("the offsets of section '{name}'"),
+    )?;
     let bad = |m: String| h.bad(&conn_obj, format!("section '{name}': {m}"));
     let mut offsets = Vec::with_capacity(n + 1);
     let mut types = Vec::new();
@@ -159,19 +166,28 @@ pub fn read(
     match (kind, given) {
         (MIXED | NGON | NFACE, Some(o)) => {
             if o.len() != n + 1 || o[0] != 0 || o.windows(2).any(|w| w[1] <= w[0]) || o[n] as usize != out_conn.len() {
-                return Err(h.bad(&offs_obj, format!(
+                return Err(h.bad(
+                    &offs_obj,
+                    format!(
                     "section '{name}': {} offsets for {n} elements do not rise from 0 to the {} connectivity entries",
                     o.len(),
                     out_conn.len()
-                )));
+                ),
+                ));
             }
             offsets.extend(o.iter().map(|&x| x as usize));
             if kind == MIXED {
                 for k in 0..n {
                     let t = out_conn[offsets[k]];
-                    let (stored, _, _, _) = fixed(t).ok_or_else(|| bad(format!("element {} has type {t}", r[0] as usize + k)))?;
+                    let (stored, _, _, _) =
+                        fixed(t).ok_or_else(|| bad(format!("element {} has type {t}", r[0] as usize + k)))?;
                     if offsets[k + 1] - offsets[k] != stored + 1 {
-                        return Err(bad(format!("element {} of type {} has {} nodes", r[0] as usize + k, type_name(t), offsets[k + 1] - offsets[k] - 1)));
+                        return Err(bad(format!(
+                            "element {} of type {} has {} nodes",
+                            r[0] as usize + k,
+                            type_name(t),
+                            offsets[k + 1] - offsets[k] - 1
+                        )));
                     }
                     types.push(t);
                 }
@@ -181,8 +197,11 @@ pub fn read(
             offsets.push(0);
             let mut at = 0usize;
             for k in 0..n {
-                let t = *out_conn.get(at).ok_or_else(|| bad(format!("ends before element {}", r[0] as usize + k)))?;
-                let (stored, _, _, _) = fixed(t).ok_or_else(|| bad(format!("element {} has type {t}", r[0] as usize + k)))?;
+                let t = *out_conn
+                    .get(at)
+                    .ok_or_else(|| bad(format!("ends before element {}", r[0] as usize + k)))?;
+                let (stored, _, _, _) =
+                    fixed(t).ok_or_else(|| bad(format!("element {} has type {t}", r[0] as usize + k)))?;
                 at += 1 + stored;
                 if at > out_conn.len() {
                     return Err(bad(format!("ends inside element {}", r[0] as usize + k)));
@@ -200,7 +219,9 @@ pub fn read(
             offsets.push(0);
             let mut at = 0usize;
             for k in 0..n {
-                let c = *out_conn.get(at).ok_or_else(|| bad(format!("ends before element {}", r[0] as usize + k)))?;
+                let c = *out_conn
+                    .get(at)
+                    .ok_or_else(|| bad(format!("ends before element {}", r[0] as usize + k)))?;
                 if c < 1 || c as usize > out_conn.len() - at - 1 {
                     return Err(bad(format!("element {} claims {c} entries", r[0] as usize + k)));
                 }
@@ -214,9 +235,18 @@ pub fn read(
             out_conn = stripped;
         }
         (t, _) => {
-            let (stored, _, _, _) = fixed(t).ok_or_else(|| h.bad(object, format!("section '{name}' has element type {t}, which is not a CGNS type")))?;
+            let (stored, _, _, _) = fixed(t).ok_or_else(|| {
+                h.bad(
+                    object,
+                    format!("section '{name}' has element type {t}, which is not a CGNS type"),
+                )
+            })?;
             if out_conn.len() != n * stored {
-                return Err(bad(format!("{} entries for {n} elements of {} nodes", out_conn.len(), stored)));
+                return Err(bad(format!(
+                    "{} entries for {n} elements of {} nodes",
+                    out_conn.len(),
+                    stored
+                )));
             }
             offsets.extend((0..=n).map(|k| k * stored));
         }

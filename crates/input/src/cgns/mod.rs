@@ -1,6 +1,6 @@
 //! CGNS/HDF5 reader: the unstructured zones of the first `CGNSBase_t` (coordinates, element
 //! sections of any type including `MIXED`, `NGON_n` and `NFACE_n`, boundary conditions) into
-//! one [`PolyMesh`](sightline_field::PolyMesh), and the cell-centred `FlowSolution_t` fields
+//! one [`PolyMesh`], and the cell-centred `FlowSolution_t` fields
 //! into frames.
 //!
 //! Invariants: cells are the volume elements of each zone in element-id order, zones in name
@@ -19,7 +19,7 @@
 //! the file stores them (m, kg/m³, kg/kg, 1/m), times in s.
 //!
 //! Memory: every array is checked against the file's size and [`Limits`] before it is read
-//! (see [`crate::hdf5`]) and charged to the run's budget; the mesh stays charged for the run.
+//! (the crate's HDF5 module) and charged to the run's budget; the mesh stays charged for the run.
 use crate::hdf5::{Attr, H5};
 use crate::listing::{FieldEntry, Listing, ZoneEntry};
 use crate::vtk::cells::{self, NamedPatch};
@@ -49,7 +49,10 @@ pub fn bc_class(t: &str) -> SurfaceClass {
 /// The label of a node (its `label` attribute).
 fn label(h: &H5, obj: &str) -> Option<String> {
     match h.attr(obj, "label").ok()? {
-        Some(Attr::Text(v)) => v.into_iter().next().map(|s| s.trim_end_matches('\0').trim().to_string()),
+        Some(Attr::Text(v)) => v
+            .into_iter()
+            .next()
+            .map(|s| s.trim_end_matches('\0').trim().to_string()),
         _ => None,
     }
 }
@@ -60,7 +63,11 @@ fn children(h: &H5, obj: &str, want: &str) -> Result<Vec<(String, String)>, Inpu
     Ok(groups
         .into_iter()
         .map(|n| {
-            let p = if obj == "/" { format!("/{n}") } else { format!("{obj}/{n}") };
+            let p = if obj == "/" {
+                format!("/{n}")
+            } else {
+                format!("{obj}/{n}")
+            };
             (n, p)
         })
         .filter(|(_, p)| label(h, p).as_deref() == Some(want))
@@ -69,7 +76,11 @@ fn children(h: &H5, obj: &str, want: &str) -> Result<Vec<(String, String)>, Inpu
 
 /// The text data (`C1`) of a node.
 fn text(h: &H5, obj: &str) -> Result<String, InputError> {
-    Ok(h.read_text(&format!("{obj}/ data"), 1 << 20)?.join("").trim_end_matches('\0').trim().to_string())
+    Ok(h.read_text(&format!("{obj}/ data"), 1 << 20)?
+        .join("")
+        .trim_end_matches('\0')
+        .trim()
+        .to_string())
 }
 
 /// The file's first bytes: HDF5, or a clear error (ADF, or not CGNS).
@@ -202,10 +213,16 @@ fn read_zones(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<Mesh, Inp
             }
             xyz.push(v);
         }
-        limits.grow(ledger, h.path(), Place::File, nv * (24 + 4 + if several { 40 } else { 0 }), "the zone's vertices")?;
+        limits.grow(
+            ledger,
+            h.path(),
+            Place::File,
+            nv * (24 + 4 + if several { 40 } else { 0 }),
+            "the zone's vertices",
+        )?;
         let mut ids = Vec::with_capacity(nv as usize);
-        for i in 0..nv as usize {
-            let p = [xyz[0][i], xyz[1][i], xyz[2][i]];
+        for ((&x, &y), &z) in xyz[0].iter().zip(&xyz[1]).zip(&xyz[2]) {
+            let p = [x, y, z];
             let id = if several {
                 let key = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits()];
                 *by_coord.entry(key).or_insert_with(|| {
@@ -235,7 +252,12 @@ fn read_zones(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<Mesh, Inp
                     None => "Vertex".into(),
                 };
                 let mut list = None;
-                for (key, range) in [("PointRange", true), ("ElementRange", true), ("PointList", false), ("ElementList", false)] {
+                for (key, range) in [
+                    ("PointRange", true),
+                    ("ElementRange", true),
+                    ("PointList", false),
+                    ("ElementList", false),
+                ] {
                     let obj = format!("{bp}/{key}/ data");
                     if h.is_dataset(&obj) {
                         let v = h.read_i64(&obj, limits.max_mesh_items, limits, ledger)?.0;
@@ -286,7 +308,9 @@ fn read_zones(h: &H5, limits: &Limits, ledger: &Reservation) -> Result<Mesh, Inp
         let pointers = match children(h, &zp, "ZoneIterativeData_t")?.first() {
             Some((_, p)) if h.is_dataset(&format!("{p}/FlowSolutionPointers/ data")) => {
                 let shape = h.shape(&format!("{p}/FlowSolutionPointers/ data"))?;
-                let raw = h.read_text(&format!("{p}/FlowSolutionPointers/ data"), 1 << 20)?.join("");
+                let raw = h
+                    .read_text(&format!("{p}/FlowSolutionPointers/ data"), 1 << 20)?
+                    .join("");
                 let width = shape.last().copied().unwrap_or(32).max(1) as usize;
                 Some(
                     raw.as_bytes()
@@ -326,9 +350,10 @@ fn key_is_element(h: &H5, bp: &str) -> bool {
 
 /// Finds element `id` among a zone's sections: (section, index within it).
 fn find(sections: &[Section], id: u64) -> Option<(usize, usize)> {
-    sections.iter().enumerate().find_map(|(s, sec)| {
-        (id >= sec.range.0 && id <= sec.range.1).then(|| (s, (id - sec.range.0) as usize))
-    })
+    sections
+        .iter()
+        .enumerate()
+        .find_map(|(s, sec)| (id >= sec.range.0 && id <= sec.range.1).then(|| (s, (id - sec.range.0) as usize)))
 }
 
 /// The zone-local node ids (0-based) of a face element, checked.
@@ -344,13 +369,20 @@ fn face_points(h: &H5, z: &Zone, s: usize, k: usize) -> Result<Vec<u32>, InputEr
             _ => {
                 return Err(h.bad(
                     &z.path,
-                    format!("element {} of section '{}' is not a face", sec.range.0 + k as u64, sec.name),
+                    format!(
+                        "element {} of section '{}' is not a face",
+                        sec.range.0 + k as u64,
+                        sec.name
+                    ),
                 ))
             }
         }
     };
     if corners < 3 || stored.len() < corners {
-        return Err(h.bad(&z.path, format!("face element {} has {} nodes", sec.range.0 + k as u64, stored.len())));
+        return Err(h.bad(
+            &z.path,
+            format!("face element {} has {} nodes", sec.range.0 + k as u64, stored.len()),
+        ));
     }
     stored[..corners]
         .iter()
@@ -436,12 +468,20 @@ fn cell_faces(h: &H5, m: &Mesh) -> Result<(Vec<Vec<Vec<u32>>>, Vec<NamedPatch>, 
         for (bname, btype, ids) in &z.bcs {
             let mut faces = Vec::with_capacity(ids.len());
             for &id in ids {
-                let (s, k) = find(&z.sections, id)
-                    .ok_or_else(|| h.bad(&z.path, format!("BC '{bname}' names element {id}, which no section holds")))?;
+                let (s, k) = find(&z.sections, id).ok_or_else(|| {
+                    h.bad(
+                        &z.path,
+                        format!("BC '{bname}' names element {id}, which no section holds"),
+                    )
+                })?;
                 faces.push(face_points(h, z, s, k)?);
                 claimed[s] = true;
             }
-            let name = if m.zones.len() > 1 { format!("{}/{bname}", z.name) } else { bname.clone() };
+            let name = if m.zones.len() > 1 {
+                format!("{}/{bname}", z.name)
+            } else {
+                bname.clone()
+            };
             named.push(NamedPatch {
                 name,
                 class: bc_class(btype),
@@ -463,7 +503,11 @@ fn cell_faces(h: &H5, m: &Mesh) -> Result<(Vec<Vec<Vec<u32>>>, Vec<NamedPatch>, 
                 .into_iter()
                 .map(|k| face_points(h, z, s, k))
                 .collect::<Result<Vec<_>, _>>()?;
-            let name = if m.zones.len() > 1 { format!("{}/{}", z.name, sec.name) } else { sec.name.clone() };
+            let name = if m.zones.len() > 1 {
+                format!("{}/{}", z.name, sec.name)
+            } else {
+                sec.name.clone()
+            };
             named.push(NamedPatch {
                 name,
                 class: SurfaceClass::Wall,
@@ -527,7 +571,10 @@ fn frames(h: &H5, m: &Mesh, warnings: &mut Vec<String>) -> Result<(Vec<Vec<Strin
                 None => {
                     return Err(h.bad(
                         &z.path,
-                        format!("zone '{}' has no cell-centred solution '{want}' (zone '{}' has)", z.name, first.name),
+                        format!(
+                            "zone '{}' has no cell-centred solution '{want}' (zone '{}' has)",
+                            z.name, first.name
+                        ),
                     ))
                 }
             }
@@ -535,7 +582,9 @@ fn frames(h: &H5, m: &Mesh, warnings: &mut Vec<String>) -> Result<(Vec<Vec<Strin
         out.push(per_zone);
     }
     let times = match &m.times {
-        Some(t) if t.len() == out.len() && t.windows(2).all(|w| w[1] > w[0]) && t.iter().all(|x| x.is_finite()) => t.clone(),
+        Some(t) if t.len() == out.len() && t.windows(2).all(|w| w[1] > w[0]) && t.iter().all(|x| x.is_finite()) => {
+            t.clone()
+        }
         Some(t) => {
             if out.len() > 1 {
                 warnings.push(format!(
@@ -579,7 +628,14 @@ struct CgnsSource {
     limits: Limits,
 }
 
-fn read_array(h: &H5, sol: &str, name: &str, cells: usize, limits: &Limits, ledger: &Reservation) -> Result<Vec<f64>, InputError> {
+fn read_array(
+    h: &H5,
+    sol: &str,
+    name: &str,
+    cells: usize,
+    limits: &Limits,
+    ledger: &Reservation,
+) -> Result<Vec<f64>, InputError> {
     let obj = format!("{sol}/{name}/ data");
     let (v, _) = h.read_f64(&obj, cells as u64, limits, ledger)?;
     if v.len() != cells {
@@ -603,7 +659,13 @@ impl FrameReader for CgnsSource {
         let total: usize = self.cells.iter().sum();
         let mut out = Vec::new();
         for name in &self.fields {
-            self.limits.grow(&ledger, &self.path, Place::File, 4 * total as u64, &format!("field {name}"))?;
+            self.limits.grow(
+                &ledger,
+                &self.path,
+                Place::File,
+                4 * total as u64,
+                &format!("field {name}"),
+            )?;
             let mut v = Vec::with_capacity(total);
             for (sol, &n) in sols.iter().zip(&self.cells) {
                 let a = read_array(&h, sol, name, n, &self.limits, &self.limits.budget.reservation())?;
@@ -612,7 +674,10 @@ impl FrameReader for CgnsSource {
                     if !y.is_finite() {
                         return Err(h.bad(
                             &format!("{sol}/{name}"),
-                            format!("cell {} has value {x}, which is not a finite single-precision number", i + 1),
+                            format!(
+                                "cell {} has value {x}, which is not a finite single-precision number",
+                                i + 1
+                            ),
                         ));
                     }
                     v.push(y);
@@ -634,13 +699,21 @@ fn read_h5(h: &H5, path: &Path, options: &FieldOptions, inspecting: bool) -> Res
     let n_cells: u64 = m.zones.iter().map(|z| z.cells as u64).sum();
     let what = format!("the mesh of {n_cells} cells");
     let kept = limits.reserve(path, Place::File, n_cells.saturating_mul(KEPT_PER_CELL), &what)?;
-    let scratch = limits.reserve(path, Place::File, n_cells.saturating_mul(SCRATCH_PER_CELL), &format!("building {what}"))?;
+    let scratch = limits.reserve(
+        path,
+        Place::File,
+        n_cells.saturating_mul(SCRATCH_PER_CELL),
+        &format!("building {what}"),
+    )?;
     let (faces, named, kinds) = cell_faces(h, &m)?;
-    let (mesh, unclaimed) = cells::build(m.points.clone(), faces, &named).map_err(|e| h.bad(&format!("/{}", m.base), e))?;
+    let (mesh, unclaimed) =
+        cells::build(m.points.clone(), faces, &named).map_err(|e| h.bad(&format!("/{}", m.base), e))?;
     let mut all_kinds = kinds.clone();
     if unclaimed > 0 {
         all_kinds.push("unnamed".into());
-        warnings.push(format!("{unclaimed} boundary faces are in no BC or face section; they form the wall patch 'boundary'"));
+        warnings.push(format!(
+            "{unclaimed} boundary faces are in no BC or face section; they form the wall patch 'boundary'"
+        ));
     }
     let mut mesh = with_kinds(mesh, &all_kinds).map_err(|source| InputError::Mesh {
         path: path.to_path_buf(),
@@ -703,7 +776,11 @@ fn read_h5(h: &H5, path: &Path, options: &FieldOptions, inspecting: bool) -> Res
                 "{}: no cell-centred solution array {} (arrays: {})",
                 path.display(),
                 want.fields.join(" and "),
-                if available.is_empty() { "none".into() } else { available.join(", ") }
+                if available.is_empty() {
+                    "none".into()
+                } else {
+                    available.join(", ")
+                }
             );
             if want.required && !inspecting {
                 return Err(InputError::Request {

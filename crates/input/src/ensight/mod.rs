@@ -6,8 +6,8 @@
 //! * The mesh is the geometry of the first step. Its 3-D elements (tetra4, pyramid5, penta6,
 //!   hexa8, nfaced; quadratic ones by their corners) and 3-D structured blocks (curvilinear,
 //!   rectilinear, uniform; blanked and ghost cells left out) become the cells of one
-//!   [`PolyMesh`], in file order: part by part, block by block. Nodes of all parts are merged
-//!   by their exact coordinates, so parts that share a face are joined (coincident but
+//!   [`PolyMesh`](sightline_field::PolyMesh), in file order: part by part, block by block.
+//!   Nodes of all parts are merged by their exact coordinates, so parts that share a face are joined (coincident but
 //!   distinct nodes, as on a zero-thickness baffle, are merged too). One case whose only part
 //!   is a rectilinear or uniform block without blanking becomes a [`RectGrid`] instead, with
 //!   node data kept at the nodes.
@@ -151,6 +151,26 @@ pub fn parse_geometry_bytes(path: &Path, bytes: &[u8], limits: &Limits) -> Resul
         v
     };
     Ok(geos.iter().flat_map(|g| g.parts.iter().map(PartSummary::of)).collect())
+}
+
+/// Parses a variable file from bytes against the geometry `geometry` (bytes of a geometry file,
+/// whose encoding the variable file shares), per node or per element, one component; returns
+/// the number of values read. Entry point for tests and fuzzing.
+pub fn parse_variable_bytes(
+    path: &Path,
+    geometry: &[u8],
+    variable: &[u8],
+    per_node: bool,
+    limits: &Limits,
+) -> Result<usize, InputError> {
+    let ledger = limits.budget.reservation();
+    let binary = stream::is_binary(path, geometry)?;
+    let mut cur = stream::Cursor::new(path, geometry, (0, 0), binary, limits, &ledger);
+    let g = geo::parse(&mut cur, binary, false)?;
+    let shapes = var::shapes(&g);
+    let mut cur = stream::Cursor::new(path, variable, (0, 0), binary, limits, &ledger);
+    let parts = var::parse(&mut cur, &shapes, per_node, 1)?;
+    Ok(parts.iter().flat_map(|p| p.pieces.iter()).map(|p| p.values.len()).sum())
 }
 
 /// One part as `inspect` lists it.
@@ -693,11 +713,14 @@ fn build_domain(
         });
     }
     let what = format!("the mesh of {n_cells} cells and {n_nodes} nodes");
+    // Kept: the cells' faces and geometry (as for VTK cells) and per node its point (24 bytes)
+    // and cell-to-node entries; scratch: the faces while matching, and per node the merge's hash
+    // entry (about 40 bytes) and the part-to-mesh index.
     let kept = limits.reserve(path, Place::File, n_cells * POLY_BYTES_PER_CELL + 56 * n_nodes, &what)?;
     let _scratch = limits.reserve(
         path,
         Place::File,
-        n_cells * POLY_SCRATCH_PER_CELL + 24 * n_nodes,
+        n_cells * POLY_SCRATCH_PER_CELL + 64 * n_nodes,
         &format!("building {what}"),
     )?;
     // Merge nodes by exact coordinates.

@@ -29,7 +29,7 @@
 //! * A vent is an opening when its surface is `OPEN` (or its surface index is unknown and its
 //!   colour index is negative, FDS's mark for OPEN/MIRROR), it is planar, and it lies on the
 //!   outer boundary (no mesh just beyond it). Each becomes an [`Opening`] with its own Surface of
-//!   class Opening. Other vents do not change the traversal and are not turned into surfaces.
+//!   class Opening, without a colour (FDS's OPEN colour is Smokeview's magenta marker). Other vents do not change the traversal and are not turned into surfaces.
 use super::smv::{Smv, SmvMesh, SmvObst, SmvVent};
 use crate::error::{InputError, Limits, Place};
 use sightline_field::{MultiMesh, Opening, RectGrid, Surface, SurfaceClass, Vent, GAS};
@@ -566,14 +566,13 @@ fn openings(
                 continue;
             }
             let s = surfaces.len() as u32;
-            let colour = usize::try_from(v.surface)
-                .ok()
-                .and_then(|k| smv.surfaces.get(k))
-                .and_then(|s| s.rgb);
+            // No colour of its own: FDS's OPEN surface is Smokeview's magenta marker, not what
+            // is seen through the opening; the clear scene's opening colour (a pale sky) applies
+            // unless the scene colours the vent by name.
             surfaces.push(Surface {
                 name: format!("VENT {}.{} (OPEN)", mi + 1, vi + 1),
                 class: SurfaceClass::Opening,
-                colour,
+                colour: None,
             });
             openings.push(Opening {
                 min: lo,

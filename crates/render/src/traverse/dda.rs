@@ -68,6 +68,8 @@ pub fn trace(mm: &MultiMesh, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, T
     // Mesh changes at one distance without progress (guards against ping-pong on round-off).
     let mut idle_switches = 0usize;
     let mut last_switch_t = f64::NAN;
+    // The axes by which the ray left the current mesh at its last step.
+    let mut exits: [bool; 3];
     loop {
         let grid = &mm.meshes()[mesh];
         let offset = mm.cell_offset(mesh);
@@ -123,6 +125,9 @@ pub fn trace(mm: &MultiMesh, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, T
             }
             t = t.max(t_exit);
             let mut left_mesh = false;
+            // On a tie (the exit point lies on several faces, e.g. a wall at a cell row), the
+            // face the ray leaves the mesh by gives the normal, not an inner face it also crosses.
+            exits = [false; 3];
             for a in 0..3 {
                 if t_next[a] == t_exit {
                     normal = [0.0; 3];
@@ -130,6 +135,7 @@ pub fn trace(mm: &MultiMesh, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, T
                     let ni = idx[a] as isize + step[a];
                     if ni < 0 || ni >= cells[a] as isize {
                         left_mesh = true;
+                        exits[a] = true;
                     } else {
                         idx[a] = ni as usize;
                         cell = (cell as isize + step[a] * stride[a]) as usize;
@@ -158,6 +164,30 @@ pub fn trace(mm: &MultiMesh, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, T
             continue;
         }
         let exit = ray.at(t);
+        // On a tie (the exit point lies on several faces: a wall at a cell row or at a mesh
+        // boundary), the normal is the face with no mesh beyond it, not an inner face the ray
+        // crosses at the same distance.
+        let beyond = 4.0 * GEOMETRY_TOL * (1.0 + t) + 1e-9;
+        // Just across face `a` (and a little back along the other axes, so that round-off of
+        // the exit point does not put it outside already): no mesh there means the outer face.
+        let open_beyond = |a: usize| {
+            let mut q = exit;
+            for (b, qb) in q.iter_mut().enumerate() {
+                let s = ray.dir[b].signum();
+                *qb += if b == a { beyond * s } else { -beyond * s };
+            }
+            ray.dir[a] != 0.0 && mm.mesh_at(q).is_none()
+        };
+        // The axes the ray left by first, then any other (a face reached within the tolerance
+        // just after the mesh was left by an inner one).
+        let outer = (0..3)
+            .rev()
+            .find(|&a| exits[a] && open_beyond(a))
+            .or_else(|| (0..3).rev().find(|&a| !exits[a] && open_beyond(a)));
+        if let Some(a) = outer {
+            normal = [0.0; 3];
+            normal[a] = -ray.dir[a].signum();
+        }
         let (surface, class) = match mm.opening_at(exit, GEOMETRY_TOL * (1.0 + t)) {
             Some(o) => (o.surface, SurfaceClass::Opening),
             None => (mm.boundary_surface(), SurfaceClass::Wall),
