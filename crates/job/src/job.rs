@@ -17,7 +17,7 @@ use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
 use crate::sink::{CameraStart, Contour, Losses, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
-use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, MAX_MAP_POINTS};
+use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, LOSS_BLOCKED, LOSS_NO_DATA, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
 use sightline_analysis::{BeamView, ImageStats, LineOfSight, LossClock, TargetResult};
 use sightline_field::{Domain, Location, SmokeFrame};
@@ -797,10 +797,18 @@ impl LossClocks {
     /// The times of loss, with camera `camera`'s targets.
     pub fn finish(&self, camera: usize) -> Losses {
         Losses {
+            // A target no pixel sees has no time of loss (NaN), not a marker.
             targets: self
                 .targets
                 .get(camera)
-                .map(|t| t.iter().map(|c| f64::from(c.finish()[0])).collect())
+                .map(|t| {
+                    t.iter()
+                        .map(|c| match c.finish()[0] {
+                            t if t == LOSS_NO_DATA || t == LOSS_BLOCKED => f64::NAN,
+                            t => f64::from(t),
+                        })
+                        .collect()
+                })
                 .unwrap_or_default(),
             maps: self.maps.iter().map(LossClock::finish).collect(),
             routes: self.routes.iter().map(LossClock::earliest).collect(),

@@ -325,6 +325,29 @@ impl RunReport {
         self.lambda_min_after_a_b = marks.as_ref().and_then(|(_, b)| b.as_ref().map(Into::into));
     }
 
+    /// Sets the times of loss of the targets, maps and routes from `losses` (over every frame:
+    /// a merged run sets them from all of its shards' frames).
+    pub fn set_losses(&mut self, losses: &Losses) {
+        let time = |t: f64| t.is_finite().then_some(t);
+        for (i, t) in self.targets.iter_mut().enumerate() {
+            t.time_of_loss_s = losses.targets.get(i).copied().and_then(time);
+        }
+        for (i, m) in self.maps.iter_mut().enumerate() {
+            let loss = losses.maps.get(i).map(Vec::as_slice).unwrap_or(&[]);
+            let lost: Vec<f64> = loss
+                .iter()
+                .filter(|t| t.is_finite() && **t != LOSS_NO_DATA && **t != LOSS_BLOCKED)
+                .map(|&t| f64::from(t))
+                .collect();
+            m.points_with_data = loss.iter().filter(|&&t| t != LOSS_NO_DATA).count();
+            m.points_lost = lost.len();
+            m.earliest_time_of_loss_s = lost.iter().copied().reduce(f64::min);
+        }
+        for (i, r) in self.routes.iter_mut().enumerate() {
+            r.time_of_loss_s = losses.routes.get(i).copied().and_then(time);
+        }
+    }
+
     /// Adds the targets, maps, routes and beams of the plan (first geometry state) with their
     /// times of loss.
     pub fn add_observers(
@@ -402,28 +425,5 @@ impl RunReport {
                 blocked: line.blocked,
             })
             .collect();
-    }
-
-    /// Sets the times of loss of the targets, maps and routes from `losses` (over every frame:
-    /// a merged run sets them from all of its shards' frames).
-    pub fn set_losses(&mut self, losses: &Losses) {
-        let time = |t: f64| t.is_finite().then_some(t);
-        for (i, t) in self.targets.iter_mut().enumerate() {
-            t.time_of_loss_s = losses.targets.get(i).copied().and_then(time);
-        }
-        for (i, m) in self.maps.iter_mut().enumerate() {
-            let loss = losses.maps.get(i).map(Vec::as_slice).unwrap_or(&[]);
-            let lost: Vec<f64> = loss
-                .iter()
-                .filter(|t| t.is_finite() && **t != LOSS_NO_DATA && **t != LOSS_BLOCKED)
-                .map(|&t| f64::from(t))
-                .collect();
-            m.points_with_data = loss.iter().filter(|&&t| t != LOSS_NO_DATA).count();
-            m.points_lost = lost.len();
-            m.earliest_time_of_loss_s = lost.iter().copied().reduce(f64::min);
-        }
-        for (i, r) in self.routes.iter_mut().enumerate() {
-            r.time_of_loss_s = losses.routes.get(i).copied().and_then(time);
-        }
     }
 }

@@ -423,7 +423,7 @@ impl FolderSink {
         layout: &MapLayout,
         title: String,
         colours: &'c [[f32; 3]],
-        legend: Vec<([f32; 3], String)>,
+        legend: Vec<mapfig::LegendEntry>,
     ) -> mapfig::MapFigure<'c> {
         let markers = self
             .plan
@@ -632,7 +632,7 @@ impl FolderSink {
 
     /// Closes the stacks, writes `run.json`, syncs and swaps the staged run into the output
     /// folder, then copies the figures to the gallery.
-    fn publish(&mut self, end: &RunEnd) -> Result<(), SinkError> {
+    fn publish(&mut self, end: &RunEnd, inputs: Vec<crate::manifest::FileEntry>) -> Result<(), SinkError> {
         for (_, stack) in std::mem::take(&mut self.stacks) {
             stack.finish()?;
         }
@@ -641,7 +641,7 @@ impl FolderSink {
             .take()
             .ok_or_else(|| folder_err(&self.final_dir, "the run was not begun"))?;
         let warnings = end.warnings();
-        let mut manifest = Manifest::new(&self.plan, &self.inputs, end.reports, &warnings, staging.path())?;
+        let mut manifest = Manifest::new(&self.plan, inputs, end.reports, &warnings, staging.path())?;
         manifest.merged_from = self.merged_from.clone();
         let json = serde_json::to_value(&manifest).map_err(|e| folder_err(&staging.path().join("run.json"), e))?;
         table::write_json(staging.path().join("run.json"), &json)?;
@@ -748,27 +748,34 @@ impl FolderSink {
     }
 
     /// Camera `c`'s `report.html` (after every figure it may link) and `summary.json`.
-    fn camera_pages(&self, c: usize, end: &RunEnd, warnings: &[String]) -> ReportResult<()> {
+    fn camera_pages(
+        &self,
+        c: usize,
+        end: &RunEnd,
+        warnings: &[String],
+        inputs: &[crate::manifest::FileEntry],
+    ) -> ReportResult<()> {
         let cam = &self.cams[c];
         let report = &end.reports[c];
         let p = &cam.prefix;
         // The camera-free rows go with the page at the top of the folder.
-        let (maps, map_rows): (&[MapLayout], &[Vec<String>]) = if p.is_empty() {
-            (&self.maps, &self.map_rows)
+        let (maps, map_rows, beams): (&[MapLayout], &[Vec<String>], &[Vec<String>]) = if p.is_empty() {
+            (&self.maps, &self.map_rows, &self.beam_rows)
         } else {
-            (&[], &[])
+            (&[], &[], &[])
         };
         crate::html::write_report_html(
             self.out(&format!("{p}report.html")),
             &crate::html::HtmlReport {
                 plan: &self.plan,
-                inputs: &self.inputs,
+                inputs,
                 report,
                 warnings,
                 frames: &cam.rows,
                 targets: &cam.target_rows,
                 maps,
                 map_rows,
+                beams,
                 dir: &self.out(p),
             },
         )?;
@@ -830,10 +837,12 @@ impl Sink for FolderSink {
         );
         cameras?;
         contours?;
+        let inputs = crate::manifest::input_entries(&self.plan, &self.inputs)
+            .map_err(|e| folder_err(&self.plan.data.path, format!("hashing the input files: {e}")))?;
         for c in 0..self.cams.len() {
-            self.camera_pages(c, end, &warnings)?;
+            self.camera_pages(c, end, &warnings, &inputs)?;
         }
-        self.publish(end)
+        self.publish(end, inputs)
     }
 }
 
@@ -861,9 +870,9 @@ fn map_colours(layout: &MapLayout, m: &MapFrame) -> Vec<[f32; 3]> {
         .collect()
 }
 
-fn map_legend(layout: &MapLayout) -> Vec<([f32; 3], String)> {
+fn map_legend(layout: &MapLayout) -> Vec<mapfig::LegendEntry> {
     vec![
-        (MAP_SEEN, "sees a target (τ ≤ C·cos θ)".into()),
+        (MAP_SEEN, "sees a target (τ < C·cos angle)".into()),
         (
             [0.55, 0.85, 0.35],
             format!("seen, τ near C = {}", layout.visibility_factor),
@@ -876,7 +885,7 @@ fn map_legend(layout: &MapLayout) -> Vec<([f32; 3], String)> {
 
 /// A time-of-loss map's colours and legend: dark red lost at the first frame, through orange
 /// to pale yellow lost at the last; green never lost; grey blocked; white no data.
-fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<([f32; 3], String)>) {
+fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<mapfig::LegendEntry>) {
     let (lo, hi) = times
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
@@ -894,7 +903,7 @@ fn loss_colours(loss: &[f32], times: &[f64]) -> (Vec<[f32; 3]>, Vec<([f32; 3], S
             v => ramp(f64::from(v)),
         })
         .collect();
-    let mut legend: Vec<([f32; 3], String)> = (0..5)
+    let mut legend: Vec<mapfig::LegendEntry> = (0..5)
         .map(|k| {
             let t = lo + span * f64::from(k) / 4.0;
             (ramp(t), format!("lost from {} s", round_time(t)))

@@ -96,18 +96,38 @@ pub(crate) fn relative(path: &Path, base: &Path) -> String {
     out.to_string_lossy().replace('\\', "/")
 }
 
+/// The input files of a run with their sizes and SHA-256, paths relative to the scene file's
+/// folder (read once per run; `run.json` and `report.html` both list them).
+pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<FileEntry>> {
+    let base = plan
+        .origin
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    inputs
+        .par_iter()
+        .map(|p| {
+            let (bytes, sha) = sha256_file(p)?;
+            Ok(FileEntry {
+                path: relative(p, &base),
+                bytes,
+                sha256: Some(sha),
+            })
+        })
+        .collect()
+}
+
 impl<'a> Manifest<'a> {
-    /// The manifest of the run staged in `dir`, whose cameras' reports are `reports` (in plan
-    /// order).
+    /// The manifest of the run staged in `dir`, whose inputs are `inputs` ([`input_entries`]) and
+    /// cameras' reports `reports` (in plan order).
     pub fn new(
         plan: &Plan,
-        inputs: &[PathBuf],
+        inputs: Vec<FileEntry>,
         reports: &'a [RunReport],
         warnings: &'a [String],
         dir: &Path,
     ) -> std::io::Result<Manifest<'a>> {
         let scene = scene_entry(plan)?;
-        let inputs = input_entries(plan, inputs)?;
         let names = list_files(dir)?;
         let files = names
             .par_iter()
@@ -167,26 +187,6 @@ pub fn scene_entry(plan: &Plan) -> std::io::Result<Option<FileEntry>> {
         }
         _ => Ok(None),
     }
-}
-
-/// The input files' entries: path relative to the scene file's folder, size, SHA-256.
-pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<FileEntry>> {
-    let base = plan
-        .origin
-        .as_ref()
-        .and_then(|p| p.parent().map(Path::to_path_buf))
-        .unwrap_or_else(|| PathBuf::from("."));
-    inputs
-        .par_iter()
-        .map(|p| {
-            let (bytes, sha) = sha256_file(p)?;
-            Ok(FileEntry {
-                path: relative(p, &base),
-                bytes,
-                sha256: Some(sha),
-            })
-        })
-        .collect()
 }
 
 /// Every file under `dir` but its `run.json` and staging marker, by path relative to `dir`
