@@ -118,7 +118,7 @@ pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<Fil
 }
 
 impl<'a> Manifest<'a> {
-    /// The manifest of the run staged in `dir`, whose inputs are `inputs` ([`input_entries`]) and
+    /// The manifest of the run staged in `dir`, whose inputs are `inputs` (see `input_entries`) and
     /// cameras' reports `reports` (in plan order).
     pub fn new(
         plan: &Plan,
