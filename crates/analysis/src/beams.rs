@@ -57,7 +57,7 @@ pub struct BeamLine {
 }
 
 /// A beam at one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BeamResult {
     /// |to − from| (m).
     pub length_m: f64,

@@ -28,7 +28,7 @@ const TARGET_TOL: f64 = 0.05;
 pub const MAX_MAP_POINTS: usize = 4_000_000;
 
 /// A floor map as asked for.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapSpec {
     /// Name (file names use its [`slug`]).
     pub name: String,
@@ -101,7 +101,7 @@ pub enum MapError {
 }
 
 /// The placed grid of a map: where its points are.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapGrid {
     /// Columns (x).
     pub nx: usize,
@@ -158,7 +158,7 @@ pub struct RouteView {
 }
 
 /// Observer points at one frame (a map's or a route's).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapFrame {
     /// τ per point to the target it sees best (smallest τ/limit): NaN where no one can stand,
     /// +∞ where surfaces block every target.

@@ -14,7 +14,7 @@
 //! the same as τ ≤ C·cos θ. From behind (cos θ ≤ 0) a facing sign is never seen.
 
 /// A target at one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TargetResult {
     /// Pixels that see the target.
     pub pixels: usize,

@@ -117,7 +117,7 @@ fn render(r: &HtmlReport) -> std::io::Result<String> {
     let _ = writeln!(
         h,
         "<footer>Written by sightline {} with the run's files beside it; <code>run.json</code> lists every file with its SHA-256.</footer>",
-        esc(r.report.sightline_version)
+        esc(&r.report.sightline_version)
     );
     let _ = writeln!(h, "<script>{}</script>", script(r));
     h.push_str("</body>\n</html>\n");
@@ -132,7 +132,7 @@ fn what_was_run(h: &mut String, r: &HtmlReport) -> std::io::Result<()> {
     let rep = r.report;
     let plan = r.plan;
     let _ = writeln!(h, "<section id=\"run\">\n<h2>What was run</h2>\n<table class=\"kv\">");
-    row(h, "sightline version", &esc(rep.sightline_version));
+    row(h, "sightline version", &esc(&rep.sightline_version));
     // The scene file by name only: its text names the output folder, so its SHA-256 (in
     // `run.json`) differs between runs whose results are equal, and this page does not.
     match &plan.origin {
