@@ -227,7 +227,9 @@ mod tests {
         assert_eq!(p.iter().map(|p| p.index).collect::<Vec<_>>(), vec![1, 2, 5]);
         assert_eq!(p[0].time_s, 5.0);
         // Issue 11: a time beyond the data is an error naming the range, not the last frame.
-        let e = select_frames_for(&plan(times(&[100.0], false)), &TIMES).unwrap_err().to_string();
+        let e = select_frames_for(&plan(times(&[100.0], false)), &TIMES)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("100 s") && e.contains("0 s to 25 s"), "{e}");
         let p = select_frames_for(&plan(times(&[7.5, 10.0], true)), &TIMES).unwrap();
         assert_eq!((p[0].index, p[0].blend), (1, Some((2, 0.5))));
