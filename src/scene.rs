@@ -334,13 +334,11 @@ pub fn plan_from_str(text: &str, path: &Path) -> Result<Plan, SceneError> {
         message,
     };
     let cameras = cameras(&file.camera).map_err(|(k, m)| bad(&k, m))?;
-    let Some(first) = cameras.first() else {
-        return Err(bad(
-            "camera",
-            "the scene needs a [camera] (or [[camera]] sections, each with a name)".into(),
-        ));
+    // A scene of maps, routes or beams alone needs no camera (`Plan::check` says what is needed).
+    let mut plan = match cameras.first() {
+        Some(first) => Plan::new(resolve(&file.data.path), first.camera),
+        None => Plan::camera_free(resolve(&file.data.path)),
     };
-    let mut plan = Plan::new(resolve(&file.data.path), first.camera);
     plan.cameras = cameras;
     plan.origin = Some(path.to_path_buf());
     plan.data = data(&file.data, &file.optics, plan.data.path.clone()).map_err(|(k, m)| bad(&k, m))?;

@@ -449,3 +449,126 @@ fn times_outside_the_data_nan_figure_times_and_optics_units_are_caught() {
         "{w}"
     );
 }
+
+/// A scene of maps, routes and beams needs no camera: no camera outputs, no warning about
+/// pixels, and the same map as with a camera.
+#[test]
+fn a_scene_without_a_camera_renders_its_maps_routes_and_beams() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = r#"
+[[sign]]
+name = "exit"
+centre = [19.9, 3.0, 1.5]
+width_m = 0.4
+height_m = 0.2
+width_direction = [0.0, 1.0, 0.0]
+[[map]]
+name = "exit"
+target = "exit"
+z_m = 1.5
+spacing_m = 1.0
+[[route]]
+name = "corridor"
+waypoints = [[2.0, 3.0], [18.0, 3.0]]
+targets = ["exit"]
+z_m = 1.5
+[[beam]]
+name = "along"
+from = [1.0, 2.0, 1.5]
+to = [19.0, 2.0, 1.5]
+"#;
+    let d = dir.path().display();
+    let no_camera =
+        format!("[data]\npath = \"{d}/none.smv\"\n[output]\ndir = \"{d}/free\"\nanimation = \"none\"\n{body}");
+    let with_camera = format!("{}{body}", header(dir.path()));
+    let p = plan(&no_camera, dir.path());
+    assert!(p.cameras.is_empty());
+    let job = Job::new(p.clone(), partition_box(|_| 0.3, vec![0.0]), None).unwrap();
+    assert!(!job.warnings().join("\n").contains("pixel"), "{:?}", job.warnings());
+    render_case(&p, partition_box(|_| 0.3, vec![0.0]), true).unwrap();
+    render_case(&plan(&with_camera, dir.path()), partition_box(|_| 0.3, vec![0.0]), true).unwrap();
+    let (free, out) = (dir.path().join("free"), dir.path().join("out"));
+    for f in [
+        "map_exit.npy",
+        "map_exit_time_of_loss.npy",
+        "routes.csv",
+        "beams.csv",
+        "maps.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(free.join(f)).unwrap(),
+            std::fs::read(out.join(f)).unwrap(),
+            "{f} is the same with and without a camera"
+        );
+    }
+    for f in ["optical_depth.npy", "clear.png", "frames.csv", "ray_table.bin"] {
+        assert!(!free.join(f).exists(), "{f} written without a camera");
+    }
+    // Without anything to compute the scene is refused, naming what it needs.
+    let e = sightline::scene::plan_from_str(
+        &format!("[data]\npath = \"{d}/none.smv\"\n"),
+        &dir.path().join("scene.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("[camera]") && e.contains("[[map]]"), "{e}");
+}
+
+/// fdsvismap's own case from its 2-D extinction planes alone (no SMOKE3D, no
+/// missing_mesh_as_clear, no camera): a map of a facing sign at the plane's height renders;
+/// with a camera the same scene is refused with the FDS lines that would give 3-D data.
+#[test]
+fn the_fdsvismap_case_maps_from_its_2d_planes_without_a_camera() {
+    let Some(smv) = sightline_testkit::shared_data("fds_real/fdsvismap_room_fire/model.smv") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        r#"[data]
+path = "{smv}"
+source = "slice2d"
+quantity = "SOOT EXTINCTION COEFFICIENT"
+[frames]
+times_s = [60, 120, 180]
+[output]
+dir = "{d}/out"
+animation = "none"
+[[sign]]
+name = "exit"
+centre = [9.8, 4.0, 2.05]
+width_m = 0.1
+height_m = 0.04
+width_direction = [0.0, 1.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+max_distance_m = 30.0
+visibility_factor = 3.0
+[[map]]
+name = "exit"
+target = "exit"
+z_m = 2.05
+spacing_m = 0.1
+"#,
+        smv = smv.display(),
+        d = dir.path().display()
+    );
+    let p = plan(&text, dir.path());
+    let s = sightline::render(&p, true).unwrap();
+    assert_eq!(s.frames, 3);
+    let loss = common::npy_f32(&dir.path().join("out/map_exit_time_of_loss.npy"));
+    assert_eq!(loss.len(), 200 * 100);
+    let tau = common::npy_f32(&dir.path().join("out/map_exit.npy"));
+    assert!(
+        tau.iter().any(|v| v.is_finite() && *v > 0.0),
+        "smoke along some lines of sight"
+    );
+    // The same scene with a camera: a camera view needs 3-D data.
+    let with_camera = text.replace(
+        "[frames]",
+        "[camera]\neye = [1.0, 4.0, 2.05]\ndirection = [1.0, 0.0, 0.0]\nresolution = [8, 6]\n[frames]",
+    );
+    let e = match sightline::render(&plan(&with_camera, dir.path()), true) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a camera view from a 2-D slice was rendered"),
+    };
+    assert!(e.contains("3-D") && e.contains("&SLCF"), "{e}");
+}

@@ -189,8 +189,9 @@ pub fn own_domain(plan: &crate::plan::Plan, reader: &dyn FrameReader) -> Result<
             ));
         }
     }
-    if let Some(why) = reader.no_camera_view() {
-        return Err(plan.bad("camera", why));
+    match reader.no_camera_view() {
+        Some(why) if !plan.cameras.is_empty() => return Err(plan.bad("camera", why)),
+        _ => {}
     }
     Ok(Some(own.clone()))
 }

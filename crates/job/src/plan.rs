@@ -26,7 +26,8 @@ pub struct Plan {
     pub optics: Optics,
     /// The observers, in output order: one unnamed camera (the scene's single `[camera]`, whose
     /// outputs lie at the top of a run folder), or named ones (`[[camera]]`, outputs in
-    /// `cameras/<name>/`). May be empty when the plan has camera-free outputs (maps).
+    /// `cameras/<name>/`). May be empty when the plan has camera-free outputs (maps, routes,
+    /// beams).
     pub cameras: Vec<NamedCamera>,
     /// How rays are cast.
     pub method: Method,
@@ -369,6 +370,13 @@ impl Plan {
     /// A plan for the case at `data_path` seen by `camera`, everything else at its default:
     /// FDS's default optics (α_m = 8.7 m²/g), exact traversal, every frame, no targets or maps.
     pub fn new(data_path: impl Into<PathBuf>, camera: Camera) -> Plan {
+        let mut plan = Plan::camera_free(data_path);
+        plan.cameras.push(NamedCamera { name: None, camera });
+        plan
+    }
+
+    /// [`Plan::new`] without a camera: for maps, routes and beams alone.
+    pub fn camera_free(data_path: impl Into<PathBuf>) -> Plan {
         Plan {
             origin: None,
             data: DataSpec {
@@ -380,7 +388,7 @@ impl Plan {
                 field_names: FieldNames::default(),
             },
             optics: Preset::FdsDefault.optics(),
-            cameras: vec![NamedCamera { name: None, camera }],
+            cameras: Vec::new(),
             method: Method::Exact,
             frames: FrameSpec::all(),
             targets: Vec::new(),
@@ -428,10 +436,10 @@ impl Plan {
     }
 
     fn check_cameras(&self) -> Result<(), JobError> {
-        if self.cameras.is_empty() && self.maps.is_empty() {
+        if self.cameras.is_empty() && self.maps.is_empty() && self.routes.is_empty() && self.beams.is_empty() {
             return Err(self.bad(
                 "camera",
-                "the scene needs a [camera] (or [[camera]] sections) or a [[map]]",
+                "the scene needs a [camera] (or [[camera]] sections), or a [[map]], [[route]] or [[beam]]",
             ));
         }
         for (i, c) in self.cameras.iter().enumerate() {
