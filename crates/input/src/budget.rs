@@ -326,6 +326,33 @@ pub fn human_bytes(b: u64) -> String {
     format!("{b} bytes")
 }
 
+/// A whole file's bytes (`len` of them, from its metadata), charged to the budget of `limits`
+/// first (the charge lasts as long as the returned reservation); a file larger than 64 bytes per
+/// value or mesh item the limits allow is refused before it is read.
+pub(crate) fn read_file_charged(
+    path: &std::path::Path,
+    len: u64,
+    limits: &crate::Limits,
+) -> Result<(Vec<u8>, Reservation), crate::InputError> {
+    use crate::{InputError, Place};
+    let cap = limits
+        .max_values
+        .max(limits.max_mesh_items)
+        .saturating_mul(64)
+        .saturating_add(1 << 20);
+    if len > cap {
+        return Err(InputError::Limit {
+            path: path.into(),
+            place: Place::File,
+            message: format!("the file has {len} bytes"),
+            limit: cap,
+        });
+    }
+    let charge = limits.reserve(path, Place::File, len, &format!("reading the file ({len} bytes)"))?;
+    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
+    Ok((bytes, charge))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -392,31 +419,4 @@ mod tests {
         assert_eq!(human_bytes(512), "512 bytes");
         assert_eq!(human_bytes(3 << 29), "1.5 GiB (1610612736 bytes)");
     }
-}
-
-/// A whole file's bytes (`len` of them, from its metadata), charged to the budget of `limits`
-/// first (the charge lasts as long as the returned reservation); a file larger than 64 bytes per
-/// value or mesh item the limits allow is refused before it is read.
-pub(crate) fn read_file_charged(
-    path: &std::path::Path,
-    len: u64,
-    limits: &crate::Limits,
-) -> Result<(Vec<u8>, Reservation), crate::InputError> {
-    use crate::{InputError, Place};
-    let cap = limits
-        .max_values
-        .max(limits.max_mesh_items)
-        .saturating_mul(64)
-        .saturating_add(1 << 20);
-    if len > cap {
-        return Err(InputError::Limit {
-            path: path.into(),
-            place: Place::File,
-            message: format!("the file has {len} bytes"),
-            limit: cap,
-        });
-    }
-    let charge = limits.reserve(path, Place::File, len, &format!("reading the file ({len} bytes)"))?;
-    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, e))?;
-    Ok((bytes, charge))
 }

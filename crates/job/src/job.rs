@@ -893,7 +893,7 @@ fn optics_notes(plan: &Plan, info: &SourceInfo) -> Vec<String> {
             am / 1000.0
         )
     } else {
-        format!("a value in m²/mg or a typo? measured values for soot are 7–10 m²/g (FDS: 8.7)")
+        "a value in m²/mg or a typo? measured values for soot are 7–10 m²/g (FDS: 8.7)".to_string()
     };
     vec![format!(
         "optics.mass_extinction_m2_per_g = {am} is outside 1–30 m²/g ({hint})"
