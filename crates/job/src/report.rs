@@ -349,7 +349,7 @@ impl RunReport {
     }
 
     /// Adds the targets, maps, routes and beams of the plan (first geometry state) with their
-    /// times of loss.
+    /// times of loss ([`RunReport::set_losses`]).
     pub fn add_observers(
         &mut self,
         plan: &Plan,
@@ -358,59 +358,46 @@ impl RunReport {
         beams: &BeamView,
         losses: &Losses,
     ) {
-        let time = |t: f64| t.is_finite().then_some(t);
         self.targets = plan
             .targets
             .iter()
-            .enumerate()
-            .map(|(i, t)| TargetReport {
+            .map(|t| TargetReport {
                 name: t.rect.name.clone(),
                 visibility_factor: t.visibility_factor,
                 normal: t.facing.normal,
                 max_distance_m: t.facing.max_distance_m,
-                time_of_loss_s: losses.targets.get(i).copied().and_then(time),
+                time_of_loss_s: None,
             })
             .collect();
         self.maps = plan
             .maps
             .iter()
             .zip(maps)
-            .enumerate()
-            .map(|(i, (spec, view))| {
-                let loss = losses.maps.get(i).map(Vec::as_slice).unwrap_or(&[]);
-                let with_data = loss.iter().filter(|&&t| t != LOSS_NO_DATA).count();
-                let lost: Vec<f64> = loss
-                    .iter()
-                    .filter(|t| t.is_finite() && **t != LOSS_NO_DATA && **t != LOSS_BLOCKED)
-                    .map(|&t| f64::from(t))
-                    .collect();
-                MapReport {
-                    name: spec.name.clone(),
-                    slug: slug(&spec.name),
-                    targets: spec.targets.clone(),
-                    z_m: spec.z_m,
-                    spacing_m: view.grid.spacing_m,
-                    min_xy: view.grid.min_xy,
-                    max_xy: view.grid.max_xy,
-                    shape: [view.grid.nx, view.grid.ny],
-                    points_with_data: with_data,
-                    points_lost: lost.len(),
-                    earliest_time_of_loss_s: lost.iter().copied().reduce(f64::min),
-                }
+            .map(|(spec, view)| MapReport {
+                name: spec.name.clone(),
+                slug: slug(&spec.name),
+                targets: spec.targets.clone(),
+                z_m: spec.z_m,
+                spacing_m: view.grid.spacing_m,
+                min_xy: view.grid.min_xy,
+                max_xy: view.grid.max_xy,
+                shape: [view.grid.nx, view.grid.ny],
+                points_with_data: 0,
+                points_lost: 0,
+                earliest_time_of_loss_s: None,
             })
             .collect();
         self.routes = plan
             .routes
             .iter()
             .zip(routes)
-            .enumerate()
-            .map(|(i, (spec, view))| RouteReport {
+            .map(|(spec, view)| RouteReport {
                 name: spec.name.clone(),
                 targets: spec.targets.clone(),
                 length_m: view.length_m,
                 points: view.observers.points,
                 z_m: spec.z_m,
-                time_of_loss_s: losses.routes.get(i).copied().and_then(time),
+                time_of_loss_s: None,
             })
             .collect();
         self.beams = plan
@@ -425,5 +412,6 @@ impl RunReport {
                 blocked: line.blocked,
             })
             .collect();
+        self.set_losses(losses);
     }
 }
