@@ -117,6 +117,31 @@ pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<Fil
         .collect()
 }
 
+/// Entries (size, SHA-256; ray tables by size only, they carry their own checksum) of the
+/// files `names` under `dir`, hashed in parallel.
+pub(crate) fn file_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<FileEntry>> {
+    names
+        .par_iter()
+        .map(|n| {
+            let path = dir.join(n);
+            if n == "ray_table.bin" || n.ends_with("/ray_table.bin") {
+                let bytes = std::fs::metadata(&path)?.len();
+                return Ok(FileEntry {
+                    path: n.clone(),
+                    bytes,
+                    sha256: None,
+                });
+            }
+            let (bytes, sha) = sha256_file(&path)?;
+            Ok(FileEntry {
+                path: n.clone(),
+                bytes,
+                sha256: Some(sha),
+            })
+        })
+        .collect()
+}
+
 impl<'a> Manifest<'a> {
     /// The manifest of the run staged in `dir`, whose inputs are `inputs` (see `input_entries`) and
     /// cameras' reports `reports` (in plan order).
@@ -128,27 +153,7 @@ impl<'a> Manifest<'a> {
         dir: &Path,
     ) -> std::io::Result<Manifest<'a>> {
         let scene = scene_entry(plan)?;
-        let names = list_files(dir)?;
-        let files = names
-            .par_iter()
-            .map(|n| {
-                let path = dir.join(n);
-                if n == "ray_table.bin" || n.ends_with("/ray_table.bin") {
-                    let bytes = std::fs::metadata(&path)?.len();
-                    return Ok(FileEntry {
-                        path: n.clone(),
-                        bytes,
-                        sha256: None,
-                    });
-                }
-                let (bytes, sha) = sha256_file(&path)?;
-                Ok(FileEntry {
-                    path: n.clone(),
-                    bytes,
-                    sha256: Some(sha),
-                })
-            })
-            .collect::<std::io::Result<Vec<_>>>()?;
+        let files = file_entries(dir, &list_files(dir)?)?;
         let settings = match plan.cameras.as_slice() {
             [only] if only.name.is_none() && reports.len() == 1 => Settings::One(&reports[0]),
             cameras => Settings::ByCamera(

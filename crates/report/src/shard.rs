@@ -13,7 +13,7 @@
 //! computes them over all frames. Invariants: a merge takes exactly the shards `0..N` of one
 //! split of one scene and input, checks every data file's hash, and reads no record longer than
 //! what is left of its file.
-use crate::manifest::{check_listed_folder, input_entries, list_files, relative, scene_entry, sha256_file, FileEntry};
+use crate::manifest::{check_listed_folder, file_entries, input_entries, list_files, relative, scene_entry, FileEntry};
 use crate::publish::Staging;
 use crate::{atomic, table};
 use serde::{Deserialize, Serialize};
@@ -251,7 +251,7 @@ impl Sink for ShardSink {
             .ok_or_else(|| sink_err(&self.final_dir, "the shard was not begun"))?;
         let (scene, inputs) = scene_and_inputs(&self.plan, &self.inputs).map_err(|e| sink_err(&self.final_dir, e))?;
         let files = list_files(staging.path())
-            .and_then(|names| hash_entries(staging.path(), &names))
+            .and_then(|names| file_entries(staging.path(), &names))
             .map_err(|e| sink_err(staging.path(), e))?;
         let manifest = ShardManifest {
             format: SHARD_FORMAT,
@@ -275,30 +275,6 @@ impl Sink for ShardSink {
 /// The scene file's entry and the input files' entries, as `run.json` names them.
 fn scene_and_inputs(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<(Option<FileEntry>, Vec<FileEntry>)> {
     Ok((scene_entry(plan)?, input_entries(plan, inputs)?))
-}
-
-/// Entries (size, SHA-256; ray tables by size) of the files `names` under `dir`.
-fn hash_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<FileEntry>> {
-    names
-        .iter()
-        .map(|n| {
-            let path = dir.join(n);
-            if n == "ray_table.bin" || n.ends_with("/ray_table.bin") {
-                let bytes = std::fs::metadata(&path)?.len();
-                return Ok(FileEntry {
-                    path: n.clone(),
-                    bytes,
-                    sha256: None,
-                });
-            }
-            let (bytes, sha) = sha256_file(&path)?;
-            Ok(FileEntry {
-                path: n.clone(),
-                bytes,
-                sha256: Some(sha),
-            })
-        })
-        .collect()
 }
 
 /// One shard folder, its manifest read.
