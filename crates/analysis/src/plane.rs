@@ -9,7 +9,7 @@
 //! given.
 use sightline_field::{Domain, Location};
 use sightline_render::table::trilinear_basis;
-use sightline_render::traverse::{Method, TraceError, Tracer};
+use sightline_render::traverse::{TraceError, Tracer};
 use sightline_render::Ray;
 
 /// Width of the sampled picture (pixels); its height follows the plane's aspect.
@@ -44,21 +44,23 @@ pub fn plane_axes(axis: usize) -> (usize, usize) {
     }
 }
 
-/// Samples `values` (one per cell or node of `domain`, as `location` says) on the plane
-/// `axis` = `coord` (m).
+/// Samples `values` (one per cell or node of the tracer's domain, as `location` says) on the
+/// plane `axis` = `coord` (m). `tracer` must be exact ([`Tracer::step`] is `None`): the picture
+/// takes each pixel's cell from the segments it walks.
 pub fn sample_plane(
-    domain: &Domain,
+    tracer: &Tracer,
     location: Location,
     values: &[f32],
     axis: usize,
     coord: f64,
 ) -> Result<PlaneSample, TraceError> {
+    debug_assert!(tracer.step().is_none(), "planes are sampled with the exact traversal");
+    let domain = tracer.domain();
     let (lo, hi) = domain.bounds();
     let (ha, va) = plane_axes(axis);
     let (hext, vext) = (hi[ha] - lo[ha], hi[va] - lo[va]);
     let nx = PLANE_WIDTH;
     let ny = ((nx as f64 * vext / hext).round() as usize).clamp(8, 960);
-    let tracer = Tracer::new(domain, Method::Exact)?;
     let mut out = vec![f32::NAN; nx * ny];
     let mut segs = Vec::new();
     let dh = hext / nx as f64;
@@ -132,6 +134,7 @@ pub fn sample_plane(
 mod tests {
     use super::*;
     use sightline_field::{MultiMesh, RectGrid};
+    use sightline_render::traverse::Method;
 
     #[test]
     fn a_linear_node_field_is_sampled_exactly() {
@@ -149,7 +152,8 @@ mod tests {
             v
         };
         let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
-        let s = sample_plane(&domain, Location::Node, &nodes, 1, 0.5).unwrap();
+        let tracer = Tracer::new(&domain, Method::Exact).unwrap();
+        let s = sample_plane(&tracer, Location::Node, &nodes, 1, 0.5).unwrap();
         assert_eq!((s.axes, s.nx, s.ny), ((0, 2), 480, 240));
         for (r, c) in [(0, 0), (100, 333), (239, 479)] {
             let x = (c as f64 + 0.5) / 480.0 * 4.0;

@@ -26,7 +26,7 @@ use sightline_render::camera::Camera;
 use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene, Palette, Rgb};
 use sightline_render::optics::opacity;
 use sightline_render::table::{optical_depth_direct, RayTable, TableError};
-use sightline_render::traverse::{Prepared, TraceError, Tracer};
+use sightline_render::traverse::{Method, Prepared, TraceError, Tracer};
 use sightline_render::Hit;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -569,9 +569,25 @@ impl Job {
         let (lo, hi) = domain.bounds();
         let (axis, coord) = self.plan.figures.contour_plane.unwrap_or((1, 0.5 * (lo[1] + hi[1])));
         let location = self.source().location;
+        // The states' own structures serve when they are exact; otherwise one exact set is made.
+        let exact = if matches!(self.plan.method, Method::Exact) || self.plan.figures.contour_times_s.is_empty() {
+            None
+        } else {
+            let prepared: Result<Vec<Prepared>, TraceError> = self
+                .states
+                .iter()
+                .map(|s| Prepared::new(s.changed.as_ref().unwrap_or(domain), Method::Exact))
+                .collect();
+            Some(prepared.map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?)
+        };
         let mut out = Vec::new();
         for &t in &self.plan.figures.contour_times_s {
-            let p = &self.picks[nearest(&times, t)];
+            let k = nearest(&times, t);
+            let p = &self.picks[k];
+            let s = self.pick_state[k];
+            let state_domain = self.states[s].changed.as_ref().unwrap_or(domain);
+            let prepared = exact.as_ref().map_or(&self.states[s].prepared, |e| &e[s]);
+            let tracer = tracer_of(state_domain, prepared)?;
             let frame = self.reader().read(p.index)?;
             let (label, values) = display_field(&frame);
             let expected = domain.sample_count(location).unwrap_or(0);
@@ -582,7 +598,7 @@ impl Job {
                 }
                 .into());
             }
-            let sample = sample_plane(domain, location, values, axis, coord)
+            let sample = sample_plane(&tracer, location, values, axis, coord)
                 .map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?;
             out.push(Contour {
                 time_s: p.time_s,
