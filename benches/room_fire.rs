@@ -106,4 +106,19 @@ fn main() {
         bound * 1e3,
         per_frame / bound
     );
+
+    // Compute only over every frame, fields already in memory: α from each frame's fields and
+    // the table product (the figure tools/bench_paper_numpy.py compares with NumPy).
+    let fields: Vec<_> = (0..reader.info().times.len())
+        .map(|f| reader.read(f).unwrap())
+        .collect();
+    let t = Instant::now();
+    for f in &fields {
+        std::hint::black_box(table.optical_depth(&lean.optics.alpha(f).unwrap()).unwrap());
+    }
+    println!(
+        "compute only: {:.4} s for {} frames (alpha and table product, fields in memory)",
+        t.elapsed().as_secs_f64(),
+        fields.len()
+    );
 }
