@@ -68,6 +68,7 @@
     lastMove: 0,
     keys: new Set(),
     frame: null,          // the frame on screen (arrays and header)
+    full: null,           // the header of the last full frame (targets, maps, visibility)
     targetsInfo: null,    // /api/targets answer for the shown camera
     targetsKey: '',
     stillAsked: '',
@@ -97,21 +98,25 @@
     return p;
   }
 
-  // Pass 1: which material each canvas pixel shows (0: nothing).
+  // Pass 1: which material (0: nothing) and which plane each canvas pixel shows.
   const idProgram = program(`#version 300 es
     layout(location = 0) in vec3 pos;
     layout(location = 1) in uint mat;
+    layout(location = 2) in uint plane;
     uniform mat4 mvp;
     flat out uint vMat;
-    void main() { vMat = mat; gl_Position = mvp * vec4(pos, 1.0); }`,
+    flat out uint vPlane;
+    void main() { vMat = mat; vPlane = plane; gl_Position = mvp * vec4(pos, 1.0); }`,
   `#version 300 es
     precision highp float; precision highp int;
     flat in uint vMat;
-    out uint outId;
-    void main() { outId = vMat + 1u; }`);
+    flat in uint vPlane;
+    out uvec2 outId;
+    void main() { outId = uvec2(vMat + 1u, vPlane); }`);
 
-  // Pass 2: colour, edges where the material changes (as the clear scene draws them), the
-  // server's opacity composited over it, sRGB out.
+  // Pass 2: colour, edge lines where the clear scene draws them (between pixels on different
+  // planes: corners and silhouettes; around openings and signs; not where only the material
+  // changes on one flat surface), the server's opacity composited over it, sRGB out.
   const showProgram = program(`#version 300 es
     void main() {
       vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
@@ -130,15 +135,26 @@
     uniform ivec2 image;      // the smoke image's size
     out vec4 colour;
     float enc(float v) { v = clamp(v, 0.0, 1.0); return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055; }
+    // A material's edge class (mats alpha): 0 surface, 1 opening, 2 sign, 3 target outline.
+    int cls(uint id) { if (id == 0u) return -1; int m = int(id - 1u); return int(texelFetch(mats, ivec2(m % 1024, m / 1024), 0).a + 0.5); }
+    bool edgeBetween(uvec2 a, uvec2 b) {
+      int ca = cls(a.x), cb = cls(b.x);
+      if (ca == 3 || cb == 3) return false;
+      if ((a.x == 0u) != (b.x == 0u)) return true;
+      if ((ca == 2 || cb == 2) && a.x != b.x) return true;
+      if ((ca == 1) != (cb == 1)) return true;
+      return a.y != b.y;
+    }
     void main() {
       ivec2 p = ivec2(gl_FragCoord.xy);
       ivec2 size = textureSize(ids, 0);
-      uint id = texelFetch(ids, p, 0).r;
+      uvec2 here = texelFetch(ids, p, 0).rg;
+      uint id = here.x;
       vec3 c = vec3(0.0);
       if (id > 0u) { int m = int(id - 1u); c = texelFetch(mats, ivec2(m % 1024, m / 1024), 0).rgb; }
       if (hasEdge == 1) {
-        bool right = p.x + 1 < size.x && texelFetch(ids, p + ivec2(1, 0), 0).r != id;
-        bool below = p.y > 0 && texelFetch(ids, p - ivec2(0, 1), 0).r != id;
+        bool right = p.x + 1 < size.x && edgeBetween(here, texelFetch(ids, p + ivec2(1, 0), 0).rg);
+        bool below = p.y > 0 && edgeBetween(here, texelFetch(ids, p - ivec2(0, 1), 0).rg);
         if (right || below) c = edge;
       }
       float o = 0.0;
@@ -163,7 +179,7 @@
   const fbo = gl.createFramebuffer();
   function makeTargets() {
     gl.bindTexture(gl.TEXTURE_2D, idTex);
-    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.R32UI, W, H);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RG32UI, W, H);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
     gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
@@ -189,10 +205,10 @@
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, 1, 1, 0, gl.RED, gl.FLOAT, new Float32Array([0]));
   let opacSize = null;
 
-  const vao = gl.createVertexArray();
-  const lineVao = gl.createVertexArray();
   const emptyVao = gl.createVertexArray();
-  let triCount = 0, surfaceCount = 0, lineCount = 0;
+  // One set of buffers per geometry state (FDS HIDE_OBST / SHOW_OBST: obstructions that
+  // disappear or appear at a time); the state of the slider's time is drawn.
+  const states = [];
 
   function uploadGeometry(buf) {
     const head = new Uint32Array(buf, 0, 3);
@@ -200,32 +216,36 @@
     let off = 12;
     const pos = new Float32Array(buf, off, nTri * 3); off += nTri * 12;
     const mat = new Uint32Array(buf, off, nTri); off += nTri * 4;
+    const plane = new Uint32Array(buf, off, nTri); off += nTri * 4;
     const lpos = new Float32Array(buf, off, nLine * 3); off += nLine * 12;
     const lmat = new Uint32Array(buf, off, nLine);
-    const fill = (v, p, m) => {
-      gl.bindVertexArray(v);
-      const b1 = gl.createBuffer();
-      gl.bindBuffer(gl.ARRAY_BUFFER, b1);
-      gl.bufferData(gl.ARRAY_BUFFER, p, gl.STATIC_DRAW);
-      gl.enableVertexAttribArray(0);
-      gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
-      const b2 = gl.createBuffer();
-      gl.bindBuffer(gl.ARRAY_BUFFER, b2);
-      gl.bufferData(gl.ARRAY_BUFFER, m, gl.STATIC_DRAW);
-      gl.enableVertexAttribArray(1);
-      gl.vertexAttribIPointer(1, 1, gl.UNSIGNED_INT, 0, 0);
-      gl.bindVertexArray(null);
+    const attr = (loc, data, size, int) => {
+      const b = gl.createBuffer();
+      gl.bindBuffer(gl.ARRAY_BUFFER, b);
+      gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(loc);
+      if (int) gl.vertexAttribIPointer(loc, size, gl.UNSIGNED_INT, 0, 0);
+      else gl.vertexAttribPointer(loc, size, gl.FLOAT, false, 0, 0);
     };
-    fill(vao, pos, mat);
-    fill(lineVao, lpos, lmat);
-    triCount = nTri; surfaceCount = nSurf; lineCount = nLine;
+    const vao = gl.createVertexArray();
+    gl.bindVertexArray(vao);
+    attr(0, pos, 3, false); attr(1, mat, 1, true); attr(2, plane, 1, true);
+    const lineVao = gl.createVertexArray();
+    gl.bindVertexArray(lineVao);
+    attr(0, lpos, 3, false); attr(1, lmat, 1, true);
+    // Lines lie on no plane (0).
+    gl.disableVertexAttribArray(2);
+    gl.vertexAttribI4ui(2, 0, 0, 0, 0);
+    gl.bindVertexArray(null);
+    return { vao, lineVao, triCount: nTri, surfaceCount: nSurf, lineCount: nLine };
   }
+  const geometryState = () => (S.scene && S.scene.frame_states ? S.scene.frame_states[S.ti] || 0 : 0);
 
   function uploadMaterials(materials) {
     const n = Math.max(1, materials.length);
     const w = Math.min(1024, n), h = Math.ceil(n / 1024);
     const data = new Float32Array(w * h * 4);
-    materials.forEach((m, i) => { data.set([m.colour[0], m.colour[1], m.colour[2], 1], i * 4); });
+    materials.forEach((m, i) => { data.set([m.colour[0], m.colour[1], m.colour[2], m.edge_class || 0], i * 4); });
     gl.bindTexture(gl.TEXTURE_2D, matTex);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, w, h, 0, gl.RGBA, gl.FLOAT, data);
   }
@@ -264,17 +284,19 @@
     gl.disable(gl.CULL_FACE);
     gl.useProgram(idProgram);
     gl.uniformMatrix4fv(gl.getUniformLocation(idProgram, 'mvp'), false, mvp(S.eye, S.look));
-    gl.bindVertexArray(vao);
-    gl.drawArrays(gl.TRIANGLES, 0, surfaceCount);
-    if (triCount > surfaceCount) {
+    const g = states[Math.min(states.length - 1, geometryState())];
+    viewer.geometryState = states.indexOf(g);
+    gl.bindVertexArray(g.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, g.surfaceCount);
+    if (g.triCount > g.surfaceCount) {
       gl.enable(gl.POLYGON_OFFSET_FILL);
       gl.polygonOffset(-1, -4);
-      gl.drawArrays(gl.TRIANGLES, surfaceCount, triCount - surfaceCount);
+      gl.drawArrays(gl.TRIANGLES, g.surfaceCount, g.triCount - g.surfaceCount);
       gl.disable(gl.POLYGON_OFFSET_FILL);
     }
-    if (lineCount > 0) {
-      gl.bindVertexArray(lineVao);
-      gl.drawArrays(gl.LINES, 0, lineCount);
+    if (g.lineCount > 0) {
+      gl.bindVertexArray(g.lineVao);
+      gl.drawArrays(gl.LINES, 0, g.lineCount);
     }
     // pass 2
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
@@ -351,19 +373,26 @@
     const t0 = performance.now();
     try {
       const r = await fetch(api('frame', {
-        t: String(S.times[req.ti]), eye: req.eye.join(','), look_at: req.look.join(','), width: String(w), height: String(h),
+        t: String(S.times[req.ti]), eye: req.eye.join(','), look_at: req.look.join(','), width: String(w), height: String(h), quality: req.quality,
       }), { signal: ctrl.signal });
       if (!r.ok) {
         let msg = `${r.status}`;
         try { msg = (await r.json()).error; } catch (e) { /* not JSON */ }
         say(`the server refused this view: ${msg}`);
       } else {
+        const tArrived = performance.now();
         const frame = parseFrame(await r.arrayBuffer());
         if (req.seq > shownSeq) {
           shownSeq = req.seq;
+          const tParsed = performance.now();
           showFrame(frame, req);
+          gl.finish();
           const ms = performance.now() - t0;
-          viewer.timings.push({ quality: req.quality, width: w, height: h, ms, server: frame.header.server_ms });
+          viewer.timings.push({
+            quality: req.quality, width: w, height: h, ms, server: frame.header.server_ms, path: frame.header.path,
+            // Where the time went on this side (ms): the answer's arrival, decoding, upload and drawing.
+            arrive: tArrived - t0, decode: tParsed - tArrived, draw: performance.now() - tParsed,
+          });
           if (viewer.timings.length > 200) viewer.timings.shift();
           say(`${req.quality === 'still' ? 'full' : 'moving'} ${w}×${h}: ${ms.toFixed(0)} ms`);
         }
@@ -382,6 +411,9 @@
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, header.width, header.height, 0, gl.RED, gl.FLOAT, arrays.opacity);
     opacSize = [header.width, header.height];
+    // Moving frames carry τ and opacity only: targets, maps and visibility stay those of the
+    // last full frame.
+    if (header.quality !== 'moving') S.full = header;
     S.frame = frame;
     draw();
     viewer.framesShown += 1;
@@ -399,13 +431,13 @@
     $('stat-mean').textContent = fmt(h.stats.mean_opacity, 4);
     $('stat-lambda').textContent = fmt(h.stats.lambda, 4);
     $('stat-obscured').textContent = `${fmt(100 * h.stats.obscured_fraction, 1)} % of pixels (opacity ≥ ${S.scene.obscured_threshold})`;
-    $('stat-visibility').textContent = h.visibility ? `${fmt(h.visibility.mean_m, 1)} m (C = ${S.scene.visibility_factor})` : 'not available for this table';
+    $('stat-visibility').textContent = h.visibility ? `${fmt(h.visibility.mean_m, 1)} m (C = ${S.scene.visibility_factor})` : (h.quality === 'moving' ? '… (once still)' : 'not available for this table');
   }
 
   function showTargets() {
     const body = $('targets').querySelector('tbody');
     body.textContent = '';
-    const now = S.frame ? S.frame.header.targets : [];
+    const now = S.full ? S.full.targets : [];
     const info = S.targetsInfo && S.targetsKey === camKey(S.eye, S.look) ? S.targetsInfo : null;
     S.scene.targets.forEach((t, i) => {
       const tr = document.createElement('tr');
@@ -446,10 +478,10 @@
   function drawMap() {
     const box = $('map-box');
     const i = S.scene.maps.findIndex((m) => m.name === S.map);
-    if (i < 0 || !S.frame) { box.hidden = true; return; }
+    if (i < 0 || !S.full) { box.hidden = true; return; }
     box.hidden = false;
     const spec = S.scene.maps[i];
-    const states = S.frame.header.maps[i].states;
+    const mapStates = S.full.maps[i].states;
     const mc = $('map');
     const k = Math.max(1, Math.floor(240 / Math.max(spec.nx, spec.ny)));
     mc.width = spec.nx * k; mc.height = spec.ny * k;
@@ -457,7 +489,7 @@
     ctx.clearRect(0, 0, mc.width, mc.height);
     for (let r = 0; r < spec.ny; r++) {
       for (let c = 0; c < spec.nx; c++) {
-        ctx.fillStyle = MAP_COLOURS[states[r * spec.nx + c]];
+        ctx.fillStyle = MAP_COLOURS[mapStates[r * spec.nx + c]];
         ctx.fillRect(c * k, r * k, k, k);
       }
     }
@@ -468,8 +500,8 @@
     ctx.strokeStyle = '#1c7ed6'; ctx.fillStyle = '#1c7ed6'; ctx.lineWidth = 2;
     ctx.beginPath(); ctx.arc(ex, ey, 4, 0, 2 * Math.PI); ctx.fill();
     ctx.beginPath(); ctx.moveTo(ex, ey); ctx.lineTo(ex + d[0] * 20, ey - d[1] * 20); ctx.stroke();
-    const m = S.frame.header.maps[i];
-    $('map-caption').textContent = `${spec.name}: where "${spec.target}" is seen at ${spec.z_m} m, t = ${fmt(S.frame.header.time_s, 0)} s — green seen (${fmt(100 * m.visible_fraction, 0)} %), red lost in smoke, grey blocked; blue: you. North up.`;
+    const m = S.full.maps[i];
+    $('map-caption').textContent = `${spec.name}: where "${spec.target}" is seen at ${spec.z_m} m, t = ${fmt(S.full.time_s, 0)} s — green seen (${fmt(100 * m.visible_fraction, 0)} %), red lost in smoke, grey blocked; blue: you. North up.`;
   }
 
   // ---- cursor readout
@@ -666,7 +698,12 @@
     H = Math.max(1, Math.round(W * S.scene.camera.half_extent[1] / S.scene.camera.half_extent[0]));
     canvas.height = H;
     makeTargets();
-    uploadGeometry(await gr.arrayBuffer());
+    states.push(uploadGeometry(await gr.arrayBuffer()));
+    for (let k = 1; k < (S.scene.geometry_states || []).length; k++) {
+      const r = await fetch(api('geometry', { state: String(k) }));
+      if (!r.ok) { fail(`the server answered ${r.status} for geometry state ${k}`); return; }
+      states.push(uploadGeometry(await r.arrayBuffer()));
+    }
     uploadMaterials(S.scene.materials);
     S.times = S.scene.times;
     $('scene-name').textContent = S.scene.scene || '';

@@ -4,15 +4,16 @@
 //! | path | answer |
 //! |---|---|
 //! | `/api/scene` | JSON: bounds, scene camera, frame times, targets, maps, materials, warnings |
-//! | `/api/geometry` | the clear scene's triangles (little-endian, see `geometry::Geometry::to_bytes`) |
+//! | `/api/geometry?state` | the clear scene's triangles in geometry state `state` (default 0; FDS `HIDE_OBST`/`SHOW_OBST` give more than one, `/api/scene` says which frames are in which), little-endian, see `geometry::Geometry::to_bytes` |
 //! | `/api/optical_depth?t&eye&look_at&width&height` | τ, float32 H×W, as a NumPy `.npy` body |
-//! | `/api/frame?t&eye&look_at&width&height` | one frame for the page: u32 header length, JSON header, then τ, opacity and visibility distance as f32 H×W |
+//! | `/api/frame?t&eye&look_at&width&height&quality` | one frame for the page: u32 header length, JSON header, then τ, opacity and visibility distance as f32 H×W; `quality=moving`: τ and opacity only, for a moving camera or time scrubbed (see `fast`) |
 //! | `/api/targets?eye&look_at` | JSON: every target's visibility per frame and its time of loss, at the scene's resolution |
 //!
 //! `eye` and `look_at` are `x,y,z` in m (default: the scene's camera), `t` in s (the nearest
 //! frame of the scene's frames; it must lie within their range), `width`/`height` in pixels
 //! (default: the scene's resolution). Up is +z; the field of view is the scene's. A bad or
 //! unknown parameter is a 400 naming it.
+use super::fast::{Fast, FastFrame};
 use super::geometry;
 use super::pool::{Busy, CameraKey, Pool};
 use serde_json::{json, Value};
@@ -69,11 +70,16 @@ pub struct State {
     token: String,
     port: u16,
     pool: Pool<Job>,
+    /// Moving cameras and scrubbed time: τ only.
+    fast: Fast,
+    /// Bounds the renders of `fast` as `pool` bounds the jobs'.
+    fast_slots: Pool<()>,
     viewport: Viewport,
     look_at: [f64; 3],
     times: Vec<f64>,
     scene: Vec<u8>,
-    geometry: Vec<u8>,
+    /// Per geometry state.
+    geometry: Vec<Vec<u8>>,
     targets: Mutex<HashMap<CameraKey, Vec<u8>>>,
 }
 
@@ -157,24 +163,38 @@ impl State {
                     eye[2] + d * forward[2],
                 ]
             });
-        let domain = &first.case().domain;
-        let geometry = geometry::build(&plan, domain);
+        let case = sightline_job::open(&plan.data, plan.origin.as_deref())?;
+        let fast = Fast::new(Job::new(plan.clone(), case, None)?)?;
+        let domains: Vec<&sightline_field::Domain> = (0..fast.states().len()).map(|s| fast.domain(s)).collect();
+        let geometry = geometry::build_states(&plan, &domains);
         let times: Vec<f64> = first.frames().iter().map(|p| p.time_s).collect();
-        let scene = scene_json(&plan, first, &geometry, &viewport, look_at, &times);
+        let scene = scene_json(&plan, first, &fast, &geometry, &viewport, look_at, &times);
         let keys: Vec<CameraKey> = (0..jobs.len()).map(|_| key_of_plan(&plan)).collect();
         let pool = Pool::new(jobs.into_iter().zip(keys).collect(), super::MAX_WAITING, WAIT);
+        let fast_slots = Pool::new(
+            (0..super::JOBS).map(|_| ((), [0; 8])).collect(),
+            super::MAX_WAITING,
+            WAIT,
+        );
         Ok(State {
             plan,
             token,
             port: 0,
             pool,
+            fast,
+            fast_slots,
             viewport,
             look_at,
             times,
             scene: serde_json::to_vec(&scene).unwrap_or_default(),
-            geometry: geometry.to_bytes(),
+            geometry: geometry.iter().map(|g| g.to_bytes()).collect(),
             targets: Mutex::new(HashMap::new()),
         })
+    }
+
+    /// Reads the frames' α into memory (see [`Fast::warm`]).
+    pub fn warm(&self) {
+        self.fast.warm();
     }
 
     /// The port, for checking `Host` headers.
@@ -200,7 +220,8 @@ fn key_of_plan(plan: &Plan) -> CameraKey {
 fn scene_json(
     plan: &Plan,
     job: &Job,
-    g: &geometry::Geometry,
+    fast: &Fast,
+    states: &[geometry::Geometry],
     viewport: &Viewport,
     look_at: [f64; 3],
     times: &[f64],
@@ -283,7 +304,12 @@ fn scene_json(
         "obscured_threshold": plan.output.obscured_threshold,
         "smoke": palette.smoke,
         "edges": palette.edges,
-        "materials": g.palette.iter().map(|m| json!({"label": m.label, "kind": m.kind, "colour": m.colour})).collect::<Vec<_>>(),
+        // One palette for every geometry state (each state's materials are a prefix of it).
+        "materials": states.last().map(|g| g.palette.iter().map(|m| json!({"label": m.label, "kind": m.kind, "colour": m.colour, "edge_class": m.edge_class})).collect::<Vec<_>>()).unwrap_or_default(),
+        "geometry_states": fast.states().iter().map(|s| json!({
+            "removed": s.removed.iter().map(|&i| job.case().domain.surfaces().get(i as usize).map(|x| x.name.clone()).unwrap_or_default()).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "frame_states": fast.frame_states(),
         "targets": targets,
         "maps": maps,
         "warnings": job.warnings(),
@@ -468,6 +494,33 @@ impl State {
         Ok((f, timing))
     }
 
+    /// τ of one frame for a camera by the moving-camera path ([`Fast`]): traced in one pass,
+    /// or the product of the camera's kept table.
+    fn fast_frame(&self, v: &View, t: f64) -> Result<(FastFrame, Timing), ApiError> {
+        let camera = self.camera(v)?;
+        let key = key_of(v.eye, v.look_at, v.width, v.height);
+        let clock = Instant::now();
+        let _slot = self.fast_slots.take(&[0; 8])?;
+        let wait_ms = ms(clock);
+        let k = self.fast.frame_near(t);
+        let f = self.fast.frame(&camera, &key, k).map_err(job_error)?;
+        let timing = Timing {
+            wait_ms,
+            camera_ms: if f.path == super::fast::Path::NewTable {
+                f.trace_ms
+            } else {
+                0.0
+            },
+            frame_ms: if f.path == super::fast::Path::NewTable {
+                f.product_ms
+            } else {
+                f.trace_ms + f.product_ms
+            },
+            alpha_ms: f.alpha_ms,
+        };
+        Ok((f, timing))
+    }
+
     /// Every frame's target results at the scene's resolution, and each target's time of loss.
     fn targets(&self, v: &View) -> Result<Vec<u8>, ApiError> {
         let key = key_of(v.eye, v.look_at, v.width, v.height);
@@ -532,14 +585,16 @@ struct Timing {
     wait_ms: f64,
     camera_ms: f64,
     frame_ms: f64,
+    /// Moving frames: reading α (0 when it was in memory).
+    alpha_ms: f64,
 }
 
 impl Timing {
     /// A `Server-Timing` header value.
     fn header(&self) -> String {
         format!(
-            "wait;dur={:.1}, camera;dur={:.1}, frame;dur={:.1}",
-            self.wait_ms, self.camera_ms, self.frame_ms
+            "wait;dur={:.1}, camera;dur={:.1}, frame;dur={:.1}, alpha;dur={:.1}",
+            self.wait_ms, self.camera_ms, self.frame_ms, self.alpha_ms
         )
     }
 }
@@ -633,6 +688,8 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
         "targets": targets,
         "maps": maps,
         "arrays": arrays,
+        "quality": "still",
+        "geometry_state": state.fast.frame_states()[state.fast.frame_near(f.time_s)],
         "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms},
     });
     let head = serde_json::to_vec(&header).unwrap_or_default();
@@ -651,6 +708,46 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
     push(&f.opacity);
     if let Some(l) = &f.visibility {
         push(&l.distance_m);
+    }
+    out
+}
+
+/// A moving frame for the page, laid out as [`frame_bundle`]: τ and opacity, the image
+/// statistics; no targets, maps or visibility distances (the still frame brings those).
+fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec<u8> {
+    let op: Vec<f64> = f.tau.iter().map(|&t| sightline_render::optics::opacity(t)).collect();
+    let stats = sightline_analysis::ImageStats::of(&op, state.plan.output.obscured_threshold);
+    let header = json!({
+        "time_s": f.time_s,
+        "frame": f.ordinal,
+        "width": v.width,
+        "height": v.height,
+        "eye": v.eye,
+        "look_at": v.look_at,
+        "quality": "moving",
+        "path": f.path.name(),
+        "geometry_state": state.fast.frame_states()[f.index],
+        "stats": {
+            "mean_opacity": stats.mean,
+            "lambda": stats.std_dev,
+            "obscured_fraction": stats.obscured_fraction,
+        },
+        "visibility": null,
+        "arrays": ["optical_depth", "opacity"],
+        "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms, "alpha": timing.alpha_ms},
+    });
+    let head = serde_json::to_vec(&header).unwrap_or_default();
+    let mut out = Vec::with_capacity(8 + head.len() + 8 * f.tau.len());
+    out.extend((head.len() as u32).to_le_bytes());
+    out.extend(&head);
+    while out.len() % 4 != 0 {
+        out.push(b' ');
+    }
+    for &t in &f.tau {
+        out.extend((t as f32).to_le_bytes());
+    }
+    for &o in &op {
+        out.extend((o as f32).to_le_bytes());
     }
     out
 }
@@ -763,11 +860,20 @@ fn route(state: &State, request: &tiny_http::Request) -> Result<Answer, ApiError
             Ok(json(state.scene.clone()))
         }
         "/api/geometry" => {
-            q.only(&["token"])?;
+            q.only(&["token", "state"])?;
+            let n = state.geometry.len();
+            let s = match q.get("state") {
+                None => 0,
+                Some(v) => v
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&s| s < n)
+                    .ok_or_else(|| bad(format!("`state` must be a geometry state in 0..{n}, got `{v}`")))?,
+            };
             Ok(Answer {
                 status: 200,
                 mime: "application/octet-stream",
-                body: state.geometry.clone(),
+                body: state.geometry[s].clone(),
                 timing: None,
             })
         }
@@ -775,18 +881,32 @@ fn route(state: &State, request: &tiny_http::Request) -> Result<Answer, ApiError
             q.only(&["token", "t", "eye", "look_at", "width", "height"])?;
             let v = state.view(&q, false)?;
             let t = state.time(&q)?;
-            let (f, timing) = state.frame(&v, t)?;
+            let (f, timing) = state.fast_frame(&v, t)?;
+            let tau: Vec<f32> = f.tau.iter().map(|&x| x as f32).collect();
             Ok(Answer {
                 status: 200,
                 mime: "application/octet-stream",
-                body: npy_f32(f.height, f.width, &f.optical_depth),
+                body: npy_f32(v.height, v.width, &tau),
                 timing: Some(timing),
             })
         }
         "/api/frame" => {
-            q.only(&["token", "t", "eye", "look_at", "width", "height"])?;
+            q.only(&["token", "t", "eye", "look_at", "width", "height", "quality"])?;
             let v = state.view(&q, false)?;
             let t = state.time(&q)?;
+            match q.get("quality") {
+                None | Some("still") => {}
+                Some("moving") => {
+                    let (f, timing) = state.fast_frame(&v, t)?;
+                    return Ok(Answer {
+                        status: 200,
+                        mime: "application/octet-stream",
+                        body: moving_bundle(state, &v, &f, &timing),
+                        timing: Some(timing),
+                    });
+                }
+                Some(other) => return Err(bad(format!("`quality` must be `still` or `moving`, got `{other}`"))),
+            }
             let (f, timing) = state.frame(&v, t)?;
             Ok(Answer {
                 status: 200,

@@ -5,8 +5,13 @@
 //! split into floor and ceiling by the way they face).
 //!
 //! Invariant: one material per thing the clear scene gives an identity (surface × category,
-//! vent, sign), so the page draws edges exactly where the clear scene does: where neighbouring
-//! pixels show different materials. Coordinates in m (f32), triangles unindexed.
+//! vent, sign), and every triangle carries the plane it lies in (unit normal up to sign and
+//! offset, to 1e-3), so the page draws edge lines where the clear scene does
+//! (`sightline_render::compose`'s geometric edges): between pixels on different planes (a
+//! corner or a silhouette), around openings and signs — not where only the material changes on
+//! one flat surface (mesh boundaries, vent patches). Geometry states (FDS `HIDE_OBST` /
+//! `SHOW_OBST`) share one palette: a later state's materials extend the earlier's.
+//! Coordinates in m (f32), triangles unindexed.
 use sightline_field::{Domain, MultiMesh, PolyMesh, SurfaceClass, GAS};
 use sightline_job::Plan;
 use sightline_render::compose::{Category, Palette, Rgb};
@@ -20,6 +25,8 @@ pub struct Material {
     pub kind: &'static str,
     /// Linear RGB, 0..1.
     pub colour: Rgb,
+    /// For edge lines: 0 a surface, 1 an opening, 2 a sign, 3 a target outline (no edges).
+    pub edge_class: u8,
 }
 
 /// Triangles and lines with a material each.
@@ -29,6 +36,8 @@ pub struct Geometry {
     pub positions: Vec<f32>,
     /// Material of each corner.
     pub materials: Vec<u32>,
+    /// Plane of each corner (1, 2, …; the same for coplanar triangles).
+    pub planes: Vec<u32>,
     /// Line ends (target outlines), xyz each (m).
     pub line_positions: Vec<f32>,
     /// Material of each line end.
@@ -39,6 +48,7 @@ pub struct Geometry {
     /// the page draws just in front of the surface they lie on.
     pub surface_corners: usize,
     keys: Vec<(u8, u64)>,
+    plane_ids: std::collections::HashMap<([i64; 3], i64), u32>,
 }
 
 const KIND_SURFACE: u8 = 0;
@@ -118,14 +128,46 @@ impl Geometry {
                 ),
                 kind: "surface",
                 colour,
+                edge_class: u8::from(cat == Category::Opening),
             }
         })
     }
 
+    /// The id of the plane through `a`, `b`, `c`: unit normal with its largest component made
+    /// positive, and offset, both rounded to 1e-3 (m for the offset).
+    fn plane(&mut self, a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> u32 {
+        let (e1, e2) = (sub(b, a), sub(c, a));
+        let n = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if len == 0.0 || !len.is_finite() {
+            return 0;
+        }
+        let big = (0..3).max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs())).unwrap_or(0);
+        let s = if n[big] < 0.0 { -1.0 / len } else { 1.0 / len };
+        let n = [n[0] * s, n[1] * s, n[2] * s];
+        let d = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+        let key = (
+            [
+                (n[0] * 1e3).round() as i64,
+                (n[1] * 1e3).round() as i64,
+                (n[2] * 1e3).round() as i64,
+            ],
+            (d * 1e3).round() as i64,
+        );
+        let next = self.plane_ids.len() as u32 + 1;
+        *self.plane_ids.entry(key).or_insert(next)
+    }
+
     fn triangle(&mut self, a: [f64; 3], b: [f64; 3], c: [f64; 3], m: u32) {
+        let plane = self.plane(a, b, c);
         for p in [a, b, c] {
             self.positions.extend(p.iter().map(|&v| v as f32));
             self.materials.push(m);
+            self.planes.push(plane);
         }
     }
 
@@ -142,11 +184,14 @@ impl Geometry {
     }
 
     /// Little-endian bytes: counts (triangle corners, line ends, corners of the domain's own
-    /// surfaces) as u32, then positions (f32), materials (u32), line positions (f32), line
-    /// materials (u32).
+    /// surfaces) as u32, then positions (f32), materials (u32), planes (u32), line positions
+    /// (f32), line materials (u32).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let floats =
-            self.positions.len() + self.materials.len() + self.line_positions.len() + self.line_materials.len();
+        let floats = self.positions.len()
+            + self.materials.len()
+            + self.planes.len()
+            + self.line_positions.len()
+            + self.line_materials.len();
         let mut out = Vec::with_capacity(12 + 4 * floats);
         out.extend((self.materials.len() as u32).to_le_bytes());
         out.extend((self.line_materials.len() as u32).to_le_bytes());
@@ -155,6 +200,9 @@ impl Geometry {
             out.extend(v.to_le_bytes());
         }
         for v in &self.materials {
+            out.extend(v.to_le_bytes());
+        }
+        for v in &self.planes {
             out.extend(v.to_le_bytes());
         }
         for v in &self.line_positions {
@@ -167,8 +215,27 @@ impl Geometry {
     }
 }
 
-/// The clear scene of `plan` in `domain`, as triangles.
-pub fn build(plan: &Plan, domain: &Domain) -> Geometry {
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The clear scene of `plan` in each of `domains` (the geometry states, in order), as
+/// triangles, with one palette: the materials of each are those of the ones before and its own.
+pub fn build_states(plan: &Plan, domains: &[&Domain]) -> Vec<Geometry> {
+    let mut out: Vec<Geometry> = Vec::with_capacity(domains.len());
+    for d in domains {
+        let start = out.last().map(|g| Geometry {
+            palette: g.palette.clone(),
+            keys: g.keys.clone(),
+            plane_ids: g.plane_ids.clone(),
+            ..Geometry::default()
+        });
+        out.push(build_from(plan, d, start.unwrap_or_default()));
+    }
+    out
+}
+
+fn build_from(plan: &Plan, domain: &Domain, mut g: Geometry) -> Geometry {
     let (surfaces, vents) = (domain.surfaces(), domain.vents());
     let mut per_surface = vec![None; surfaces.len()];
     let mut per_vent = vec![None; vents.len()];
@@ -186,7 +253,6 @@ pub fn build(plan: &Plan, domain: &Domain) -> Geometry {
         per_surface,
         per_vent,
     };
-    let mut g = Geometry::default();
     match domain {
         Domain::Polyhedral(p) => polyhedral(&mut g, domain, p, &colours),
         Domain::Rectilinear(m) => rectilinear(&mut g, domain, m, &colours),
@@ -201,6 +267,7 @@ pub fn build(plan: &Plan, domain: &Domain) -> Geometry {
             label: v.name.clone(),
             kind: "vent",
             colour,
+            edge_class: 0,
         });
         let flat = (0..3).find(|&a| v.max[a] == v.min[a]).unwrap_or(2);
         let (u, w) = ((flat + 1) % 3, (flat + 2) % 3);
@@ -235,6 +302,7 @@ pub fn build(plan: &Plan, domain: &Domain) -> Geometry {
                 label: r.name.clone(),
                 kind: "sign",
                 colour: r.colour,
+                edge_class: 2,
             });
             g.quad(c, m);
         } else {
@@ -242,6 +310,7 @@ pub fn build(plan: &Plan, domain: &Domain) -> Geometry {
                 label: r.name.clone(),
                 kind: "target",
                 colour: [1.0, 0.85, 0.1],
+                edge_class: 3,
             });
             for k in 0..4 {
                 g.line(c[k], c[(k + 1) % 4], m);

@@ -18,6 +18,7 @@
 //! view (its viewport), whatever the requested resolution.
 mod api;
 mod assets;
+mod fast;
 mod geometry;
 mod pool;
 mod setup;
@@ -101,6 +102,11 @@ impl Viewer {
         let server = Arc::new(server);
         let state = Arc::new(state.with_port(port));
         let stopping = Arc::new(AtomicBool::new(false));
+        {
+            // The frames' α in memory for scrubbing; it ends on its own.
+            let state = state.clone();
+            std::thread::spawn(move || state.warm());
+        }
         let workers = (0..WORKERS)
             .map(|_| {
                 let (server, state, stopping) = (server.clone(), state.clone(), stopping.clone());
