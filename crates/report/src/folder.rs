@@ -837,8 +837,13 @@ impl Sink for FolderSink {
         );
         cameras?;
         contours?;
-        let inputs = crate::manifest::input_entries(&self.plan, &self.inputs)
+        let saved = crate::manifest::HashCache::load(&self.final_dir);
+        let (inputs, cache) = crate::manifest::input_entries_cached(&self.plan, &self.inputs, &saved)
             .map_err(|e| folder_err(&self.plan.data.path, format!("hashing the input files: {e}")))?;
+        let staged = self.out("");
+        cache
+            .save(&staged)
+            .map_err(|e| folder_err(&staged.join(crate::manifest::HASH_CACHE), e))?;
         for c in 0..self.cams.len() {
             self.camera_pages(c, end, &warnings, &inputs)?;
         }

@@ -99,32 +99,154 @@ pub(crate) fn relative(path: &Path, base: &Path) -> String {
 /// The input files of a run with their sizes and SHA-256, paths relative to the scene file's
 /// folder (read once per run; `run.json` and `report.html` both list them).
 pub fn input_entries(plan: &Plan, inputs: &[PathBuf]) -> std::io::Result<Vec<FileEntry>> {
+    Ok(input_entries_cached(plan, inputs, &HashCache::default())?.0)
+}
+
+/// Name of the input-hash cache in a run folder: each input's SHA-256 with the size and
+/// modification time it had, so a rerun on unchanged inputs reads none of them again.
+pub const HASH_CACHE: &str = "input_hashes.json";
+
+/// A file's modification time (s and ns since the Unix epoch) and size: what must be unchanged
+/// for its saved hash to be used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+struct Stamp {
+    bytes: u64,
+    modified_s: u64,
+    modified_ns: u32,
+}
+
+impl Stamp {
+    fn of(meta: &std::fs::Metadata) -> Option<(Stamp, std::time::SystemTime)> {
+        let modified = meta.modified().ok()?;
+        let since = modified.duration_since(std::time::UNIX_EPOCH).ok()?;
+        let stamp = Stamp {
+            bytes: meta.len(),
+            modified_s: since.as_secs(),
+            modified_ns: since.subsec_nanos(),
+        };
+        Some((stamp, modified))
+    }
+}
+
+/// One saved hash.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct CachedHash {
+    path: String,
+    #[serde(flatten)]
+    stamp: Stamp,
+    sha256: String,
+}
+
+/// The content of [`HASH_CACHE`]. Invariant: an entry is saved only for a file last modified
+/// well before it was hashed ([`SETTLED`]), so a change within the file system's clock
+/// resolution of the hashing cannot hide behind an equal stamp (as git treats "racily clean"
+/// index entries).
+#[derive(Debug, Default, Serialize, Deserialize)]
+pub struct HashCache {
+    entries: Vec<CachedHash>,
+}
+
+/// How long before its hashing a file must have been last modified for its hash to be saved.
+const SETTLED: std::time::Duration = std::time::Duration::from_secs(2);
+
+impl HashCache {
+    /// The cache saved in run folder `dir`; empty when there is none or it cannot be read (it
+    /// is only a shortcut: every input is then hashed).
+    pub fn load(dir: &Path) -> HashCache {
+        std::fs::read(dir.join(HASH_CACHE))
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok())
+            .unwrap_or_default()
+    }
+
+    /// Writes the cache as [`HASH_CACHE`] in `dir`.
+    pub fn save(&self, dir: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_vec_pretty(self).map_err(std::io::Error::other)?;
+        std::fs::write(dir.join(HASH_CACHE), text)
+    }
+
+    fn get(&self, path: &str, stamp: Stamp) -> Option<&str> {
+        self.entries
+            .iter()
+            .find(|e| e.path == path && e.stamp == stamp)
+            .map(|e| e.sha256.as_str())
+    }
+}
+
+/// [`input_entries`], taking the hash of each input whose path, size and modification time
+/// `saved` holds from there; also returns the cache to save for the next run.
+pub fn input_entries_cached(
+    plan: &Plan,
+    inputs: &[PathBuf],
+    saved: &HashCache,
+) -> std::io::Result<(Vec<FileEntry>, HashCache)> {
     let base = plan
         .origin
         .as_ref()
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .unwrap_or_else(|| PathBuf::from("."));
-    inputs
+    let hashed: Vec<(FileEntry, Option<CachedHash>)> = inputs
         .par_iter()
         .map(|p| {
+            let path = relative(p, &base);
+            let stamped = std::fs::metadata(p).ok().as_ref().and_then(Stamp::of);
+            if let Some(sha) = stamped.and_then(|(stamp, _)| saved.get(&path, stamp)) {
+                let (stamp, _) = stamped.expect("a stamp was found");
+                let entry = FileEntry {
+                    path: path.clone(),
+                    bytes: stamp.bytes,
+                    sha256: Some(sha.to_string()),
+                };
+                let keep = CachedHash {
+                    path,
+                    stamp,
+                    sha256: sha.to_string(),
+                };
+                return Ok((entry, Some(keep)));
+            }
+            let started = std::time::SystemTime::now();
             let (bytes, sha) = sha256_file(p)?;
-            Ok(FileEntry {
-                path: relative(p, &base),
-                bytes,
-                sha256: Some(sha),
-            })
+            // Saved only if the file was unchanged through the hashing and had settled before it.
+            let after = std::fs::metadata(p).ok().as_ref().and_then(Stamp::of);
+            let keep = match (stamped, after) {
+                (Some((a, modified)), Some((b, _)))
+                    if a == b && a.bytes == bytes && started.duration_since(modified).is_ok_and(|d| d >= SETTLED) =>
+                {
+                    Some(CachedHash {
+                        path: path.clone(),
+                        stamp: a,
+                        sha256: sha.clone(),
+                    })
+                }
+                _ => None,
+            };
+            Ok((
+                FileEntry {
+                    path,
+                    bytes,
+                    sha256: Some(sha),
+                },
+                keep,
+            ))
         })
-        .collect()
+        .collect::<std::io::Result<_>>()?;
+    let (entries, kept): (Vec<FileEntry>, Vec<Option<CachedHash>>) = hashed.into_iter().unzip();
+    let cache = HashCache {
+        entries: kept.into_iter().flatten().collect(),
+    };
+    Ok((entries, cache))
 }
 
-/// Entries (size, SHA-256; ray tables by size only, they carry their own checksum) of the
+/// Entries (size, SHA-256; ray tables and the hash cache by size only) of the
 /// files `names` under `dir`, hashed in parallel.
 pub(crate) fn file_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<FileEntry>> {
     names
         .par_iter()
         .map(|n| {
             let path = dir.join(n);
-            if n == "ray_table.bin" || n.ends_with("/ray_table.bin") {
+            // Caches: listed by size only (the ray table carries its own checksum; the hash
+            // cache holds the inputs' modification times).
+            if n == "ray_table.bin" || n.ends_with("/ray_table.bin") || n == HASH_CACHE {
                 let bytes = std::fs::metadata(&path)?.len();
                 return Ok(FileEntry {
                     path: n.clone(),
