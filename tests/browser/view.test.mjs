@@ -5,7 +5,7 @@
 // 127.0.0.1, and no assertion passes on a blank canvas.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { launch, run, startViewer, stopViewer, decodePng, greyStats, countColour, repoRoot, shotDir } from './lib.mjs';
@@ -63,6 +63,14 @@ async function setTime(t) {
     s.value = String(best);
     s.dispatchEvent(new Event('input', { bubbles: true }));
   }, t);
+}
+
+/// Medians (ms) of the parts of frames' times: the answer's arrival (request sent → body
+/// received), decoding, upload and drawing on the page, and the server's own time.
+function breakdown(ts) {
+  const med = (xs) => { const v = xs.filter((x) => Number.isFinite(x)).sort((a, b) => a - b); return v.length ? v[Math.floor(v.length / 2)].toFixed(1) : '–'; };
+  const server = (t) => (t.server ? (t.server.wait || 0) + (t.server.camera || 0) + (t.server.frame || 0) + (t.server.alpha || 0) : NaN);
+  return `total ${med(ts.map((t) => t.ms))}, arrival ${med(ts.map((t) => t.arrive))} (server ${med(ts.map(server))}), decode ${med(ts.map((t) => t.decode))}, upload+draw ${med(ts.map((t) => t.draw))}`;
 }
 
 function assertNotBlank(img, what) {
@@ -214,6 +222,7 @@ test('the camera follows the mouse (orbit) and WASD (walk); moving frames come a
   assert.ok(timings.filter((t) => t.quality === 'moving').every((t) => t.width === 240 && t.height === 160));
   const median = moving[Math.floor(moving.length / 2)];
   console.log(`# moving frames (240×160, 1 m case, headless chromium): median ${median.toFixed(0)} ms over ${moving.length}`);
+  console.log(`# moving frames, where the time went (medians, ms): ${breakdown(timings.filter((t) => t.quality === 'moving'))}`);
   assert.ok(median < 3000, `moving frames take ${median} ms`);
 });
 
@@ -296,6 +305,74 @@ test('play advances time, pause stops it', async () => {
   await page.waitForTimeout(500);
   assert.equal(await page.evaluate(() => window.sightlineViewer.state.ti), ti1, 'paused');
   await page.screenshot({ path: path.join(shotDir, 'view_page.png') });
+});
+
+// The issue's speed figures, on the paper's 0.5 m case when ../shared holds it, else the
+// shipped 1 m case: frames while the camera moves (a drag, 240×160, each frame traced for its
+// own camera) and while time is scrubbed with the camera still (the camera's table kept).
+// Printed, not asserted (a shared machine's timings); the frames must still come.
+test('speed: moving frames and scrubbing on the paper case (figures printed)', async () => {
+  const data = path.join(repoRoot, '..', 'shared', 'data', 'room_fire', 'openfoam_0.5m');
+  const paper = existsSync(data);
+  const work = mkdtempSync(path.join(os.tmpdir(), 'sightline-view-speed-'));
+  const text = readFileSync(scene, 'utf8')
+    .replace(/^path = "data"$/m, `path = ${JSON.stringify(paper ? data : path.join(repoRoot, 'examples', 'room_fire', 'data'))}`)
+    .replace(/^dir = .*$/m, 'dir = "out"')
+    .replace(/^gallery_dir = .*$/m, '');
+  writeFileSync(path.join(work, 'scene.toml'), text);
+  const v2 = await startViewer(path.join(work, 'scene.toml'));
+  const mainPage = page;
+  page = await browser.context.newPage();
+  try {
+    const u = v2.firstLine.replace('sightline view: ', '');
+    await page.goto(`${u}&t=240`);
+    await waitStill(120000);
+    // Let the server finish what a still view starts (the targets' times of loss).
+    await page.waitForFunction(() => {
+      const rows = [...document.querySelectorAll('#targets tbody tr')];
+      return rows.length > 0 && rows.every((r) => r.cells[3].textContent !== '…');
+    }, null, { timeout: 120000 });
+    await page.evaluate(() => { window.sightlineViewer.timings.length = 0; });
+    const box = await page.locator('#view').boundingBox();
+    await page.mouse.move(box.x + 360, box.y + 240);
+    await page.mouse.down();
+    for (let i = 1; i <= 30; i++) {
+      await page.mouse.move(box.x + 360 + 4 * i, box.y + 240);
+      await page.waitForTimeout(60);
+    }
+    await page.mouse.up();
+    await page.waitForFunction(() => window.sightlineViewer.shown && window.sightlineViewer.shown.current, null, { timeout: 30000 });
+    const moving = await page.evaluate(() => window.sightlineViewer.timings.filter((t) => t.quality === 'moving'));
+    assert.ok(moving.length >= 5, `${moving.length} frames came while moving`);
+    assert.ok(moving.every((t) => t.width === 240 && t.height === 160));
+    // Scrubbing: the camera still, the slider stepped as soon as each frame is shown.
+    await waitStill(120000);
+    await page.evaluate(() => { window.sightlineViewer.timings.length = 0; });
+    const ti0 = await page.evaluate(() => window.sightlineViewer.state.ti);
+    const steps = 20;
+    for (let k = 1; k <= steps; k++) {
+      const ti = (ti0 + k) % (await page.evaluate(() => window.sightlineViewer.state.times.length));
+      await page.evaluate((ti) => {
+        const s = document.getElementById('time');
+        s.value = String(ti);
+        s.dispatchEvent(new Event('input', { bubbles: true }));
+      }, ti);
+      await page.waitForFunction((ti) => window.sightlineViewer.shown && window.sightlineViewer.shown.ti === ti, ti, { timeout: 30000 });
+    }
+    const scrub = await page.evaluate(() => window.sightlineViewer.timings.filter((t) => t.quality === 'moving'));
+    assert.equal(scrub.length, steps, 'one frame per step of the slider');
+    const med = (ts) => { const v = ts.map((t) => t.ms).sort((a, b) => a - b); return v[Math.floor(v.length / 2)]; };
+    const label = paper ? '0.5 m paper case' : '1 m case (no ../shared)';
+    console.log(`# speed (${label}, headless chromium on SwiftShader): moving 240×160 median ${med(moving).toFixed(0)} ms over ${moving.length} frames; ${breakdown(moving)}`);
+    console.log(`# speed (${label}): scrubbing median ${med(scrub.slice(2)).toFixed(0)} ms over ${scrub.length - 2} frames (the first two, which trace and then build the camera's table: ${scrub[0].ms.toFixed(0)}, ${scrub[1].ms.toFixed(0)} ms); ${breakdown(scrub.slice(2))}`);
+    writeFileSync(path.join(shotDir, 'view_speed.png'), await page.locator('#view').screenshot());
+    assert.deepEqual(await page.evaluate(() => window.sightlineViewer.errors), []);
+  } finally {
+    await page.close();
+    page = mainPage;
+    await stopViewer(v2);
+    rmSync(work, { recursive: true, force: true });
+  }
 });
 
 test('nothing left 127.0.0.1, and the page raised no error', async () => {
