@@ -5,7 +5,7 @@
 // 127.0.0.1, and no assertion passes on a blank canvas.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { launch, run, startViewer, stopViewer, decodePng, greyStats, countColour, repoRoot, shotDir } from './lib.mjs';
@@ -367,6 +367,75 @@ test('speed: moving frames and scrubbing on the paper case (figures printed)', a
     console.log(`# speed (${label}): scrubbing median ${med(scrub.slice(2)).toFixed(0)} ms over ${scrub.length - 2} frames (the first two, which trace and then build the camera's table: ${scrub[0].ms.toFixed(0)}, ${scrub[1].ms.toFixed(0)} ms); ${breakdown(scrub.slice(2))}`);
     writeFileSync(path.join(shotDir, 'view_speed.png'), await page.locator('#view').screenshot());
     assert.deepEqual(await page.evaluate(() => window.sightlineViewer.errors), []);
+  } finally {
+    await page.close();
+    page = mainPage;
+    await stopViewer(v2);
+    rmSync(work, { recursive: true, force: true });
+  }
+});
+
+// An obstruction that disappears during the run (FDS HIDE_OBST): the committed two-mesh room
+// with a HIDE_OBST line written here, removing the partition x = 4.9–5.0 m (mesh 1,
+// obstruction 3) at 165 s. Looking at it from x = 2 m, the clear scene shows it at 150 s and the
+// room behind it at 180 s: the pixels where it was change when the slider crosses 165 s, and
+// change back when it returns.
+test('HIDE_OBST: the 3-D scene shows the geometry of the current time', async () => {
+  const work = mkdtempSync(path.join(os.tmpdir(), 'sightline-view-hide-'));
+  const src = path.join(repoRoot, 'testdata', 'fds', 'room_fire_2mesh');
+  mkdirSync(path.join(work, 'case'));
+  for (const f of readdirSync(src)) copyFileSync(path.join(src, f), path.join(work, 'case', f));
+  const smv = path.join(work, 'case', 'model.smv');
+  writeFileSync(smv, readFileSync(smv, 'utf8') + '\nHIDE_OBST     1\n     3     165.00\n');
+  writeFileSync(path.join(work, 'scene.toml'), [
+    '[data]', `path = ${JSON.stringify(smv)}`,
+    '[camera]', 'eye = [2.0, 1.5, 1.5]', 'look_at = [9.0, 1.5, 1.5]',
+    'viewport_distance_m = 1.0', 'viewport_width_m = 2.4', 'viewport_height_m = 1.6', 'resolution = [240, 160]',
+    '[output]', `dir = ${JSON.stringify(path.join(work, 'out'))}`,
+    '[scene]', 'edges = true', '',
+  ].join('\n'));
+  const v2 = await startViewer(path.join(work, 'scene.toml'));
+  const mainPage = page;
+  page = await browser.context.newPage();
+  try {
+    const u = v2.firstLine.replace('sightline view: ', '');
+    await page.goto(`${u}&t=150`);
+    await waitStill();
+    const scene = await page.evaluate(() => window.sightlineViewer.state.scene);
+    assert.equal(scene.geometry_states.length, 2);
+    await page.check('input[name=display][value=clear]');
+    assert.equal(await page.evaluate(() => window.sightlineViewer.geometryState), 0);
+    const before = await canvasPixels();
+    writeFileSync(path.join(shotDir, 'view_hide_obst_t0150.png'), await page.locator('#view').screenshot());
+    await setTime(180);
+    await page.waitForFunction(() => window.sightlineViewer.geometryState === 1, null, { timeout: 10000 });
+    const after = await canvasPixels();
+    writeFileSync(path.join(shotDir, 'view_hide_obst_t0180.png'), await page.locator('#view').screenshot());
+    // Where the partition was and the ceiling or floor now shows: bands above and below the
+    // middle (at 2.9 m the partition fills the view from about 18 % to 82 % of its height;
+    // behind it the far wall, 8 m away, spans only about 38 % to 62 %).
+    const region = (img) => {
+      const out = [];
+      for (const [y0, y1] of [[0.21, 0.33], [0.67, 0.79]]) {
+        for (let y = Math.floor(y0 * img.height); y < y1 * img.height; y += 3) {
+          for (let x = Math.floor(0.34 * img.width); x < 0.66 * img.width; x += 3) out.push(img.rgba[4 * (y * img.width + x)]);
+        }
+      }
+      return out;
+    };
+    const a = region(before), b = region(after);
+    let changed = 0;
+    a.forEach((g, i) => { if (Math.abs(g - b[i]) > 8) changed++; });
+    assert.ok(changed > 0.9 * a.length, `${changed} of ${a.length} pixels where the partition was changed at 165 s`);
+    assertNotBlank(before, 'the clear scene with the partition');
+    assertNotBlank(after, 'the clear scene without it');
+    // And back.
+    await setTime(150);
+    await page.waitForFunction(() => window.sightlineViewer.geometryState === 0, null, { timeout: 10000 });
+    const again = region(await canvasPixels());
+    assert.deepEqual(again, a, 'the partition is back before 165 s');
+    assert.deepEqual(await page.evaluate(() => window.sightlineViewer.errors), []);
+    console.log(`# HIDE_OBST: ${changed} of ${a.length} sampled pixels where the partition was changed when t crossed 165 s`);
   } finally {
     await page.close();
     page = mainPage;
