@@ -613,9 +613,11 @@ fn issue_12_paper_case_timings() {
     // The frames' α are read into memory in the background at start; let that finish.
     frame([0.5, 15.0, 2.0], 0.0, "still");
     std::thread::sleep(Duration::from_secs(3));
+    let cpu0 = cpu_ms();
     let mut moving: Vec<f64> = (0..12)
         .map(|i| frame([1.0 + 0.4 * i as f64, 15.0 - 0.2 * i as f64, 2.0], 240.0, "moving"))
         .collect();
+    let cpu_moving = (cpu_ms() - cpu0) / moving.len() as f64;
     let mut scrubbing: Vec<f64> = (0..=60)
         .map(|k| frame([4.2, 13.4, 2.0], 5.0 * k as f64, "moving"))
         .collect();
@@ -634,5 +636,26 @@ fn issue_12_paper_case_timings() {
         first_scrub[0],
         first_scrub[1],
     );
+    // The machine is shared: CPU time per frame (all threads of this process, server and
+    // client) says what an idle machine would take, about half of it on 2 cores.
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    eprintln!(
+        "issue 12 timings: CPU time per moving frame {cpu_moving:.1} ms (load average {})",
+        load.split_whitespace().next().unwrap_or("?")
+    );
     v.stop();
+}
+
+/// CPU time this process has used (ms, user + system, all threads), from `/proc/self/stat`
+/// (clock ticks of 10 ms); 0 where there is no `/proc`.
+fn cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+    let f: Vec<f64> = after.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    // utime and stime, fields 14 and 15 of the file: after the name and the state letter
+    // (not a number), the 11th and 12th numbers.
+    match (f.get(10), f.get(11)) {
+        (Some(u), Some(s)) => (u + s) * 10.0,
+        _ => 0.0,
+    }
 }

@@ -530,9 +530,16 @@
     const m = 0.05;
     return p.map((v, a) => Math.min(hi[a] - m, Math.max(lo[a] + m, v)));
   }
+  // Input events come faster than frames: the scene is redrawn once per animation frame.
+  let drawPending = false;
+  function scheduleDraw() {
+    if (drawPending) return;
+    drawPending = true;
+    requestAnimationFrame(() => { drawPending = false; draw(); });
+  }
   function moved() {
     S.lastMove = performance.now();
-    draw();
+    scheduleDraw();
     want('moving');
   }
   function setCamera(eye, look) {

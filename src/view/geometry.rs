@@ -495,7 +495,98 @@ fn greedy(mask: &mut [u32], nu: usize, nv: usize) -> Vec<(usize, usize, usize, u
 
 #[cfg(test)]
 mod tests {
-    use super::greedy;
+    use super::{build_states, greedy, Geometry};
+    use sightline_field::{Domain, MultiMesh, RectGrid, Surface, SurfaceClass, Vent};
+    use sightline_render::camera::{Aim, Camera, Viewport};
+
+    /// A 10 × 6 × 4 m room in two meshes stacked at z = 2 m, a block standing on the floor
+    /// against the wall x = 10 m (x 8–9, y 2–4, z 0–1 m), and the wall y = 0 covered by two
+    /// painted vent patches.
+    fn room() -> Domain {
+        let mut low = RectGrid::uniform("low", [0.0; 3], [10.0, 6.0, 2.0], [20, 12, 4]).unwrap();
+        let high = RectGrid::uniform("high", [0.0, 0.0, 2.0], [10.0, 6.0, 4.0], [20, 12, 4]).unwrap();
+        low.block_box([8.0, 2.0, 0.0], [9.0, 4.0, 1.0], 0);
+        let mut mm = MultiMesh::new(
+            vec![low, high],
+            vec![Surface::new("block", SurfaceClass::Obstruction)],
+            Vec::new(),
+        )
+        .unwrap();
+        mm.set_vents(vec![
+            Vent {
+                name: "patch a".into(),
+                min: [0.0, 0.0, 0.0],
+                max: [5.0, 0.0, 4.0],
+                colour: Some([0.3, 0.3, 0.3]),
+            },
+            Vent {
+                name: "patch b".into(),
+                min: [5.0, 0.0, 0.0],
+                max: [10.0, 0.0, 4.0],
+                colour: Some([0.35, 0.3, 0.3]),
+            },
+        ]);
+        Domain::Rectilinear(mm)
+    }
+
+    /// The planes of the triangles whose corners all satisfy `inside`.
+    fn planes_where(g: &Geometry, inside: impl Fn([f32; 3]) -> bool) -> Vec<u32> {
+        let mut out: Vec<u32> = (0..g.materials.len() / 3)
+            .filter(|&t| {
+                (0..3).all(|k| {
+                    inside([
+                        g.positions[9 * t + 3 * k],
+                        g.positions[9 * t + 3 * k + 1],
+                        g.positions[9 * t + 3 * k + 2],
+                    ])
+                })
+            })
+            .map(|t| g.planes[3 * t])
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Edge lines follow the clear scene's rule (`sightline_render::compose`): pieces of one
+    /// flat surface share a plane (the side walls split at the mesh seam z = 2 m, the wall under
+    /// its vent patches), surfaces that meet at a corner or lie at other depths do not.
+    #[test]
+    fn planes_are_shared_by_flat_surfaces_only() {
+        let domain = room();
+        let camera = Camera::new(
+            [1.0, 3.0, 1.5],
+            Aim::Direction([1.0, 0.0, 0.0]),
+            [0.0, 0.0, 1.0],
+            Viewport::VerticalFov { degrees: 60.0 },
+            [8, 6],
+        )
+        .unwrap();
+        let plan = sightline_job::Plan::new("none", camera);
+        let g = build_states(&plan, &[&domain]).remove(0);
+        let at = |axis: usize, v: f32| move |p: [f32; 3]| (p[axis] - v).abs() < 1e-6;
+        // The wall y = 6 spans both meshes: one plane.
+        let far = planes_where(&g, at(1, 6.0));
+        assert_eq!(far.len(), 1, "{far:?}");
+        // The wall y = 0 and its two vent patches: one plane.
+        let near = planes_where(&g, at(1, 0.0));
+        assert_eq!(near.len(), 1, "{near:?}");
+        assert!(g.materials.len() > g.surface_corners, "the vents are drawn");
+        // The floor (z = 0, around the block), the ceiling, the walls x = 0 and x = 10, the
+        // block's top (z = 1) and front (x = 8): each one plane, all different.
+        let mut all = Vec::new();
+        for (axis, v) in [(2, 0.0), (2, 4.0), (0, 0.0), (0, 10.0), (2, 1.0), (0, 8.0)] {
+            let p = planes_where(&g, at(axis, v));
+            assert_eq!(p.len(), 1, "axis {axis} at {v}: {p:?}");
+            all.push(p[0]);
+        }
+        all.extend([far[0], near[0]]);
+        let n = all.len();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), n, "distinct surfaces have distinct planes");
+        assert!(g.planes.iter().all(|&p| p > 0));
+    }
 
     #[test]
     fn greedy_merges_equal_rectangles() {
