@@ -21,7 +21,9 @@ examples/room_fire/scene.toml, alpha_m = 10 m2/g), in one run of this script:
   from its `numbers only, table built` line) and sightline's whole run (`sightline render
   --timings`, default outputs, table built, then reused);
 * accuracy: NumPy's optical depth against sightline's `method = "fixed-step"` and `"exact"`
-  `optical_depth.npy` (all 61 x 160 x 240 pixels).
+  `optical_depth.npy` (all 61 x 160 x 240 pixels), and the same walk with sightline's end rule
+  (the last step cut at the exact wall hit, from sightline's hit_distance_m.npy) against
+  sightline's fixed-step.
 
 Run from the repository root (needs numpy and vtk, e.g. the venv /work/venv-vtk; the release
 binary and the bench are built with the same CARGO_TARGET_DIR):
@@ -102,6 +104,26 @@ def build_table(grid, dirs, step, max_len):
     cells = grid.cells_along(dirs, t)
     alive = np.logical_and.accumulate(cells >= 0, axis=1)
     return np.where(alive, cells, grid.n).astype(np.int32)
+
+
+def end_rule_table(grid, dirs, step, hit):
+    """The same walk with sightline's end rule instead of the paper's: the last step cut at the
+    ray's exact wall hit `hit` (m, per ray), each step's cell taken at its (cut) midpoint.
+    Returns (cells with the sentinel `grid.n`, step lengths), both (rays, steps)."""
+    n_steps = int(np.ceil(hit.max() / step))
+    t0 = np.arange(n_steps) * step
+    t1 = np.minimum(t0[None, :] + step, hit[:, None])
+    w = np.clip(t1 - t0[None, :], 0.0, None)
+    cells = np.empty(w.shape, dtype=np.int64)
+    for r0 in range(0, len(dirs), 4096):  # in blocks of rays, to bound the memory
+        mid = 0.5 * (t0[None, :] + t1[r0:r0 + 4096])
+        pts = bc.EYE + dirs[r0:r0 + 4096, None, :] * mid[:, :, None]
+        ijk = np.floor((pts - grid.lo) / grid.h).astype(np.int64)
+        inside = np.all((ijk >= 0) & (ijk < np.array(grid.shape)), axis=-1)
+        ijk = np.where(inside[..., None], ijk, 0)
+        c = grid.lookup[ijk[..., 0], ijk[..., 1], ijk[..., 2]]
+        cells[r0:r0 + 4096] = np.where(inside & (c >= 0) & (w[r0:r0 + 4096] > 0), c, grid.n)
+    return cells, w
 
 
 def alpha_ext(rho, ys, dtype=np.float64):
@@ -239,11 +261,23 @@ def main():
                 wall, st = bc.run_sightline(scene)
                 print(f"sightline render ({method}, default outputs, {label}): {wall:.3f} s wall; {bc.fmt_stages(st)}")
             taus[method] = np.load(od / "optical_depth.npy").astype(np.float64)
+            if method == "fixed-step":
+                hit = np.load(od / "hit_distance_m.npy").astype(np.float64).ravel()
 
     print(f"accuracy over {tau_np.size} pixels ({nf} frames):")
     diff_report("NumPy paper vs sightline fixed-step", tau_np, taus["fixed-step"])
     diff_report("NumPy paper vs sightline exact     ", tau_np, taus["exact"])
     diff_report("sightline fixed-step vs exact      ", taus["fixed-step"], taus["exact"])
+    # Where NumPy and sightline's fixed-step differ: the end of the ray. With sightline's end
+    # rule (and its hit distances) the same walk gives sightline's fixed-step tau.
+    cells_cut, w_cut = end_rule_table(grid, dirs, step, hit)
+    worst = 0.0
+    for f in range(nf):
+        a = alpha_ext(rho[f], ys[f])
+        tau_cut = (a[cells_cut] * w_cut).sum(axis=1).reshape(bc.HEIGHT, bc.WIDTH)
+        worst = max(worst, float(np.abs(tau_cut - taus["fixed-step"][f]).max()))
+    print(f"  NumPy walk with sightline's end rule (last step cut at the wall hit) vs sightline fixed-step: "
+          f"max |dtau| {worst:.1e} over all frames (max tau {taus['fixed-step'].max():.1f})")
     for tt in (120.0, 240.0):
         k = [i for i, (t, _) in enumerate(times) if t == tt][0]
         print(f"  t = {tt:g} s: mean opacity NumPy {np.mean(1 - np.exp(-tau_np[k])):.4f}, "
