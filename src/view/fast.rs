@@ -5,7 +5,7 @@
 //! camera (the ray table, the clear scene, target pixels, a table-size estimate) and each
 //! frame reads the case from disk and computes maps and targets too. A moving camera needs none
 //! of that: here a new camera's rays are traced and summed against the frame's α in one pass
-//! ([`sightline_render::table::optical_depth_direct`], no table stored); when the same camera
+//! ([`sightline_render::direct::camera_optical_depth`], no table stored); when the same camera
 //! asks again (time scrubbed with a still camera) its ray table is built once and kept, and
 //! every further frame is one sparse product. Each frame's α is kept in memory (a few frames'
 //! worth, bounded in bytes), so scrubbing reads nothing from disk twice.
@@ -19,7 +19,8 @@ use super::pool::CameraKey;
 use sightline_field::{Domain, Location};
 use sightline_job::{FramePick, Job, JobError};
 use sightline_render::camera::Camera;
-use sightline_render::table::{optical_depth_direct, RayTable, TableError};
+use sightline_render::direct::camera_optical_depth;
+use sightline_render::table::{RayTable, TableError};
 use sightline_render::traverse::{Prepared, TraceError, Tracer};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -358,7 +359,7 @@ impl Fast {
             None => {
                 let clock = Instant::now();
                 out.tau =
-                    optical_depth_direct(&tracer, camera, self.location, &alpha).map_err(|e| trace_error(plan, e))?;
+                    camera_optical_depth(&tracer, camera, self.location, &alpha).map_err(|e| trace_error(plan, e))?;
                 out.trace_ms = ms(clock);
             }
         }

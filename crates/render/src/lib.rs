@@ -26,6 +26,7 @@
 
 pub mod camera;
 pub mod compose;
+pub mod direct;
 pub mod optics;
 pub mod ray;
 pub mod table;

@@ -599,6 +599,37 @@ impl CellWalker {
         emit: &mut F,
     ) -> Result<Hit, TraceError> {
         let cell = self.locate(ray.origin).ok_or(TraceError::OutsideDomain(ray.origin))?;
+        self.walk_located(mesh, cell, ray, emit)
+    }
+
+    /// [`CellWalker::trace`] of a ray whose origin lies in `cell`, as [`CellWalker::locate`]
+    /// found it (rays from one eye share it): the same segments and hit, without locating the
+    /// origin again.
+    pub(crate) fn trace_located(
+        &self,
+        mesh: &PolyMesh,
+        cell: u32,
+        ray: &Ray,
+        out: &mut Vec<Segment>,
+    ) -> Result<Hit, TraceError> {
+        let first = out.len();
+        self.walk_located(mesh, cell, ray, &mut |cell, t0, t1| {
+            let mine = out.len() > first;
+            match out.last_mut() {
+                Some(last) if mine && last.cell == cell && last.t1 == t0 => last.t1 = t1,
+                _ => out.push(Segment { cell, t0, t1 }),
+            }
+        })
+    }
+
+    /// The walk from `cell`, which holds the ray's origin, to the first boundary.
+    fn walk_located<F: FnMut(u32, f64, f64)>(
+        &self,
+        mesh: &PolyMesh,
+        cell: u32,
+        ray: &Ray,
+        emit: &mut F,
+    ) -> Result<Hit, TraceError> {
         let stalled = |(cell, t, why): (u32, f64, &str)| TraceError::Stalled {
             origin: ray.origin,
             cell,

@@ -177,6 +177,38 @@ impl<'a> Tracer<'a> {
     }
 }
 
+/// Where rays from one point start (a camera's eye): for the face walker of polyhedral meshes
+/// the cell holding the point, found once ([`Tracer::start`]) instead of once per ray; other
+/// tracers locate each ray's start cheaply and keep nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    origin: [f64; 3],
+    cell: Option<u32>,
+}
+
+impl Tracer<'_> {
+    /// The start of rays from `origin` (m).
+    pub fn start(&self, origin: [f64; 3]) -> Start {
+        let cell = match self.kind() {
+            TracerKind::CellWalk(w) => w.locate(origin),
+            _ => None,
+        };
+        Start { origin, cell }
+    }
+
+    /// [`Tracer::trace`] of a ray from `start`'s point: the same segments, hit and errors, with
+    /// the origin's cell taken from `start`. A ray from elsewhere is traced as by `trace`.
+    pub fn trace_from(&self, start: &Start, ray: &Ray, out: &mut Vec<Segment>) -> Result<Hit, TraceError> {
+        match (self.kind(), self.domain, start.cell) {
+            (TracerKind::CellWalk(w), Domain::Polyhedral(p), Some(cell)) if ray.origin == start.origin => {
+                out.clear();
+                w.trace_located(p, cell, ray, out)
+            }
+            _ => self.trace(ray, out),
+        }
+    }
+}
+
 fn check_step(step: f64) -> Result<f64, TraceError> {
     if step.is_finite() && step > 0.0 {
         Ok(step)
