@@ -392,6 +392,8 @@
             quality: req.quality, width: w, height: h, ms, server: frame.header.server_ms, path: frame.header.path,
             // Where the time went on this side (ms): the answer's arrival, decoding, upload and drawing.
             arrive: tArrived - t0, decode: tParsed - tArrived, draw: performance.now() - tParsed,
+            // From the answer leaving the server to its header here (same machine, same clock).
+            transfer: frame.header.sent_epoch_ms ? performance.timeOrigin + tArrived - frame.header.sent_epoch_ms : null,
           });
           if (viewer.timings.length > 200) viewer.timings.shift();
           say(`${req.quality === 'still' ? 'full' : 'moving'} ${w}×${h}: ${ms.toFixed(0)} ms`);

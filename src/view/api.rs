@@ -599,6 +599,12 @@ impl Timing {
     }
 }
 
+fn epoch_ms() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64() * 1e3)
+}
+
 fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
@@ -735,6 +741,9 @@ fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec
         "visibility": null,
         "arrays": ["optical_depth", "opacity"],
         "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms, "alpha": timing.alpha_ms},
+        // Wall clock (ms since 1970) as the answer leaves: with the page's clock on the same
+        // machine, it splits the wait for an answer into the server's time and the transfer's.
+        "sent_epoch_ms": epoch_ms(),
     });
     let head = serde_json::to_vec(&header).unwrap_or_default();
     let mut out = Vec::with_capacity(8 + head.len() + 8 * f.tau.len());
@@ -778,7 +787,12 @@ fn error_answer(e: ApiError) -> Answer {
 pub fn handle(state: &State, request: tiny_http::Request) {
     let answer = route(state, &request).unwrap_or_else(error_answer);
     let header = |k: &str, v: &str| tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).ok();
-    let mut response = tiny_http::Response::from_data(answer.body).with_status_code(answer.status);
+    // With its length, not chunked: tiny_http's chunked writer sends a large body as many
+    // small segments, which TCP then holds back (Nagle's rule against the page's delayed
+    // acknowledgements): tens of ms per frame.
+    let mut response = tiny_http::Response::from_data(answer.body)
+        .with_status_code(answer.status)
+        .with_chunked_threshold(usize::MAX);
     for h in [
         answer.timing.and_then(|t| header("Server-Timing", &t.header())),
         header("Content-Type", answer.mime),

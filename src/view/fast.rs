@@ -344,6 +344,9 @@ impl Fast {
                         table: table.clone(),
                     });
                 } else {
+                    if m.too_big.len() >= 64 {
+                        m.too_big.clear();
+                    }
                     m.too_big.push(*key);
                 }
                 Some(table)
