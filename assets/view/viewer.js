@@ -381,7 +381,11 @@
         say(`the server refused this view: ${msg}`);
       } else {
         const tArrived = performance.now();
-        const frame = parseFrame(await r.arrayBuffer());
+        const body = await r.arrayBuffer();
+        // This answer is in: the next request goes out before this frame is drawn, so the
+        // server computes it meanwhile (still at most one in flight per lane).
+        release(lane, req);
+        const frame = parseFrame(body);
         if (req.seq > shownSeq) {
           shownSeq = req.seq;
           const tParsed = performance.now();
@@ -402,9 +406,13 @@
     } catch (e) {
       if (e.name !== 'AbortError') fail(`no answer from the server: ${e}`);
     }
+    release(lane, req);
+  }
+  function release(lane, req) {
+    if (lane.inflight !== req) return;
     lane.inflight = null;
     lane.abort = null;
-    pump(quality);
+    pump(req.quality);
   }
 
   function showFrame(frame, req) {
@@ -639,7 +647,14 @@
     slider.value = String(S.ti);
     $('time-label').textContent = `t = ${fmt(S.times[S.ti], 1)} s`;
   }
-  slider.addEventListener('input', () => { setTime(Number(slider.value)); moved(); });
+  // A new time with the camera still: the 3-D scene changes only where the geometry state
+  // does (HIDE_OBST); the smoke comes with the frame.
+  function timeMoved() {
+    S.lastMove = performance.now();
+    if (geometryState() !== viewer.geometryState) scheduleDraw();
+    want('moving');
+  }
+  slider.addEventListener('input', () => { setTime(Number(slider.value)); timeMoved(); });
   let lastStep = 0;
   function play(now) {
     const sh = viewer.shown;
@@ -648,8 +663,7 @@
     if (S.ti >= S.times.length - 1) { togglePlay(false); return; }
     lastStep = now;
     setTime(S.ti + 1);
-    S.lastMove = now;
-    want('moving');
+    timeMoved();
   }
   function togglePlay(on) {
     S.playing = on === undefined ? !S.playing : on;
