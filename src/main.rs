@@ -215,6 +215,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     last = *t;
                 }
                 eprintln!("total: {last:.3} s");
+                if let Some(mb) = peak_memory_mb() {
+                    eprintln!("peak memory: {mb:.0} MB");
+                }
             }
             Ok(())
         }
@@ -256,4 +259,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// The process's peak resident memory (MB, 10^6 bytes), where the system reports it (Linux's
+/// `VmHWM`).
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0 / 1e6)
 }

@@ -4,7 +4,6 @@
 //! as damaged, rebuilt and rewritten; the results equal those of a clean run.
 mod common;
 use common::*;
-use sha2::{Digest, Sha256};
 
 /// Runs a scene; stderr and the outputs (name, size, FNV-1a hash), without the table itself
 /// `summary.json` and `run.json` (which say whether the table was reused).
@@ -72,8 +71,8 @@ fn issue_10_a_damaged_ray_table_is_rebuilt_rewritten_and_said() {
 /// must then be caught by the validation of the contents.
 fn reseal(mut b: Vec<u8>) -> Vec<u8> {
     let n = b.len() - 32;
-    let sum = Sha256::digest(&b[..n]);
-    b[n..].copy_from_slice(&sum);
+    let sum = blake3::hash(&b[..n]);
+    b[n..].copy_from_slice(sum.as_bytes());
     b
 }
 

@@ -3,10 +3,11 @@
 //! streaming, and the [`TableCache`] a front-end offers the job to load a table saved by an
 //! earlier run.
 //!
-//! Layout, little-endian: the magic `SLCACHE4`, the key (32 bytes), the table
+//! Layout, little-endian: the magic `SLCACHE5`, the key (32 bytes), the table
 //! ([`RayTable::write_to`]), per pixel its hit (`t` f64, surface u32, class u8, normal 3 × f64),
-//! then the SHA-256 of everything before it. A cache is used only when its key matches, its
-//! size is what its counts say, its contents are valid (ids in range, finite non-negative
+//! then the BLAKE3 hash of everything before it (BLAKE3 rather than SHA-256: it checks a
+//! gigabyte table several times faster, so loading stays quicker than rebuilding). A cache is
+//! used only when its key matches, its size is what its counts say, its contents are valid (ids in range, finite non-negative
 //! weights, finite hits on known surfaces) and its checksum holds; anything else is reported as
 //! damaged, and the job rebuilds and rewrites it. Reading allocates only the table itself, after
 //! the counts were checked against the file's length.
@@ -74,7 +75,7 @@ pub trait TableCache {
 
 const HIT_BYTES: usize = 8 + 4 + 1 + 24;
 
-const MAGIC: &[u8; 8] = b"SLCACHE4";
+const MAGIC: &[u8; 8] = b"SLCACHE5";
 
 /// What a saved table turned out to be.
 #[derive(Debug)]
@@ -101,7 +102,7 @@ pub struct SavedTable<'a> {
 /// A writer that hashes what passes through it.
 struct Hashing<'w> {
     inner: &'w mut dyn Write,
-    hash: Sha256,
+    hash: blake3::Hasher,
 }
 
 impl Write for Hashing<'_> {
@@ -118,7 +119,7 @@ impl Write for Hashing<'_> {
 /// A reader that hashes what passes through it.
 struct HashingRead<'r> {
     inner: &'r mut dyn Read,
-    hash: Sha256,
+    hash: blake3::Hasher,
 }
 
 impl Read for HashingRead<'_> {
@@ -139,7 +140,7 @@ impl SavedTable<'_> {
     pub fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
         let mut h = Hashing {
             inner: w,
-            hash: Sha256::new(),
+            hash: blake3::Hasher::new(),
         };
         h.write_all(MAGIC)?;
         h.write_all(&self.key)?;
@@ -157,7 +158,7 @@ impl SavedTable<'_> {
             }
             h.write_all(&buf)?;
         }
-        let sum: [u8; 32] = h.hash.finalize().into();
+        let sum = *h.hash.finalize().as_bytes();
         w.write_all(&sum)
     }
 }
@@ -188,9 +189,9 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
     }
     let mut h = HashingRead {
         inner: r,
-        hash: Sha256::new(),
+        hash: blake3::Hasher::new(),
     };
-    h.hash.update(head);
+    h.hash.update(&head);
     let body = len - 40 - 32 - (expected.rays * HIT_BYTES) as u64;
     let table = match RayTable::read_from(&mut h, body) {
         Ok(t) => t,
@@ -224,7 +225,7 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
         Ok(hits) => hits,
         Err(why) => return Cached::Damaged(why),
     };
-    let sum: [u8; 32] = h.hash.finalize().into();
+    let sum = *h.hash.finalize().as_bytes();
     let mut stored = [0u8; 32];
     if r.read_exact(&mut stored).is_err() || stored != sum {
         return Cached::Damaged("its checksum does not match its contents".into());

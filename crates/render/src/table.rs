@@ -17,15 +17,6 @@ use thiserror::Error;
 /// Rays per parallel work item: large enough to amortise scheduling, small enough to balance.
 const RAYS_PER_CHUNK: usize = 256;
 
-/// Rays one work item steps through side by side in the table product.
-const LANES: usize = 4;
-
-/// τ + w·α in f64: one entry of the product.
-#[inline(always)]
-fn add(tau: f64, w: f32, a: f32) -> f64 {
-    tau + f64::from(w) * f64::from(a)
-}
-
 /// Why a table cannot be built or read.
 #[derive(Debug, Clone, Error, PartialEq)]
 pub enum TableError {
@@ -271,10 +262,13 @@ impl RayTable {
                 Ok((lens, ids, ws, hits))
             })
             .collect();
+        // The whole table is reserved once: growing it chunk by chunk would hold an old and a
+        // new copy at each doubling (peak memory up to twice the table).
+        let entries: usize = chunks.iter().map(|c| c.as_ref().map_or(0, |c| c.1.len())).sum();
         let mut table = RayTable {
             offsets: Vec::with_capacity(n + 1),
-            ids: Vec::new(),
-            weights: Vec::new(),
+            ids: Vec::with_capacity(entries),
+            weights: Vec::with_capacity(entries),
             location,
             samples,
         };
@@ -320,123 +314,30 @@ impl RayTable {
     }
 
     /// Optical depth τ of every ray for extinction coefficients `alpha` (1/m, one per sample):
-    /// τ_r = Σ w·α (paper Eq. 9). Parallel over rays; each ray sums in its row's order, so the
-    /// result is the same at any thread count and equals [`RayTable::optical_depth_reference`]
-    /// bit for bit.
+    /// τ_r = Σ w·α (paper Eq. 9). Parallel over rays; each ray sums in a fixed order.
     pub fn optical_depth(&self, alpha: &[f32]) -> Result<Vec<f64>, TableError> {
-        Ok(self.product(alpha, None)?.0)
-    }
-
-    /// [`RayTable::optical_depth`] one ray after another, one entry after another: the slow
-    /// reference the interleaved product is tested against.
-    pub fn optical_depth_reference(&self, alpha: &[f32]) -> Result<Vec<f64>, TableError> {
-        self.check_frame(alpha)?;
-        Ok((0..self.ray_count())
-            .map(|r| {
-                let (ids, ws) = self.row(r);
-                ids.iter().zip(ws).fold(0.0f64, |sum, (&id, &w)| {
-                    sum + f64::from(w) * f64::from(alpha[id as usize])
-                })
-            })
-            .collect())
-    }
-
-    fn check_frame(&self, alpha: &[f32]) -> Result<(), TableError> {
         if alpha.len() != self.samples {
             return Err(TableError::FrameSize {
                 found: alpha.len(),
                 expected: self.samples,
             });
         }
-        Ok(())
-    }
-
-    /// τ of every ray and, with `tau_limit`, the distance at which τ reaches it (see
-    /// [`RayTable::optical_depth_and_distance`]). First every τ, [`LANES`] rays at a time
-    /// stepped side by side: each ray still sums in its own row's order (the same values as one
-    /// ray at a time), but the lanes' additions do not wait on each other. Then, for the rays
-    /// that reach the limit, a walk along the row to where they do; its running sums are the
-    /// same additions in the same order, so it finds what one pass would.
-    fn product(&self, alpha: &[f32], tau_limit: Option<f64>) -> Result<(Vec<f64>, Vec<Option<f64>>), TableError> {
-        self.check_frame(alpha)?;
-        let n = self.ray_count();
-        let chunk = RAYS_PER_CHUNK * 4;
-        let mut tau = vec![0.0f64; n];
-        tau.par_chunks_mut(chunk)
+        let mut tau = vec![0.0f64; self.ray_count()];
+        tau.par_chunks_mut(RAYS_PER_CHUNK * 4)
             .enumerate()
-            .for_each(|(c, out)| self.sum_rows(c * chunk, alpha, out));
-        let reach = match tau_limit {
-            Some(limit) if self.is_ordered() => {
-                // With α ≥ 0 and C > 0, τ reaches C somewhere iff it does at the end.
-                let monotone = limit > 0.0 && alpha.iter().all(|&a| a >= 0.0);
-                (0..n)
-                    .into_par_iter()
-                    .with_min_len(RAYS_PER_CHUNK)
-                    .map(|r| {
-                        if monotone && tau[r] < limit {
-                            None
-                        } else {
-                            self.reach(r, alpha, limit)
-                        }
-                    })
-                    .collect()
-            }
-            _ => vec![None; n],
-        };
-        Ok((tau, reach))
-    }
-
-    /// τ of the rays from `first`, one per element of `out`.
-    fn sum_rows(&self, first: usize, alpha: &[f32], out: &mut [f64]) {
-        let done = out.len() - out.len() % LANES;
-        for (g, taus) in out[..done].chunks_exact_mut(LANES).enumerate() {
-            taus.copy_from_slice(&self.sum_lanes(first + g * LANES, alpha));
-        }
-        for (k, t) in out.iter_mut().enumerate().skip(done) {
-            let (ids, ws) = self.row(first + k);
-            *t = ids
-                .iter()
-                .zip(ws)
-                .fold(0.0, |sum, (&id, &w)| add(sum, w, alpha[id as usize]));
-        }
-    }
-
-    /// τ of the [`LANES`] rays from `r0`, stepped side by side over their common length.
-    fn sum_lanes(&self, r0: usize, alpha: &[f32]) -> [f64; LANES] {
-        let rows: [(&[u32], &[f32]); LANES] = std::array::from_fn(|k| self.row(r0 + k));
-        let common = rows.iter().map(|r| r.0.len()).min().unwrap_or(0);
-        let [(i0, w0), (i1, w1), (i2, w2), (i3, w3)] = rows.map(|(i, w)| (&i[..common], &w[..common]));
-        let mut sums = [0.0f64; LANES];
-        for j in 0..common {
-            // Ids were checked against `samples` when the table was built or read.
-            sums[0] = add(sums[0], w0[j], alpha[i0[j] as usize]);
-            sums[1] = add(sums[1], w1[j], alpha[i1[j] as usize]);
-            sums[2] = add(sums[2], w2[j], alpha[i2[j] as usize]);
-            sums[3] = add(sums[3], w3[j], alpha[i3[j] as usize]);
-        }
-        for (sum, (ids, ws)) in sums.iter_mut().zip(rows) {
-            for (&id, &w) in ids[common..].iter().zip(&ws[common..]) {
-                *sum = add(*sum, w, alpha[id as usize]);
-            }
-        }
-        sums
-    }
-
-    /// Where along ray `r` (m) τ first reaches `limit`, τ being linear within each segment:
-    /// at dist + (limit − τ)/α of the segment where it does; `None`: it never does.
-    fn reach(&self, r: usize, alpha: &[f32], limit: f64) -> Option<f64> {
-        let (ids, ws) = self.row(r);
-        let (mut tau, mut dist) = (0.0f64, 0.0f64);
-        for (&id, &w) in ids.iter().zip(ws) {
-            let a = alpha[id as usize];
-            let next = add(tau, w, a);
-            if next >= limit && a > 0.0 {
-                return Some(dist + (limit - tau) / f64::from(a));
-            }
-            tau = next;
-            dist += f64::from(w);
-        }
-        None
+            .for_each(|(c, chunk)| {
+                let first = c * RAYS_PER_CHUNK * 4;
+                for (k, out) in chunk.iter_mut().enumerate() {
+                    let (ids, ws) = self.row(first + k);
+                    let mut sum = 0.0f64;
+                    for (&id, &w) in ids.iter().zip(ws) {
+                        // Ids were checked against `samples` when the table was built or read.
+                        sum += f64::from(w) * f64::from(alpha[id as usize]);
+                    }
+                    *out = sum;
+                }
+            });
+        Ok(tau)
     }
 
     /// Whether each row lists segments in traversal order (cell data), so that distances along
@@ -456,26 +357,23 @@ impl RayTable {
         Ok(self.optical_depth_and_distance(alpha, tau_limit)?.1)
     }
 
-    /// [`RayTable::optical_depth`] and [`RayTable::distance_to_optical_depth`] together: the
-    /// distances walk only the rows of rays whose τ reaches the limit, and only up to where it
-    /// does. Equal bit for bit to [`RayTable::optical_depth_and_distance_reference`].
+    /// [`RayTable::optical_depth`] and [`RayTable::distance_to_optical_depth`] in one pass over
+    /// the rows (the product is bound by memory bandwidth, so the second costs almost nothing).
     pub fn optical_depth_and_distance(
         &self,
         alpha: &[f32],
         tau_limit: f64,
     ) -> Result<(Vec<f64>, Vec<Option<f64>>), TableError> {
-        self.product(alpha, Some(tau_limit))
-    }
-
-    /// [`RayTable::optical_depth_and_distance`] one ray after another: the slow reference.
-    pub fn optical_depth_and_distance_reference(
-        &self,
-        alpha: &[f32],
-        tau_limit: f64,
-    ) -> Result<(Vec<f64>, Vec<Option<f64>>), TableError> {
-        self.check_frame(alpha)?;
+        if alpha.len() != self.samples {
+            return Err(TableError::FrameSize {
+                found: alpha.len(),
+                expected: self.samples,
+            });
+        }
         let ordered = self.is_ordered();
-        Ok((0..self.ray_count())
+        let per_ray: Vec<(f64, Option<f64>)> = (0..self.ray_count())
+            .into_par_iter()
+            .with_min_len(RAYS_PER_CHUNK)
             .map(|r| {
                 let (ids, ws) = self.row(r);
                 let (mut tau, mut dist) = (0.0f64, 0.0f64);
@@ -491,7 +389,8 @@ impl RayTable {
                 }
                 (tau, reach)
             })
-            .unzip())
+            .collect();
+        Ok(per_ray.into_iter().unzip())
     }
 
     /// Bytes [`RayTable::write_to`] writes.

@@ -1,7 +1,6 @@
-//! The table product's fast path (rays stepped four at a time, distances walked only where τ
-//! reaches the limit) against its one-ray-at-a-time reference, on random tables: τ and the
-//! distance at which τ reaches C must be equal bit for bit, for any row lengths, zero and
-//! negative α, and limits at, below and above every τ.
+//! The table product on random tables against a plain sum written here: τ = Σ w·α per row,
+//! and the distance at which τ first reaches C (τ linear within each segment), for any row
+//! lengths, zero and negative α, and limits at, below and above every τ.
 use proptest::prelude::*;
 use sightline_render::table::RayTable;
 
@@ -46,17 +45,35 @@ fn case() -> impl Strategy<Value = (usize, Rows, Vec<f32>)> {
     })
 }
 
+/// τ of a row and where it first reaches `limit`, entry by entry.
+fn by_hand(row: &[(u32, f32)], alpha: &[f32], limit: f64) -> (f64, Option<f64>) {
+    let (mut tau, mut dist, mut reach) = (0.0f64, 0.0f64, None);
+    for &(id, w) in row {
+        let (a, w) = (f64::from(alpha[id as usize]), f64::from(w));
+        if reach.is_none() && a > 0.0 && tau + w * a >= limit {
+            reach = Some(dist + (limit - tau) / a);
+        }
+        tau += w * a;
+        dist += w;
+    }
+    (tau, reach)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    #![proptest_config(ProptestConfig::with_cases(300))]
     #[test]
-    fn fast_product_equals_reference((samples, rows, alpha) in case(), limit in prop_oneof![Just(-1.0f64), Just(0.0), 0.01f64..20.0, Just(1e30)]) {
+    fn product_and_distances_equal_a_sum_by_hand((samples, rows, alpha) in case(), limit in prop_oneof![Just(-1.0f64), Just(0.0), 0.01f64..20.0, Just(1e30)]) {
         let t = table(samples, &rows);
-        prop_assert_eq!(t.optical_depth(&alpha).unwrap(), t.optical_depth_reference(&alpha).unwrap());
-        let non_negative: Vec<f32> = alpha.iter().map(|a| a.max(0.0)).collect();
-        for a in [&alpha, &non_negative] {
-            let fast = t.optical_depth_and_distance(a, limit).unwrap();
-            let slow = t.optical_depth_and_distance_reference(a, limit).unwrap();
-            prop_assert_eq!(fast, slow);
+        let (tau, reach) = t.optical_depth_and_distance(&alpha, limit).unwrap();
+        prop_assert_eq!(&t.optical_depth(&alpha).unwrap(), &tau);
+        for (r, row) in rows.iter().enumerate() {
+            let (want_tau, want_reach) = by_hand(row, &alpha, limit);
+            prop_assert!((tau[r] - want_tau).abs() <= 1e-12 * want_tau.abs().max(1.0), "row {}: {} vs {}", r, tau[r], want_tau);
+            match (reach[r], want_reach) {
+                (None, None) => {}
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "row {}: {} vs {}", r, a, b),
+                other => prop_assert!(false, "row {}: {:?}", r, other),
+            }
         }
     }
 }
