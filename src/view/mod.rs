@@ -3,10 +3,13 @@
 //! geometry and composites over it the exact line-of-sight smoke image that the job computes for
 //! the current camera and time.
 //!
-//! Role: a thin front-end. Every τ, opacity, visibility distance, target and map number comes
-//! from `sightline-job` ([`sightline_job::Job::set_camera`], [`sightline_job::Job::frame_near`]);
-//! this module parses requests, keeps a small pool of jobs (each keeps its camera table, so
-//! scrubbing time with a still camera is one sparse product per frame), and encodes results.
+//! Role: a thin front-end. Every τ, opacity, visibility distance, target and map number of a
+//! still view comes from `sightline-job` ([`sightline_job::Job::set_camera`],
+//! [`sightline_job::Job::frame_near`]), from a small pool of jobs. Frames while the camera
+//! moves or time is scrubbed (`quality=moving`, and `/api/optical_depth`) come from `fast`: τ
+//! only, a new camera traced and summed in one pass, a camera asked again given its kept ray
+//! table, each frame's α kept in memory — the same τ as the job's to 1e-6. This module parses
+//! requests, bounds the renders and encodes results.
 //!
 //! Invariants: the server listens on 127.0.0.1 only; every `/api/` request must carry the
 //! per-run random token (`?token=`), otherwise 401; only the embedded assets and the API are
