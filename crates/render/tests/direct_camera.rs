@@ -7,7 +7,7 @@
 use sightline_field::{Domain, Location, MultiMesh, RectGrid, Surface, SurfaceClass};
 use sightline_render::camera::{Aim, Camera, Viewport};
 use sightline_render::direct::camera_optical_depth;
-use sightline_render::table::{optical_depth_direct, RayTable};
+use sightline_render::table::{optical_depth_direct, RayTable, TableError};
 use sightline_render::traverse::{Method, Tracer};
 use sightline_testkit::testmesh::{BoxSpec, CellShape};
 
@@ -86,7 +86,13 @@ fn check(name: &str, domain: &Domain, location: Location) {
         let cam = camera(eye);
         let a = camera_optical_depth(&tracer, &cam, location, &alpha).unwrap_err();
         let b = optical_depth_direct(&tracer, &cam, location, &alpha).unwrap_err();
-        assert_eq!(a, b, "{name} eye {eye:?}");
+        // Every pixel fails alike; which one is reported depends on the threads.
+        match (a, b) {
+            (TableError::Trace { source: sa, .. }, TableError::Trace { source: sb, .. }) => {
+                assert_eq!(sa, sb, "{name} eye {eye:?}")
+            }
+            other => panic!("{name} eye {eye:?}: {other:?}"),
+        }
     }
     // A frame of the wrong size.
     assert!(camera_optical_depth(&tracer, &camera([0.7, 0.9, 1.3]), location, &alpha[1..]).is_err());
