@@ -631,7 +631,9 @@
         S.stillAsked = key;
         want('still');
       }
-      if (current && performance.now() - S.lastMove > 600) {
+      // The targets' times of loss (every frame of the run) once the full view is shown, so
+      // that they do not hold it back.
+      if (current && sh.quality === 'still' && performance.now() - S.lastMove > 600) {
         fetchTargets();
         saveUrl();
       }

@@ -697,6 +697,7 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
         "quality": "still",
         "geometry_state": state.fast.frame_states()[state.fast.frame_near(f.time_s)],
         "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms},
+        "sent_epoch_ms": epoch_ms(),
     });
     let head = serde_json::to_vec(&header).unwrap_or_default();
     let mut out = Vec::with_capacity(8 + head.len() + 12 * f.optical_depth.len());
