@@ -44,6 +44,8 @@ pub struct FolderSink {
     inputs: Vec<PathBuf>,
     picks: Vec<FramePick>,
     maps: Vec<MapLayout>,
+    /// Per map, the static parts of its per-frame figures (when images are written).
+    map_painters: Vec<mapfig::MapPainter>,
     /// Per camera of the plan.
     cams: Vec<CameraRows>,
     map_rows: Vec<Vec<String>>,
@@ -92,6 +94,7 @@ impl FolderSink {
             plan: plan.clone(),
             picks: Vec::new(),
             maps: Vec::new(),
+            map_painters: Vec::new(),
             cams: plan
                 .cameras
                 .iter()
@@ -200,7 +203,7 @@ impl FolderSink {
                 image::write_png_rgb8(self.out(&format!("{p}view_{stem}.png")), w, h, &images.view)?;
             }
         }
-        for (layout, m) in self.maps.iter().zip(&f.maps) {
+        for (k, (layout, m)) in self.maps.iter().zip(&f.maps).enumerate() {
             let (nx, ny) = (layout.grid.nx, layout.grid.ny);
             let name = format!("map_{}_{stem}", layout.slug);
             if o.arrays && o.per_frame_arrays {
@@ -215,10 +218,10 @@ impl FolderSink {
                     layout.spec.z_m,
                     round_time(f.time_s)
                 );
-                mapfig::write_map_png(
-                    self.out(&format!("{name}.png")),
-                    &self.map_figure(layout, title, &colours, map_legend(layout)),
-                )?;
+                let painter = self.map_painters.get(k).ok_or_else(|| {
+                    crate::ReportError::input(&self.out(&format!("{name}.png")), "the map figures were not prepared")
+                })?;
+                painter.write(self.out(&format!("{name}.png")), &title, &colours)?;
             }
         }
         Ok(())
@@ -394,7 +397,7 @@ impl FolderSink {
     /// blocked) and its picture.
     fn write_time_of_loss(&self, end: &RunEnd) -> ReportResult<()> {
         let times: Vec<f64> = self.picks.iter().map(|p| p.time_s).collect();
-        for (layout, loss) in self.maps.iter().zip(&end.losses.maps) {
+        for (k, (layout, loss)) in self.maps.iter().zip(&end.losses.maps).enumerate() {
             let (nx, ny) = (layout.grid.nx, layout.grid.ny);
             let name = format!("map_{}_time_of_loss", layout.slug);
             if self.plan.output.arrays {
@@ -408,24 +411,17 @@ impl FolderSink {
                     layout.spec.targets.join(" or "),
                     layout.spec.z_m
                 );
-                mapfig::write_map_png(
-                    self.out(&format!("{name}.png")),
-                    &self.map_figure(layout, title, &colours, legend),
-                )?;
+                let path = self.out(&format!("{name}.png"));
+                self.map_painter(k, &legend)?.write(&path, &title, &colours)?;
             }
         }
         Ok(())
     }
 
-    /// A map figure of `layout` with its targets marked.
-    fn map_figure<'c>(
-        &self,
-        layout: &MapLayout,
-        title: String,
-        colours: &'c [[f32; 3]],
-        legend: Vec<mapfig::LegendEntry>,
-    ) -> mapfig::MapFigure<'c> {
-        let markers = self
+    /// The painter of map `k`'s figures, its targets marked, with this legend.
+    fn map_painter(&self, k: usize, legend: &[mapfig::LegendEntry]) -> ReportResult<mapfig::MapPainter> {
+        let layout = &self.maps[k];
+        let markers: Vec<(String, [f64; 2])> = self
             .plan
             .targets
             .iter()
@@ -435,13 +431,8 @@ impl FolderSink {
                 (t.rect.name.clone(), [c[0], c[1]])
             })
             .collect();
-        mapfig::MapFigure {
-            title,
-            grid: layout.grid,
-            colours,
-            markers,
-            legend,
-        }
+        let path = self.out(&format!("map_{}.png", layout.slug));
+        mapfig::MapPainter::new(&path, layout.grid, &markers, legend)
     }
 
     /// λ(t) with the marks of the report, and the opacity series, PNG and SVG.
@@ -795,6 +786,11 @@ impl Sink for FolderSink {
         self.staging = Some(Staging::create(&self.final_dir).map_err(|e| folder_err(&self.final_dir, e))?);
         self.picks = start.frames.to_vec();
         self.maps = start.maps.clone();
+        if self.plan.output.images {
+            self.map_painters = (0..self.maps.len())
+                .map(|k| self.map_painter(k, &map_legend(&self.maps[k])))
+                .collect::<ReportResult<_>>()?;
+        }
         self.inputs = start.inputs.clone();
         for (c, cs) in start.cameras.iter().enumerate() {
             self.begin_camera(c, cs)?;
