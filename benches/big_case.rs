@@ -2,13 +2,13 @@
 //! at 0.1 m (20 × 20 × 10 m), written here as FDS writes it (`.smv` plus one 3-D slice file of
 //! SOOT DENSITY per mesh, three frames), rendered by the release binary as a user would.
 //!
-//! Run: `cargo bench --bench big_case` (about 5 minutes on 2 cores; 6 GB of temporary files and
+//! Run: `cargo bench --bench big_case` (about 8 minutes on 2 cores; 6 GB of temporary files and
 //! up to 8 GB of memory). Prints, for cell-centred data at 960×540 and 1920×1080: the ray table
 //! size, the field size, the cold run's peak resident memory against 1.3 × (field + table), and
 //! the per-frame time of the rerun (table cached) against the memory-bandwidth bound of the
 //! table product (table bytes over the copy bandwidth measured here). Then node-centred data at
 //! 1920×1080, whose table would need over 16 GB, under an 8 GB limit (`--memory-limit` and
-//! `ulimit -v`): the run falls back to tracing every frame and says so.
+//! `ulimit -v`), one frame: the run falls back to tracing the frame without a table and says so.
 use sightline_testkit::fds_writer::{slice_file, MeshSpec, SmvWriter};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -17,6 +17,7 @@ use std::time::Instant;
 const CELLS: usize = 100;
 const SPACING_M: f64 = 0.1;
 const TIMES_S: [f32; 3] = [0.0, 60.0, 120.0];
+const ALL_TIMES: &str = "[0.0, 60.0, 120.0]";
 
 /// Soot density (kg/m³) at `p` and time `t`: a hot layer under the ceiling deepening in time
 /// and a plume above the fire at the centre; about 2·10⁻⁴ kg/m³ in the layer at 120 s.
@@ -80,7 +81,7 @@ fn write_case(dir: &Path, cell: bool) -> PathBuf {
     smv
 }
 
-fn scene(dir: &Path, smv: &Path, resolution: [usize; 2], name: &str) -> PathBuf {
+fn scene(dir: &Path, smv: &Path, resolution: [usize; 2], name: &str, times_s: &str) -> PathBuf {
     let text = format!(
         r#"[data]
 path = "{smv}"
@@ -94,7 +95,7 @@ up = [0.0, 0.0, 1.0]
 vertical_fov_deg = 50.0
 resolution = [{w}, {h}]
 [frames]
-times_s = [0.0, 60.0, 120.0]
+times_s = {times_s}
 [output]
 dir = "out_{name}"
 images = false
@@ -102,7 +103,7 @@ animation = "none"
 "#,
         smv = smv.display(),
         w = resolution[0],
-        h = resolution[1]
+        h = resolution[1],
     );
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
@@ -182,7 +183,7 @@ fn main() {
         let dir = PathBuf::from(dir);
         let smv = write_case(&dir, true);
         for (res, name) in [([960, 540], "qhd"), ([1920, 1080], "fhd")] {
-            println!("{}", scene(&dir, &smv, res, name).display());
+            println!("{}", scene(&dir, &smv, res, name, ALL_TIMES).display());
         }
         return;
     }
@@ -203,7 +204,7 @@ fn main() {
         t.elapsed().as_secs_f64()
     );
     for (res, name) in [([960, 540], "qhd"), ([1920, 1080], "fhd")] {
-        let scene = scene(&cells_dir, &smv, res, name);
+        let scene = scene(&cells_dir, &smv, res, name, ALL_TIMES);
         let cold = render(&scene, None);
         let table_mb = std::fs::metadata(cells_dir.join(format!("out_{name}/ray_table.bin")))
             .map_or(f64::NAN, |m| m.len() as f64 / 1e6);
@@ -236,7 +237,8 @@ fn main() {
 
     let nodes_dir = root.path().join("nodes");
     let smv = write_case(&nodes_dir, false);
-    let scene = scene(&nodes_dir, &smv, [1920, 1080], "nodes");
+    // One frame: traced without a table it takes minutes.
+    let scene = scene(&nodes_dir, &smv, [1920, 1080], "nodes", "[120.0]");
     let limit = 8_000_000_000u64;
     let run = render(&scene, Some(limit));
     println!(
