@@ -165,7 +165,7 @@ impl State {
             });
         let case = sightline_job::open(&plan.data, plan.origin.as_deref())?;
         let fast = Fast::new(Job::new(plan.clone(), case, None)?)?;
-        let domains: Vec<&sightline_field::Domain> = (0..fast.states().len()).map(|s| fast.domain(s)).collect();
+        let domains: Vec<&sightline_field::Domain> = (0..fast.state_count()).map(|s| fast.domain(s)).collect();
         let geometry = geometry::build_states(&plan, &domains);
         let times: Vec<f64> = first.frames().iter().map(|p| p.time_s).collect();
         let scene = scene_json(&plan, first, &fast, &geometry, &viewport, look_at, &times);
@@ -306,8 +306,8 @@ fn scene_json(
         "edges": palette.edges,
         // One palette for every geometry state (each state's materials are a prefix of it).
         "materials": states.last().map(|g| g.palette.iter().map(|m| json!({"label": m.label, "kind": m.kind, "colour": m.colour, "edge_class": m.edge_class})).collect::<Vec<_>>()).unwrap_or_default(),
-        "geometry_states": fast.states().iter().map(|s| json!({
-            "removed": s.removed.iter().map(|&i| job.case().domain.surfaces().get(i as usize).map(|x| x.name.clone()).unwrap_or_default()).collect::<Vec<_>>(),
+        "geometry_states": (0..fast.state_count()).map(|s| json!({
+            "removed": fast.removed(s).iter().map(|&i| job.case().domain.surfaces().get(i as usize).map(|x| x.name.clone()).unwrap_or_default()).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "frame_states": fast.frame_states(),
         "targets": targets,

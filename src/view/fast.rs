@@ -17,11 +17,11 @@
 //! in the state of its time. Units: m, s, α in 1/m.
 use super::pool::CameraKey;
 use sightline_field::{Domain, Location};
-use sightline_job::{FramePick, Job, JobError};
+use sightline_job::{Job, JobError};
 use sightline_render::camera::Camera;
 use sightline_render::direct::camera_optical_depth;
 use sightline_render::table::{RayTable, TableError};
-use sightline_render::traverse::{Prepared, TraceError, Tracer};
+use sightline_render::traverse::TraceError;
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
@@ -30,15 +30,6 @@ use std::time::Instant;
 const MAX_TABLE_PIXELS: usize = 1 << 18;
 /// Tables kept (camera × geometry state).
 const TABLES: usize = 2;
-
-/// One geometry state: the solids removed, the domain then, and the traversal's structures.
-pub struct GeometryState {
-    /// Surfaces of the solids removed (sorted).
-    pub removed: Vec<u32>,
-    /// The domain with those solids removed; `None`: the case's own domain.
-    pub changed: Option<Domain>,
-    prepared: Prepared,
-}
 
 /// How a frame was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,9 +95,6 @@ struct Memory {
 /// what is kept between requests.
 pub struct Fast {
     job: Job,
-    states: Vec<GeometryState>,
-    /// Geometry state of each of the job's frames.
-    pick_state: Vec<usize>,
     location: Location,
     /// Bytes of α kept.
     alpha_allowance: usize,
@@ -116,78 +104,38 @@ pub struct Fast {
 }
 
 impl Fast {
-    /// Takes over `job` (its case, frames and source) and prepares the traversal of every
-    /// geometry state of its frames.
+    /// Takes over `job`: its case, frames, source, and the traversal of every geometry state
+    /// of its frames.
     pub fn new(job: Job) -> Result<Fast, JobError> {
-        let plan = job.plan();
-        let case = job.case();
-        let polyhedral = matches!(case.domain, Domain::Polyhedral(_));
-        let mut states: Vec<GeometryState> = Vec::new();
-        let mut pick_state = Vec::with_capacity(job.frames().len());
-        for p in job.frames() {
-            // As the job: only rectilinear meshes can drop a solid.
-            let removed = if polyhedral {
-                Vec::new()
-            } else {
-                case.removed_solids_at(p.time_s)
-            };
-            let i = match states.iter().position(|s| s.removed == removed) {
-                Some(i) => i,
-                None => {
-                    let changed = match &case.domain {
-                        Domain::Rectilinear(mm) if !removed.is_empty() => {
-                            Some(Domain::Rectilinear(mm.without_solids(&removed)))
-                        }
-                        _ => None,
-                    };
-                    let domain = changed.as_ref().unwrap_or(&case.domain);
-                    let prepared = Prepared::new(domain, plan.method)
-                        .map_err(|e| JobError::setting(plan.origin.as_deref(), "trace", e.to_string()))?;
-                    states.push(GeometryState {
-                        removed,
-                        changed,
-                        prepared,
-                    });
-                    states.len() - 1
-                }
-            };
-            pick_state.push(i);
-        }
-        if states.is_empty() {
-            let prepared = Prepared::new(&case.domain, plan.method)
-                .map_err(|e| JobError::setting(plan.origin.as_deref(), "trace", e.to_string()))?;
-            states.push(GeometryState {
-                removed: Vec::new(),
-                changed: None,
-                prepared,
-            });
-        }
-        let budget = sightline_job::job::memory_budget(plan);
+        let budget = sightline_job::job::memory_budget(job.plan());
         let location = job.source().location;
         Ok(Fast {
             alpha_allowance: (budget / 8).min(1 << 30) as usize,
             table_allowance: (budget / 8).min(1 << 30) as usize,
             job,
-            states,
-            pick_state,
             location,
             memory: Mutex::new(Memory::default()),
         })
     }
 
-    /// The geometry states.
-    pub fn states(&self) -> &[GeometryState] {
-        &self.states
+    /// Number of geometry states.
+    pub fn state_count(&self) -> usize {
+        self.job.geometry_state_count()
+    }
+
+    /// Surfaces of the solids removed in state `s`.
+    pub fn removed(&self, s: usize) -> &[u32] {
+        self.job.removed_solids(s)
     }
 
     /// Geometry state of each frame.
     pub fn frame_states(&self) -> &[usize] {
-        &self.pick_state
+        self.job.frame_states()
     }
 
     /// The domain of state `s`.
     pub fn domain(&self, s: usize) -> &Domain {
-        self.states[s].changed.as_ref().unwrap_or(&self.job.case().domain)
+        self.job.state_domain(s)
     }
 
     fn memory(&self) -> MutexGuard<'_, Memory> {
@@ -206,7 +154,7 @@ impl Fast {
                 return Ok((a, true));
             }
         }
-        let alpha = Arc::new(self.read_alpha(&self.job.frames()[k])?);
+        let alpha = Arc::new(self.job.frame_alpha(k)?);
         let bytes = 4 * alpha.len();
         let mut m = self.memory();
         if bytes <= self.alpha_allowance && !m.alpha.iter().any(|(f, _)| *f == k) {
@@ -220,36 +168,6 @@ impl Fast {
             m.alpha.push_back((k, alpha.clone()));
         }
         Ok((alpha, false))
-    }
-
-    /// The frame's α as the job computes it: read, negative values clamped to 0, optics, and
-    /// the blend of two frames when interpolating.
-    fn read_alpha(&self, pick: &FramePick) -> Result<Vec<f32>, JobError> {
-        let plan = self.job.plan();
-        let reader = sightline_job::select_source(&plan.data, plan.origin.as_deref(), self.job.case())?;
-        let optics_err = |source| JobError::Optics {
-            file: reader
-                .info()
-                .files
-                .first()
-                .map(|p| p.display().to_string())
-                .unwrap_or_default(),
-            time_s: pick.time_s,
-            source,
-        };
-        let read = |index: usize| -> Result<Vec<f32>, JobError> {
-            let mut frame = reader.read(index)?;
-            sightline_input::clamp_negative(&mut frame);
-            plan.optics.alpha(&frame).map_err(optics_err)
-        };
-        let mut alpha = read(pick.index)?;
-        if let Some((other, w)) = pick.blend {
-            let alpha2 = read(other)?;
-            for (a, b) in alpha.iter_mut().zip(alpha2) {
-                *a = ((1.0 - w) * f64::from(*a) + w * f64::from(b)) as f32;
-            }
-        }
-        Ok(alpha)
     }
 
     /// Reads every frame's α into memory while it fits the allowance (in the background, at
@@ -278,13 +196,8 @@ impl Fast {
     /// whose centre ray cannot start (outside the domain, inside a solid) is a setting error of
     /// `camera.eye`, as the job reports it.
     pub fn frame(&self, camera: &Camera, key: &CameraKey, k: usize) -> Result<FastFrame, JobError> {
-        let s = self.pick_state[k];
-        let domain = self.domain(s);
-        let tracer = Tracer::with(domain, &self.states[s].prepared).ok_or_else(|| {
-            JobError::Table(TableError::Corrupt(
-                "the traversal was prepared for another domain".into(),
-            ))
-        })?;
+        let s = self.job.frame_states()[k];
+        let tracer = self.job.state_tracer(s)?;
         let plan = self.job.plan();
         let centre = camera.ray(camera.width() / 2, camera.height() / 2);
         tracer

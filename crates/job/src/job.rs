@@ -48,6 +48,8 @@ pub struct CameraView {
 
 /// One geometry state: which solids are removed, the domain then, and its views.
 struct GeometryState {
+    /// Surfaces of the solids removed (sorted).
+    removed: Vec<u32>,
     /// The traversal's structures for this state's domain, kept for camera changes.
     prepared: Prepared,
     /// The domain with those solids removed; `None`: the case's own domain.
@@ -185,6 +187,7 @@ impl Job {
             })?;
             drop(tracer);
             states.push(GeometryState {
+                removed: removed.clone(),
                 prepared,
                 changed,
                 cameras,
@@ -424,6 +427,43 @@ impl Job {
             "frames",
             format!("frame {k} was not selected; the job has {} frames", self.picks.len()),
         ))
+    }
+
+    /// Frame `k`'s extinction coefficients α (1/m, one per sample of the source), as every
+    /// result of the job is computed from: read, negative values read as 0, optics (paper
+    /// Eq. 7), blended between two frames when interpolating.
+    pub fn frame_alpha(&self, k: usize) -> Result<Vec<f32>, JobError> {
+        self.check_frame(k)?;
+        Ok(self.alpha(&self.picks[k])?.0)
+    }
+
+    /// Number of geometry states (sets of solids removed by FDS `HIDE_OBST`/`SHOW_OBST`) among
+    /// the selected frames; at least one.
+    pub fn geometry_state_count(&self) -> usize {
+        self.states.len()
+    }
+
+    /// The geometry state of each selected frame.
+    pub fn frame_states(&self) -> &[usize] {
+        &self.pick_state
+    }
+
+    /// Surfaces of the solids removed in geometry state `s` (sorted; empty for the case's own
+    /// geometry). Panics if `s` is not below [`Job::geometry_state_count`].
+    pub fn removed_solids(&self, s: usize) -> &[u32] {
+        &self.states[s].removed
+    }
+
+    /// The domain of geometry state `s`. Panics if `s` is not below
+    /// [`Job::geometry_state_count`].
+    pub fn state_domain(&self, s: usize) -> &Domain {
+        self.states[s].changed.as_ref().unwrap_or(&self.case.domain)
+    }
+
+    /// A tracer over geometry state `s` with the structures the job prepared for it (the
+    /// plan's method). Panics if `s` is not below [`Job::geometry_state_count`].
+    pub fn state_tracer(&self, s: usize) -> Result<Tracer<'_>, JobError> {
+        tracer_of(self.state_domain(s), &self.states[s].prepared)
     }
 
     /// The frame nearest time `t` (s) of the selected frames.
