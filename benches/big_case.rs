@@ -161,21 +161,6 @@ fn render(scene: &Path, limit_bytes: Option<u64>) -> Run {
     run
 }
 
-/// Copy bandwidth (bytes read + written per second) over 256 MiB, best of 5.
-fn copy_bandwidth() -> f64 {
-    let n = 32 << 20;
-    let src = vec![1.0f64; n];
-    let mut dst = vec![0.0f64; n];
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
-        let t = Instant::now();
-        dst.copy_from_slice(&src);
-        std::hint::black_box(&dst);
-        best = best.min(t.elapsed().as_secs_f64());
-    }
-    2.0 * (n * 8) as f64 / best
-}
-
 fn main() {
     // `BIG_CASE_WRITE=<folder>`: only write the cell-centred case and its scenes there, to
     // profile by hand.
@@ -188,7 +173,7 @@ fn main() {
         return;
     }
     let root = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
-    let bandwidth = copy_bandwidth();
+    let bandwidth = sightline_testkit::copy_bandwidth();
     println!(
         "threads: {}; copy bandwidth {:.1} GB/s",
         rayon::current_num_threads(),

@@ -51,21 +51,6 @@ fn report(label: &str, plan: &Plan) {
     );
 }
 
-/// Copy bandwidth (bytes read + written per second) over 256 MiB, best of 5.
-fn copy_bandwidth() -> f64 {
-    let n = 32 << 20;
-    let src = vec![1.0f64; n];
-    let mut dst = vec![0.0f64; n];
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
-        let t = Instant::now();
-        dst.copy_from_slice(&src);
-        std::hint::black_box(&dst);
-        best = best.min(t.elapsed().as_secs_f64());
-    }
-    2.0 * (n * 8) as f64 / best
-}
-
 fn main() {
     // The 0.5 m reference data lives beside the repository; skipped (fails under CI=true) when absent.
     let Some(data) = sightline_testkit::shared_data("room_fire/openfoam_0.5m") else {
@@ -95,7 +80,7 @@ fn main() {
     // Streamed: ids and weights (8 B per entry), row offsets (8 B per ray), τ out (8 B per ray);
     // α (4 B per cell) is gathered from cache.
     let bytes = table.entry_count() as f64 * 8.0 + table.ray_count() as f64 * 16.0;
-    let bw = copy_bandwidth();
+    let bw = sightline_testkit::copy_bandwidth();
     let bound = bytes / bw;
     println!(
         "table product: {:.3} ms/frame, {} entries ({:.1} MB streamed); copy bandwidth {:.1} GB/s gives a bound of {:.3} ms: {:.2}x the bound",

@@ -44,10 +44,9 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// The run's inputs as (path, bytes, sha256).
-fn inputs(out: &Path) -> Vec<(String, u64, String)> {
-    json(&out.join("run.json"))["inputs"]
-        .as_array()
+/// A list of file entries as (path, bytes, sha256).
+fn entries(list: &serde_json::Value) -> Vec<(String, u64, String)> {
+    list.as_array()
         .unwrap()
         .iter()
         .map(|e| {
@@ -60,19 +59,14 @@ fn inputs(out: &Path) -> Vec<(String, u64, String)> {
         .collect()
 }
 
+/// The run's inputs, as `run.json` lists them.
+fn inputs(out: &Path) -> Vec<(String, u64, String)> {
+    entries(&json(&out.join("run.json"))["inputs"])
+}
+
+/// The hashes saved for the next run.
 fn cached(out: &Path) -> Vec<(String, u64, String)> {
-    json(&out.join("input_hashes.json"))["entries"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| {
-            (
-                e["path"].as_str().unwrap().to_string(),
-                e["bytes"].as_u64().unwrap(),
-                e["sha256"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect()
+    entries(&json(&out.join("input_hashes.json"))["entries"])
 }
 
 fn render(scene: &Path) {

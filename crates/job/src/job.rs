@@ -24,8 +24,9 @@ use sightline_field::{Domain, Location, SmokeFrame};
 use sightline_input::{Case, FrameReader, SourceInfo};
 use sightline_render::camera::Camera;
 use sightline_render::compose::{clear_scene, composite, pixels_seeing, smoke_mask, ClearScene, Palette, Rgb};
+use sightline_render::direct::camera_optical_depth;
 use sightline_render::optics::opacity;
-use sightline_render::table::{optical_depth_direct, RayTable, TableError};
+use sightline_render::table::{RayTable, TableError};
 use sightline_render::traverse::{Method, Prepared, TraceError, Tracer};
 use sightline_render::Hit;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -528,7 +529,7 @@ impl Job {
         let Some(table) = &view.table else {
             // Over the memory budget: traced for this frame, no distances.
             let tracer = tracer_of(domain, &state.prepared)?;
-            let tau = optical_depth_direct(&tracer, camera, self.source().location, alpha)?;
+            let tau = camera_optical_depth(&tracer, camera, self.source().location, alpha)?;
             return Ok(self.finish_frame(pick, view, c, tau, None));
         };
         let (tau, reach) = match (&view.distance_table, domain) {

@@ -9,7 +9,7 @@
 //! with the cell holding the eye found once for all rays ([`Tracer::start`]) instead of once
 //! per ray. Units: α in 1/m, lengths in m, τ dimensionless.
 use crate::camera::Camera;
-use crate::table::{segment_weights, TableError};
+use crate::table::{check_frame_for, segment_weights, TableError};
 use crate::traverse::Tracer;
 use rayon::prelude::*;
 use sightline_field::Location;
@@ -22,16 +22,7 @@ pub fn camera_optical_depth(
     location: Location,
     alpha: &[f32],
 ) -> Result<Vec<f64>, TableError> {
-    let samples = tracer
-        .domain()
-        .sample_count(location)
-        .ok_or(TableError::NodesOnPolyhedral)?;
-    if alpha.len() != samples {
-        return Err(TableError::FrameSize {
-            found: alpha.len(),
-            expected: samples,
-        });
-    }
+    check_frame_for(tracer, location, alpha)?;
     let start = tracer.start(camera.eye());
     let domain = tracer.domain();
     (0..camera.pixel_count())

@@ -494,14 +494,8 @@ impl RayTable {
     }
 }
 
-/// The reference beside the table: τ of every pixel computed straight from traversal in f64,
-/// without storing weights.
-pub fn optical_depth_direct(
-    tracer: &Tracer,
-    camera: &Camera,
-    location: Location,
-    alpha: &[f32],
-) -> Result<Vec<f64>, TableError> {
+/// `alpha` has one value per sample at `location` of the tracer's domain.
+pub(crate) fn check_frame_for(tracer: &Tracer, location: Location, alpha: &[f32]) -> Result<(), TableError> {
     let samples = tracer
         .domain()
         .sample_count(location)
@@ -512,6 +506,18 @@ pub fn optical_depth_direct(
             expected: samples,
         });
     }
+    Ok(())
+}
+
+/// The reference beside the table: τ of every pixel computed straight from traversal in f64,
+/// without storing weights.
+pub fn optical_depth_direct(
+    tracer: &Tracer,
+    camera: &Camera,
+    location: Location,
+    alpha: &[f32],
+) -> Result<Vec<f64>, TableError> {
+    check_frame_for(tracer, location, alpha)?;
     (0..camera.pixel_count())
         .into_par_iter()
         .map_init(
