@@ -114,8 +114,8 @@ def main():
 
         fv = version("fdsvismap")
     except ImportError:
-        print("skipped: fdsvismap is not installed (python3 -m venv /work/venv-fdsvismap && "
-              "/work/venv-fdsvismap/bin/pip install fdsvismap==0.3.3)")
+        print("skipped: fdsvismap is not installed (python3 -m venv venv-fdsvismap && "
+              "venv-fdsvismap/bin/pip install fdsvismap==0.3.3, then run this script with that venv's python)")
         return
 
     # fdsreader logs a traceback for every file of the .smv that is not in the copy (csv,
