@@ -144,6 +144,9 @@ struct CachedHash {
 #[derive(Debug, Default, Serialize, Deserialize)]
 pub struct HashCache {
     entries: Vec<CachedHash>,
+    /// Index of each path's entry.
+    #[serde(skip)]
+    by_path: std::collections::HashMap<String, usize>,
 }
 
 /// How long before its hashing a file must have been last modified for its hash to be saved.
@@ -153,10 +156,17 @@ impl HashCache {
     /// The cache saved in run folder `dir`; empty when there is none or it cannot be read (it
     /// is only a shortcut: every input is then hashed).
     pub fn load(dir: &Path) -> HashCache {
-        std::fs::read(dir.join(HASH_CACHE))
+        let mut cache: HashCache = std::fs::read(dir.join(HASH_CACHE))
             .ok()
             .and_then(|b| serde_json::from_slice(&b).ok())
-            .unwrap_or_default()
+            .unwrap_or_default();
+        cache.by_path = cache
+            .entries
+            .iter()
+            .enumerate()
+            .map(|(i, e)| (e.path.clone(), i))
+            .collect();
+        cache
     }
 
     /// Writes the cache as [`HASH_CACHE`] in `dir`.
@@ -166,10 +176,9 @@ impl HashCache {
     }
 
     fn get(&self, path: &str, stamp: Stamp) -> Option<&str> {
-        self.entries
-            .iter()
-            .find(|e| e.path == path && e.stamp == stamp)
-            .map(|e| e.sha256.as_str())
+        let i = self.by_path.get(path)?;
+        let e = &self.entries[*i];
+        (e.stamp == stamp).then_some(e.sha256.as_str())
     }
 }
 
@@ -190,8 +199,7 @@ pub fn input_entries_cached(
         .map(|p| {
             let path = relative(p, &base);
             let stamped = std::fs::metadata(p).ok().as_ref().and_then(Stamp::of);
-            if let Some(sha) = stamped.and_then(|(stamp, _)| saved.get(&path, stamp)) {
-                let (stamp, _) = stamped.expect("a stamp was found");
+            if let Some((stamp, sha)) = stamped.and_then(|(stamp, _)| Some((stamp, saved.get(&path, stamp)?))) {
                 let entry = FileEntry {
                     path: path.clone(),
                     bytes: stamp.bytes,
@@ -233,6 +241,7 @@ pub fn input_entries_cached(
     let (entries, kept): (Vec<FileEntry>, Vec<Option<CachedHash>>) = hashed.into_iter().unzip();
     let cache = HashCache {
         entries: kept.into_iter().flatten().collect(),
+        by_path: Default::default(),
     };
     Ok((entries, cache))
 }
