@@ -357,40 +357,53 @@ impl RayTable {
         Ok(self.optical_depth_and_distance(alpha, tau_limit)?.1)
     }
 
-    /// [`RayTable::optical_depth`] and [`RayTable::distance_to_optical_depth`] in one pass over
-    /// the rows (the product is bound by memory bandwidth, so the second costs almost nothing).
+    /// [`RayTable::optical_depth`] and [`RayTable::distance_to_optical_depth`]: τ first, then
+    /// the distances, walking only the rows whose τ reaches the limit (when it can only grow)
+    /// and each only up to where it does. Tracking the distance in the same pass as τ measured
+    /// 1.5–2.8× slower on the paper's table when few rays reach C, and no faster when most do.
     pub fn optical_depth_and_distance(
         &self,
         alpha: &[f32],
         tau_limit: f64,
     ) -> Result<(Vec<f64>, Vec<Option<f64>>), TableError> {
-        if alpha.len() != self.samples {
-            return Err(TableError::FrameSize {
-                found: alpha.len(),
-                expected: self.samples,
-            });
+        let tau = self.optical_depth(alpha)?;
+        if !self.is_ordered() {
+            let none = vec![None; tau.len()];
+            return Ok((tau, none));
         }
-        let ordered = self.is_ordered();
-        let per_ray: Vec<(f64, Option<f64>)> = (0..self.ray_count())
+        // With α ≥ 0 and C > 0 the running sum only grows, so it reaches C somewhere iff the
+        // whole row's τ does: only those rows are walked, and only up to where they do.
+        let monotone = tau_limit > 0.0 && alpha.iter().all(|&a| a >= 0.0);
+        let reach = (0..self.ray_count())
             .into_par_iter()
             .with_min_len(RAYS_PER_CHUNK)
             .map(|r| {
-                let (ids, ws) = self.row(r);
-                let (mut tau, mut dist) = (0.0f64, 0.0f64);
-                let mut reach = None;
-                for (&id, &w) in ids.iter().zip(ws) {
-                    let (a, w) = (f64::from(alpha[id as usize]), f64::from(w));
-                    let next = tau + w * a;
-                    if reach.is_none() && ordered && next >= tau_limit && a > 0.0 {
-                        reach = Some(dist + (tau_limit - tau) / a);
-                    }
-                    tau = next;
-                    dist += w;
+                if monotone && tau[r] < tau_limit {
+                    None
+                } else {
+                    self.reach(r, alpha, tau_limit)
                 }
-                (tau, reach)
             })
             .collect();
-        Ok(per_ray.into_iter().unzip())
+        Ok((tau, reach))
+    }
+
+    /// Where along ray `r` (m) τ first reaches `tau_limit`: at dist + (limit − τ)/α of the
+    /// segment where the running sum (the same additions as [`RayTable::optical_depth`]) does;
+    /// `None` if it never does.
+    fn reach(&self, r: usize, alpha: &[f32], tau_limit: f64) -> Option<f64> {
+        let (ids, ws) = self.row(r);
+        let (mut tau, mut dist) = (0.0f64, 0.0f64);
+        for (&id, &w) in ids.iter().zip(ws) {
+            let (a, w) = (f64::from(alpha[id as usize]), f64::from(w));
+            let next = tau + w * a;
+            if next >= tau_limit && a > 0.0 {
+                return Some(dist + (tau_limit - tau) / a);
+            }
+            tau = next;
+            dist += w;
+        }
+        None
     }
 
     /// Bytes [`RayTable::write_to`] writes.
