@@ -398,6 +398,10 @@
             arrive: tArrived - t0, decode: tParsed - tArrived, draw: performance.now() - tParsed,
             // From the answer leaving the server to its header here (same machine, same clock).
             transfer: frame.header.sent_epoch_ms ? performance.timeOrigin + tArrived - frame.header.sent_epoch_ms : null,
+            // From the request leaving here to the server beginning on it.
+            request: frame.header.received_epoch_ms ? frame.header.received_epoch_ms - (performance.timeOrigin + t0) : null,
+            // The server's whole time, from beginning on the request to sending the answer.
+            serverWall: frame.header.sent_epoch_ms && frame.header.received_epoch_ms ? frame.header.sent_epoch_ms - frame.header.received_epoch_ms : null,
           });
           if (viewer.timings.length > 200) viewer.timings.shift();
           say(`${req.quality === 'still' ? 'full' : 'moving'} ${w}×${h}: ${ms.toFixed(0)} ms`);

@@ -473,12 +473,14 @@ impl State {
     /// One frame for a camera: the job whose table is for it, or the least recently used one,
     /// moved there.
     fn frame(&self, v: &View, t: f64) -> Result<(FrameResult, Timing), ApiError> {
+        let received_epoch_ms = epoch_ms();
         let camera = self.camera(v)?;
         let key = key_of(v.eye, v.look_at, v.width, v.height);
         let clock = Instant::now();
         let mut lease = self.pool.take(&key)?;
         let slot = lease.slot();
         let mut timing = Timing {
+            received_epoch_ms,
             wait_ms: ms(clock),
             ..Timing::default()
         };
@@ -497,6 +499,7 @@ impl State {
     /// τ of one frame for a camera by the moving-camera path ([`Fast`]): traced in one pass,
     /// or the product of the camera's kept table.
     fn fast_frame(&self, v: &View, t: f64) -> Result<(FastFrame, Timing), ApiError> {
+        let received_epoch_ms = epoch_ms();
         let camera = self.camera(v)?;
         let key = key_of(v.eye, v.look_at, v.width, v.height);
         let clock = Instant::now();
@@ -505,6 +508,7 @@ impl State {
         let k = self.fast.frame_near(t);
         let f = self.fast.frame(&camera, &key, k).map_err(job_error)?;
         let timing = Timing {
+            received_epoch_ms,
             wait_ms,
             camera_ms: if f.path == super::fast::Path::NewTable {
                 f.trace_ms
@@ -582,6 +586,8 @@ impl State {
 /// Where a request's time went (ms): waiting for a job, a new camera table, the frame.
 #[derive(Debug, Default, Clone, Copy)]
 struct Timing {
+    /// Wall clock (ms since 1970) when the server began on the request.
+    received_epoch_ms: f64,
     wait_ms: f64,
     camera_ms: f64,
     frame_ms: f64,
@@ -697,6 +703,7 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
         "quality": "still",
         "geometry_state": state.fast.frame_states()[state.fast.frame_near(f.time_s)],
         "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms},
+        "received_epoch_ms": timing.received_epoch_ms,
         "sent_epoch_ms": epoch_ms(),
     });
     let head = serde_json::to_vec(&header).unwrap_or_default();
@@ -742,8 +749,10 @@ fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec
         "visibility": null,
         "arrays": ["optical_depth", "opacity"],
         "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms, "alpha": timing.alpha_ms},
-        // Wall clock (ms since 1970) as the answer leaves: with the page's clock on the same
-        // machine, it splits the wait for an answer into the server's time and the transfer's.
+        // Wall clock (ms since 1970) when the request reached the server and as the answer
+        // leaves: with the page's clock on the same machine, they split the wait for an answer
+        // into the request's way there, the server's time and the answer's way back.
+        "received_epoch_ms": timing.received_epoch_ms,
         "sent_epoch_ms": epoch_ms(),
     });
     let head = serde_json::to_vec(&header).unwrap_or_default();

@@ -70,7 +70,7 @@ async function setTime(t) {
 function breakdown(ts) {
   const med = (xs) => { const v = xs.filter((x) => Number.isFinite(x)).sort((a, b) => a - b); return v.length ? v[Math.floor(v.length / 2)].toFixed(1) : '–'; };
   const server = (t) => (t.server ? (t.server.wait || 0) + (t.server.camera || 0) + (t.server.frame || 0) + (t.server.alpha || 0) : NaN);
-  return `total ${med(ts.map((t) => t.ms))}, arrival ${med(ts.map((t) => t.arrive))} (server ${med(ts.map(server))}, server → page ${med(ts.map((t) => t.transfer))}), decode ${med(ts.map((t) => t.decode))}, upload+draw ${med(ts.map((t) => t.draw))}`;
+  return `total ${med(ts.map((t) => t.ms))}, arrival ${med(ts.map((t) => t.arrive))} (page → server ${med(ts.map((t) => t.request))}, server ${med(ts.map(server))} of ${med(ts.map((t) => t.serverWall))} in the handler, server → page ${med(ts.map((t) => t.transfer))}), decode ${med(ts.map((t) => t.decode))}, upload+draw ${med(ts.map((t) => t.draw))}`;
 }
 
 function assertNotBlank(img, what) {
