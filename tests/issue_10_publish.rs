@@ -88,21 +88,26 @@ fn issue_10_a_rerun_with_fewer_frames_leaves_no_stale_file() {
 fn issue_10_a_planted_staging_folder_is_not_published_and_only_marked_dead_ones_go() {
     let dir = tempfile::tempdir().unwrap();
     let scene = room_fire_scene(dir.path(), "out", "times_s = [60.0]", "animation = \"none\"");
-    // A marked staging folder of a process that is gone, one of a live process (this test), and
+    // A marked staging folder of a process that is gone; one of a live run (this test, which
+    // holds its marker locked as a run does); one whose process id now names another live
+    // process (init) but whose marker nobody holds, as after a SIGKILL and the id's reuse; and
     // an unmarked folder that only looks like one.
     let dead = dir.path().join(".out.sightline-staging-999999999-abc");
     let live = dir
         .path()
         .join(format!(".out.sightline-staging-{}-xyz", std::process::id()));
+    let reused = dir.path().join(".out.sightline-staging-1-ghi");
     let unmarked = dir.path().join(".out.sightline-staging-999999998-def");
-    for d in [&dead, &live, &unmarked] {
+    for d in [&dead, &live, &reused, &unmarked] {
         std::fs::create_dir_all(d).unwrap();
         std::fs::write(d.join("junk.txt"), "not a run").unwrap();
         std::fs::write(d.join("frames.csv"), "frame,time_s\n9,9\n").unwrap();
     }
-    for d in [&dead, &live] {
+    for d in [&dead, &live, &reused] {
         std::fs::write(d.join(".sightline-staging"), "sightline staging\n").unwrap();
     }
+    let held = std::fs::File::open(live.join(".sightline-staging")).unwrap();
+    held.lock().unwrap();
     let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.path().join("out");
@@ -110,9 +115,14 @@ fn issue_10_a_planted_staging_folder_is_not_published_and_only_marked_dead_ones_
     assert!(!out.join("junk.txt").exists());
     assert!(!dead.exists(), "a dead run's marked staging folder is removed");
     assert!(
+        !reused.exists(),
+        "a marked staging folder nobody holds is removed, though its process id is in use"
+    );
+    assert!(
         live.exists() && unmarked.exists(),
         "a live run's and an unmarked folder are left alone"
     );
+    drop(held);
 }
 
 #[test]

@@ -8,7 +8,9 @@
 //! the old run is then removed (renamed `…sightline-trash-…` first, so a removal cut short is
 //! still recognised). A staging folder is removed when its [`Staging`] is dropped
 //! unpublished, by [`abandon_all`] (the command calls it on SIGINT and SIGTERM), or by a later
-//! run once the process that made it is gone. Only marked folders of that name are removed.
+//! run once the process that made it is gone: its process id names no process, or the marker,
+//! which the owner holds locked until it publishes, can be locked. Only marked folders of that
+//! name are removed.
 use crate::atomic::{defer_sync_under, stop_deferring, sync_tree};
 use std::io;
 use std::path::{Path, PathBuf};
@@ -30,6 +32,10 @@ pub struct Staging {
     dir: PathBuf,
     final_dir: PathBuf,
     published: bool,
+    /// The marker, held locked while this process owns the folder: the system releases the
+    /// lock when the process ends however it ends, so a later run can tell a live owner from a
+    /// dead one even when the dead one's process id has been given to another process.
+    _marker: Option<std::fs::File>,
 }
 
 fn staging_prefix(final_dir: &Path) -> String {
@@ -65,12 +71,15 @@ impl Staging {
             dir.join(STAGING_MARKER),
             format!("sightline staging, pid {}\n", std::process::id()),
         )?;
+        let marker = std::fs::File::open(dir.join(STAGING_MARKER))?;
+        marker.lock()?;
         drop(live);
         defer_sync_under(&dir);
         Ok(Staging {
             dir,
             final_dir: final_dir.to_path_buf(),
             published: false,
+            _marker: Some(marker),
         })
     }
 
@@ -187,9 +196,20 @@ fn remove_stale(parent: &Path, prefix: &str) {
             continue;
         };
         let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
-        if marked && pid.is_some_and(|p| p != std::process::id() && !process_alive(p)) {
+        let gone = |p: u32| !process_alive(p) || marker_unlocked(&entry.path());
+        if marked && pid.is_some_and(|p| p != std::process::id() && gone(p)) {
             let _ = std::fs::remove_dir_all(entry.path());
         }
+    }
+}
+
+/// Whether the staging marker in `dir` can be locked, that is no live run holds it (a staging
+/// folder's owner keeps it locked from creation to publishing; a process id alone can be
+/// reused by another process, or name a thread).
+fn marker_unlocked(dir: &Path) -> bool {
+    match std::fs::File::open(dir.join(STAGING_MARKER)) {
+        Ok(f) => f.try_lock().is_ok(),
+        Err(_) => false,
     }
 }
 
