@@ -4,7 +4,9 @@
 # temporary folder (own ports, own munge socket, no accounting, no cgroups), submits
 # examples/slurm/submit.sh (a job array of 3 shards and a merge job with
 # --dependency=afterok), waits, and compares the merged folder with an unsplit run of the same
-# scene: `diff -r` on every file but run.json, and run.json equal but for `merged_from`. The
+# scene: `diff -r` on every file but run.json and the unsplit run's frames cache (shards keep no
+# decoded frames, so a merged folder has none), and run.json equal but for `merged_from` and
+# that cache's entry. The
 # daemons are stopped on every exit path. Needs root (as CI runs) and the release binary.
 #
 #   bash .ci/slurm.sh [path/to/sightline]
@@ -160,10 +162,12 @@ done
 ls -d "$t"/work/run.shard-* 2>/dev/null && { echo "slurm.sh: the merge job left the shards" >&2; exit 1; }
 
 echo "-- merged = unsplit"
-diff -r -x run.json "$t/work/whole" "$t/work/run"
+[ ! -e "$t/work/run/frames_cache.bin" ] || { echo "slurm.sh: a merged run holds a frames cache" >&2; exit 1; }
+diff -r -x run.json -x frames_cache.bin "$t/work/whole" "$t/work/run"
 python3 - "$t/work/whole/run.json" "$t/work/run/run.json" <<'EOF'
 import json, sys
 whole, merged = (json.load(open(p)) for p in sys.argv[1:3])
+whole["files"] = [f for f in whole["files"] if f["path"] != "frames_cache.bin"]
 shards = merged.pop("merged_from")
 assert shards == [f"run.shard-{i}-of-3" for i in range(3)], shards
 assert whole == merged, "run.json differs beyond merged_from"

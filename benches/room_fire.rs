@@ -106,4 +106,16 @@ fn main() {
         t.elapsed().as_secs_f64(),
         fields.len()
     );
+    // The same with the products of FRAME_BATCH frames in each pass over the table, as a run
+    // computes them.
+    let t = Instant::now();
+    let alphas: Vec<Vec<f32>> = fields.iter().map(|f| lean.optics.alpha(f).unwrap()).collect();
+    let views: Vec<&[f32]> = alphas.iter().map(Vec::as_slice).collect();
+    std::hint::black_box(table.optical_depth_frames(&views).unwrap());
+    println!(
+        "compute only, {} frames a pass over the table: {:.4} s for {} frames",
+        sightline_render::table::FRAME_BATCH,
+        t.elapsed().as_secs_f64(),
+        fields.len()
+    );
 }

@@ -9,7 +9,9 @@
 use crate::error::RunError;
 use indicatif::{ProgressBar, ProgressStyle};
 use sightline_input::Case;
-use sightline_job::{open_for, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Shard, Sink, SinkError};
+use sightline_job::{
+    open_for, FrameAlpha, FrameResult, Job, Plan, RunEnd, RunReport, RunStart, Shard, Sink, SinkError,
+};
 use sightline_report::{normalize, FolderSink, ShardSet, ShardSink};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -224,6 +226,10 @@ impl<S: Sink> Sink for Timed<S> {
 
     fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
         self.inner.frames(batch)
+    }
+
+    fn frame_alphas(&mut self, batch: &[FrameAlpha]) -> Result<(), SinkError> {
+        self.inner.frame_alphas(batch)
     }
 
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError> {

@@ -206,6 +206,10 @@ pub struct OutputSection {
     /// Save the ray table and reuse it when camera, mesh and method are unchanged.
     #[serde(default = "yes")]
     pub reuse_table: bool,
+    /// Save the frames' decoded extinction (`frames_cache.bin`) and reuse it while inputs,
+    /// frames and optics are unchanged.
+    #[serde(default = "yes")]
+    pub cache_frames: bool,
     /// C of the line-of-sight visibility: `visibility_distance_NNNN.npy` gives, per pixel, the
     /// distance at which τ reaches C (3 for light-reflecting, 8 for light-emitting objects).
     #[serde(default = "default_visibility_factor")]
@@ -243,6 +247,7 @@ impl Default for OutputSection {
             animation: default_animation(),
             fps: default_fps(),
             reuse_table: true,
+            cache_frames: true,
             visibility_factor: default_visibility_factor(),
         }
     }
@@ -558,6 +563,7 @@ fn output(o: &OutputSection, dir: PathBuf) -> Result<OutputSpec, KeyError> {
         animation,
         fps: o.fps,
         reuse_table: o.reuse_table,
+        cache_frames: o.cache_frames,
     })
 }
 

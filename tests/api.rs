@@ -166,3 +166,48 @@ fn issue_9_memory_sink_holds_what_the_folder_sink_writes() {
     assert_eq!(json["frames"], 2);
     assert_eq!(json["lambda_max_A"]["time_s"], report.lambda_max_a.unwrap().time_s);
 }
+
+/// A run computes its frames a batch at a time, each table's products for all frames of a
+/// batch in one pass; each result must equal the frame computed alone (`Job::frame`), to the
+/// bit: the shipped example (camera, targets, signs, the floor map) over 31 frames (three
+/// batches and a partial one), at one thread and at the default.
+#[test]
+fn batched_run_equals_frames_one_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/room_fire");
+    let text = std::fs::read_to_string(example.join("scene.toml"))
+        .unwrap()
+        .replace(
+            "path = \"data\"",
+            &format!("path = {:?}", example.join("data").display().to_string()),
+        )
+        .replace("end_s = 300.0", "end_s = 150.0");
+    assert!(
+        text.contains("[[map]]") && text.contains("end_s = 150.0"),
+        "the example changed: {text}"
+    );
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(&scene, text).unwrap();
+    let plan = sightline::scene::plan_from_file(&scene).unwrap();
+    let job = Job::new(plan.clone(), open(&plan.data, None).unwrap(), None).unwrap();
+    assert_eq!(job.frames().len(), 31);
+    let alone: Vec<String> = (0..31)
+        .map(|k| serde_json::to_string(&job.frame(k).unwrap()).unwrap())
+        .collect();
+    assert!(
+        alone.iter().all(|f| f.contains("\"maps\":[{")),
+        "every frame carries the map"
+    );
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut sink = MemorySink::default();
+        pool.install(|| job.run(&mut sink, &|_| {})).unwrap();
+        assert_eq!(sink.frames.len(), 31);
+        for (k, f) in sink.frames.iter().enumerate() {
+            assert!(
+                serde_json::to_string(f).unwrap() == alone[k],
+                "frame {k} at {threads} threads differs"
+            );
+        }
+    }
+}

@@ -342,18 +342,8 @@ fn inspect_describes_the_room_fire() {
 
 #[test]
 fn renders_the_committed_fds_fixture_from_smoke3d() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let smv = root.join("testdata/fds/room_fire_2mesh/model.smv");
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("scene.toml");
-    std::fs::write(
-        &scene,
-        format!(
-            "[data]\npath = \"{}\"\n[camera]\neye = [0.3, 3.9, 2.0]\nlook_at = [9.5, 3.9, 2.0]\nvertical_fov_deg = 60.0\nresolution = [64, 36]\n[output]\ndir = \"out\"\nanimation = \"none\"\n",
-            smv.display()
-        ),
-    )
-    .unwrap();
+    let scene = fds_fixture_scene(dir.path(), [64, 36]);
     let o = sightline(&["render", scene.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
@@ -363,6 +353,7 @@ fn renders_the_committed_fds_fixture_from_smoke3d() {
     );
     let csv = std::fs::read_to_string(dir.path().join("out/frames.csv")).unwrap();
     assert_eq!(csv.lines().count(), 4, "three frames in the fixture: {csv}");
+    let smv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("testdata/fds/room_fire_2mesh/model.smv");
     let o = sightline(&["inspect", "--json", smv.to_str().unwrap()]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -5,25 +5,7 @@
 mod common;
 use common::*;
 
-/// Runs a scene; stderr and the outputs (name, size, FNV-1a hash), without the table itself
-/// `summary.json` and `run.json` (which say whether the table was reused).
-fn run(scene: &std::path::Path) -> (String, Vec<(String, usize, u64)>) {
-    let o = sightline(&["render", scene.to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(o.status.success(), "{err}");
-    let out = scene.parent().unwrap().join("out");
-    let fnv = |b: &[u8]| {
-        b.iter().fold(0xcbf29ce484222325u64, |h, &x| {
-            (h ^ u64::from(x)).wrapping_mul(0x100000001b3)
-        })
-    };
-    let outputs = files(&out)
-        .into_iter()
-        .filter(|(n, _)| !["ray_table.bin", "summary.json", "run.json", "report.html"].contains(&n.as_str()))
-        .map(|(n, b)| (n, b.len(), fnv(&b)))
-        .collect();
-    (err, outputs)
-}
+use common::cache::{reseal_at, run_outputs as run};
 
 #[test]
 fn issue_10_a_damaged_ray_table_is_rebuilt_rewritten_and_said() {
@@ -69,11 +51,9 @@ fn issue_10_a_damaged_ray_table_is_rebuilt_rewritten_and_said() {
 
 /// The checksum recomputed over changed contents, as someone editing the file would: the damage
 /// must then be caught by the validation of the contents.
-fn reseal(mut b: Vec<u8>) -> Vec<u8> {
+fn reseal(b: Vec<u8>) -> Vec<u8> {
     let n = b.len() - 32;
-    let sum = blake3::hash(&b[..n]);
-    b[n..].copy_from_slice(sum.as_bytes());
-    b
+    reseal_at(b, 0, n)
 }
 
 fn u64_at(b: &[u8], o: usize) -> usize {

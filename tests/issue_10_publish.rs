@@ -91,7 +91,9 @@ fn issue_10_a_planted_staging_folder_is_not_published_and_only_marked_dead_ones_
     // A marked staging folder of a process that is gone; one of a live run (this test, which
     // holds its marker locked as a run does); one whose process id now names another live
     // process (init) but whose marker nobody holds, as after a SIGKILL and the id's reuse; and
-    // an unmarked folder that only looks like one.
+    // an unmarked folder that only looks like one; and unmarked folders of gone processes that
+    // hold a whole run by its run.json, as a run killed while publishing leaves (its marker is
+    // removed before the sync and the swap), or nothing.
     let dead = dir.path().join(".out.sightline-staging-999999999-abc");
     let live = dir
         .path()
@@ -106,6 +108,28 @@ fn issue_10_a_planted_staging_folder_is_not_published_and_only_marked_dead_ones_
     for d in [&dead, &live, &reused] {
         std::fs::write(d.join(".sightline-staging"), "sightline staging\n").unwrap();
     }
+    let first = dir.path().join("first");
+    std::fs::create_dir_all(&first).unwrap();
+    let o = sightline(&[
+        "render",
+        "-q",
+        room_fire_scene(&first, "out", "times_s = [60.0]", "animation = \"none\"")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let killed_publishing = dir.path().join(".out.sightline-staging-999999997-jkl");
+    let killed_at_start = dir.path().join(".out.sightline-staging-999999996-mno");
+    let run_alive = dir.path().join(".out.sightline-staging-1-pqr");
+    for d in [&killed_publishing, &run_alive] {
+        std::fs::create_dir_all(d).unwrap();
+        for e in std::fs::read_dir(first.join("out")).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), d.join(e.file_name())).unwrap();
+        }
+        assert_eq!(whole_run(d), 1);
+    }
+    std::fs::create_dir_all(&killed_at_start).unwrap();
     let held = std::fs::File::open(live.join(".sightline-staging")).unwrap();
     held.lock().unwrap();
     let o = sightline(&["render", "-q", scene.to_str().unwrap()]);
@@ -122,6 +146,11 @@ fn issue_10_a_planted_staging_folder_is_not_published_and_only_marked_dead_ones_
         live.exists() && unmarked.exists(),
         "a live run's and an unmarked folder are left alone"
     );
+    assert!(
+        !killed_publishing.exists() && !killed_at_start.exists(),
+        "unmarked staging folders of gone processes holding a whole run, or nothing, are removed"
+    );
+    assert!(run_alive.exists(), "one whose process id names a live process is left");
     drop(held);
 }
 

@@ -529,8 +529,9 @@ fn bundle(port: u16, tok: &str, q: &str) -> (serde_json::Value, Vec<f32>) {
 }
 
 /// A moving frame (`quality=moving`: traced in one pass for a new camera, then the product of
-/// the camera's table once the same camera asks again) carries the same τ and opacity as the
-/// still frame of the job, to 1e-6, on every path; a bad `quality` is a 400.
+/// the camera's table once the same camera asks again) carries the same τ as the still frame
+/// of the job, to 1e-6, on every path (and only τ: the page derives the opacity); a bad
+/// `quality` is a 400.
 #[test]
 fn issue_12_moving_frames_equal_the_still_frames() {
     let dir = tempfile::tempdir().unwrap();
@@ -543,12 +544,12 @@ fn issue_12_moving_frames_equal_the_still_frames() {
         let (still, s) = bundle(port, &tok, &format!("t={t}&{cam}"));
         assert_eq!(moving["quality"], "moving");
         assert_eq!(still["quality"], "still");
-        assert_eq!(moving["arrays"], serde_json::json!(["optical_depth", "opacity"]));
-        assert_eq!(m.len(), 2 * 60 * 40);
+        assert_eq!(moving["arrays"], serde_json::json!(["optical_depth"]));
+        assert_eq!(m.len(), 60 * 40);
         assert_eq!(moving["time_s"], still["time_s"]);
         let worst = m
             .iter()
-            .zip(&s[..2 * 60 * 40])
+            .zip(&s[..60 * 40])
             .map(|(a, b)| (a - b).abs() / b.abs().max(1.0))
             .fold(0.0f32, f32::max);
         let path = moving["path"].as_str().unwrap().to_string();

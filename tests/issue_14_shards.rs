@@ -153,13 +153,19 @@ fn merge(out: &Path, dirs: &[PathBuf]) -> std::process::Output {
 
 /// `merged` equals `whole` file for file; `run.json` but for `merged_from`, which names `n`
 /// shards.
+/// The unsplit run's frames cache (`frames_cache.bin`) is no result and has no counterpart:
+/// shards keep no decoded frames, so a merged folder holds none (its first rerun writes one).
 fn assert_same_run(whole: &Path, merged: &Path, n: usize) {
-    let (a, b) = (tree(whole), tree(merged));
+    let cache = sightline_job::frames_cache::FRAMES_CACHE;
+    let (mut a, b) = (tree(whole), tree(merged));
+    assert!(!b.iter().any(|f| f.0 == cache), "a merged run holds no frames cache");
+    a.retain(|f| f.0 != cache);
     let names = |t: &[(String, Vec<u8>)]| t.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
     assert_eq!(names(&a), names(&b), "the same files");
     for ((name, x), (_, y)) in a.iter().zip(&b) {
         if name == "run.json" {
-            let x: serde_json::Value = serde_json::from_slice(x).unwrap();
+            let mut x: serde_json::Value = serde_json::from_slice(x).unwrap();
+            x["files"].as_array_mut().unwrap().retain(|f| f["path"] != cache);
             let mut y: serde_json::Value = serde_json::from_slice(y).unwrap();
             let from = y.as_object_mut().unwrap().remove("merged_from").expect("merged_from");
             assert_eq!(from.as_array().unwrap().len(), n);

@@ -126,13 +126,18 @@ def run_sightline(scene_path, threads=None):
 
 def sightline_bench():
     """Runs `cargo bench --bench room_fire` (same CARGO_TARGET_DIR) and returns its output and
-    the figures parsed from it: compute only over all frames (s), frames, ray-table build (s)."""
+    the figures parsed from it: compute only over all frames (s; the products of several frames
+    per pass over the table, as a run computes them, where the bench prints that line), frames,
+    ray-table build (s)."""
     p = subprocess.run(["cargo", "bench", "--bench", "room_fire"], cwd=ROOT, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError(f"cargo bench --bench room_fire failed:\n{p.stderr[-3000:]}")
     out = p.stdout
     m = re.search(r"compute only: ([0-9.]+) s for (\d+) frames", out)
     compute, frames = (float(m.group(1)), int(m.group(2))) if m else (float("nan"), 0)
+    m = re.search(r"compute only, \d+ frames a pass over the table: ([0-9.]+) s", out)
+    if m:
+        compute = float(m.group(1))
     m = re.search(r"numbers only, table built .*?ray table ([0-9.]+)", out)
     build = float(m.group(1)) if m else float("nan")
     return out, compute, frames, build

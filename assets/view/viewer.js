@@ -17,6 +17,8 @@
   const viewer = {
     ready: false,
     framesShown: 0,
+    sceneDraws: 0,      // times the scene (not only the smoke over it) was drawn
+    twoStage: false,    // whether the scene's colour is kept between smoke images
     shown: null,        // {eye, look_at, t, ti, width, height, quality}
     timings: [],        // {quality, width, height, ms}: request sent → frame drawn
     errors: [],
@@ -116,25 +118,20 @@
 
   // Pass 2: colour, edge lines where the clear scene draws them (between pixels on different
   // planes: corners and silhouettes; around openings and signs; not where only the material
-  // changes on one flat surface), the server's opacity composited over it, sRGB out.
-  const showProgram = program(`#version 300 es
+  // changes on one flat surface), the server's opacity composited over it, sRGB out. Where the
+  // browser can render to float textures, the clear scene's colour is kept in one (pass 2a,
+  // again only when the camera or the geometry changes) and a new smoke image is composited
+  // over it alone (pass 2b): the same numbers, a fraction of the work per frame.
+  const fullScreen = `#version 300 es
     void main() {
       vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
       gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-    }`,
-  `#version 300 es
-    precision highp float; precision highp int; precision highp usampler2D;
+    }`;
+  const sceneColour = `
     uniform usampler2D ids;
     uniform sampler2D mats;
-    uniform sampler2D opac;
-    uniform int mode;         // 0 view, 1 clear, 2 opacity
-    uniform vec3 smoke;
     uniform vec3 edge;
     uniform int hasEdge;
-    uniform int hasImage;
-    uniform ivec2 image;      // the smoke image's size
-    out vec4 colour;
-    float enc(float v) { v = clamp(v, 0.0, 1.0); return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055; }
     // A material's edge class (mats alpha): 0 surface, 1 opening, 2 sign, 3 target outline.
     int cls(uint id) { if (id == 0u) return -1; int m = int(id - 1u); return int(texelFetch(mats, ivec2(m % 1024, m / 1024), 0).a + 0.5); }
     bool edgeBetween(uvec2 a, uvec2 b) {
@@ -145,8 +142,7 @@
       if ((ca == 1) != (cb == 1)) return true;
       return a.y != b.y;
     }
-    void main() {
-      ivec2 p = ivec2(gl_FragCoord.xy);
+    vec3 sceneColour(ivec2 p) {
       ivec2 size = textureSize(ids, 0);
       uvec2 here = texelFetch(ids, p, 0).rg;
       uint id = here.x;
@@ -157,18 +153,46 @@
         bool below = p.y > 0 && edgeBetween(here, texelFetch(ids, p - ivec2(0, 1), 0).rg);
         if (right || below) c = edge;
       }
+      return c;
+    }`;
+  const smokeOver = `
+    uniform sampler2D opac;
+    uniform int mode;         // 0 view, 1 clear, 2 opacity
+    uniform vec3 smoke;
+    uniform int hasImage;
+    uniform ivec2 image;      // the smoke image's size
+    uniform ivec2 canvasSize;
+    float enc(float v) { v = clamp(v, 0.0, 1.0); return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055; }
+    vec4 smokeOver(vec3 c) {
+      vec2 size = vec2(canvasSize);
       float o = 0.0;
       if (hasImage == 1) {
         // Image row 0 is the top; canvas rows count from the bottom.
-        int col = clamp(int(floor(gl_FragCoord.x / float(size.x) * float(image.x))), 0, image.x - 1);
-        int row = clamp(int(floor((float(size.y) - gl_FragCoord.y) / float(size.y) * float(image.y))), 0, image.y - 1);
+        int col = clamp(int(floor(gl_FragCoord.x / size.x * float(image.x))), 0, image.x - 1);
+        int row = clamp(int(floor((size.y - gl_FragCoord.y) / size.y * float(image.y))), 0, image.y - 1);
         o = texelFetch(opac, ivec2(col, row), 0).r;
       }
-      if (mode == 2) { colour = vec4(vec3(1.0 - clamp(o, 0.0, 1.0)), 1.0); return; }
+      if (mode == 2) return vec4(vec3(1.0 - clamp(o, 0.0, 1.0)), 1.0);
       if (mode == 1) o = 0.0;
       vec3 v = (1.0 - o) * c + o * smoke;
-      colour = vec4(enc(v.r), enc(v.g), enc(v.b), 1.0);
-    }`);
+      return vec4(enc(v.r), enc(v.g), enc(v.b), 1.0);
+    }`;
+  const header = `#version 300 es
+    precision highp float; precision highp int; precision highp usampler2D;`;
+  // One pass: the scene's colour and the smoke over it.
+  const showProgram = program(fullScreen, `${header}${sceneColour}${smokeOver}
+    out vec4 colour;
+    void main() { colour = smokeOver(sceneColour(ivec2(gl_FragCoord.xy))); }`);
+  const twoStage = Boolean(gl.getExtension('EXT_color_buffer_float'));
+  // Pass 2a: the clear scene's linear colour; pass 2b: the smoke over it.
+  const sceneProgram = twoStage && program(fullScreen, `${header}${sceneColour}
+    out vec4 colour;
+    void main() { colour = vec4(sceneColour(ivec2(gl_FragCoord.xy)), 1.0); }`);
+  const compositeProgram = twoStage && program(fullScreen, `${header}${smokeOver}
+    uniform sampler2D sceneTex;
+    out vec4 colour;
+    void main() { colour = smokeOver(texelFetch(sceneTex, ivec2(gl_FragCoord.xy), 0).rgb); }`);
+  viewer.twoStage = twoStage;
 
   // The canvas takes the camera's aspect ratio once the scene is known; the pass-1 targets
   // follow its size.
@@ -177,7 +201,12 @@
   const idTex = gl.createTexture();
   const depth = gl.createRenderbuffer();
   const fbo = gl.createFramebuffer();
+  const sceneTex = gl.createTexture();
+  const sceneFbo = gl.createFramebuffer();
+  // What the scene texture was drawn for (camera, geometry state, size); null: nothing yet.
+  let sceneKey = null;
   function makeTargets() {
+    sceneKey = null;
     gl.bindTexture(gl.TEXTURE_2D, idTex);
     gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RG32UI, W, H);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
@@ -187,6 +216,14 @@
     gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
     gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, idTex, 0);
     gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+    if (twoStage) {
+      gl.bindTexture(gl.TEXTURE_2D, sceneTex);
+      gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA32F, W, H);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, sceneFbo);
+      gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, sceneTex, 0);
+    }
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
   }
 
@@ -248,6 +285,7 @@
     materials.forEach((m, i) => { data.set([m.colour[0], m.colour[1], m.colour[2], m.edge_class || 0], i * 4); });
     gl.bindTexture(gl.TEXTURE_2D, matTex);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, w, h, 0, gl.RGBA, gl.FLOAT, data);
+    sceneKey = null;
   }
 
   // The projection of the scene's camera: x_ndc = (right·d)/(forward·d)/half_width, etc.,
@@ -272,9 +310,50 @@
     return m;
   }
 
+  // The scene (pass 1, and 2a where kept) is drawn again only when the camera, the geometry
+  // state or the size changed; a new smoke image alone is only composited (pass 2b).
   function draw() {
     if (!S.scene) return;
-    // pass 1
+    const key = `${camKey(S.eye, S.look)}|${geometryState()}|${W}x${H}`;
+    if (!twoStage || key !== sceneKey) {
+      drawIds();
+      if (twoStage) {
+        gl.bindFramebuffer(gl.FRAMEBUFFER, sceneFbo);
+        gl.viewport(0, 0, W, H);
+        gl.disable(gl.DEPTH_TEST);
+        gl.useProgram(sceneProgram);
+        bindScene(sceneProgram);
+        gl.drawArrays(gl.TRIANGLES, 0, 3);
+        sceneKey = key;
+      }
+      viewer.sceneDraws += 1;
+    }
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, W, H);
+    gl.disable(gl.DEPTH_TEST);
+    const prog = twoStage ? compositeProgram : showProgram;
+    gl.useProgram(prog);
+    gl.bindVertexArray(emptyVao);
+    if (twoStage) {
+      gl.activeTexture(gl.TEXTURE3); gl.bindTexture(gl.TEXTURE_2D, sceneTex);
+      gl.uniform1i(gl.getUniformLocation(prog, 'sceneTex'), 3);
+    } else {
+      bindScene(prog);
+    }
+    const loc = (n) => gl.getUniformLocation(prog, n);
+    gl.activeTexture(gl.TEXTURE2); gl.bindTexture(gl.TEXTURE_2D, opacTex);
+    gl.uniform1i(loc('opac'), 2);
+    gl.uniform1i(loc('mode'), { view: 0, clear: 1, opacity: 2 }[S.display]);
+    gl.uniform3fv(loc('smoke'), S.scene.smoke);
+    gl.uniform1i(loc('hasImage'), opacSize ? 1 : 0);
+    gl.uniform2i(loc('image'), opacSize ? opacSize[0] : 1, opacSize ? opacSize[1] : 1);
+    gl.uniform2i(loc('canvasSize'), W, H);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    drawMap();
+  }
+
+  // Pass 1: material and plane ids of every canvas pixel.
+  function drawIds() {
     gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
     gl.viewport(0, 0, W, H);
     gl.clearBufferuiv(gl.COLOR, 0, new Uint32Array([0, 0, 0, 0]));
@@ -298,26 +377,18 @@
       gl.bindVertexArray(g.lineVao);
       gl.drawArrays(gl.LINES, 0, g.lineCount);
     }
-    // pass 2
-    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-    gl.disable(gl.DEPTH_TEST);
-    gl.useProgram(showProgram);
     gl.bindVertexArray(emptyVao);
+  }
+
+  // The scene-colour inputs of `prog` (ids, materials, edges).
+  function bindScene(prog) {
+    const loc = (n) => gl.getUniformLocation(prog, n);
     gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, idTex);
     gl.activeTexture(gl.TEXTURE1); gl.bindTexture(gl.TEXTURE_2D, matTex);
-    gl.activeTexture(gl.TEXTURE2); gl.bindTexture(gl.TEXTURE_2D, opacTex);
-    const loc = (n) => gl.getUniformLocation(showProgram, n);
     gl.uniform1i(loc('ids'), 0);
     gl.uniform1i(loc('mats'), 1);
-    gl.uniform1i(loc('opac'), 2);
-    gl.uniform1i(loc('mode'), { view: 0, clear: 1, opacity: 2 }[S.display]);
-    gl.uniform3fv(loc('smoke'), S.scene.smoke);
     gl.uniform3fv(loc('edge'), S.scene.edges || [0, 0, 0]);
     gl.uniform1i(loc('hasEdge'), S.scene.edges ? 1 : 0);
-    gl.uniform1i(loc('hasImage'), opacSize ? 1 : 0);
-    gl.uniform2i(loc('image'), opacSize ? opacSize[0] : 1, opacSize ? opacSize[1] : 1);
-    gl.drawArrays(gl.TRIANGLES, 0, 3);
-    drawMap();
   }
 
   // ---- frames from the server
@@ -337,6 +408,13 @@
     for (const name of header.arrays) {
       arrays[name] = new Float32Array(buf, off, count);
       off += count * 4;
+    }
+    // Moving frames bring τ only: opacity = 1 − e^−τ, as the server computes it.
+    if (!arrays.opacity && arrays.optical_depth) {
+      const tau = arrays.optical_depth;
+      const op = new Float32Array(count);
+      for (let i = 0; i < count; i++) op[i] = -Math.expm1(-tau[i]);
+      arrays.opacity = op;
     }
     return { header, arrays };
   }
@@ -425,7 +503,7 @@
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, header.width, header.height, 0, gl.RED, gl.FLOAT, arrays.opacity);
     opacSize = [header.width, header.height];
-    // Moving frames carry τ and opacity only: targets, maps and visibility stay those of the
+    // Moving frames carry τ only (opacity derived here): targets, maps and visibility stay those of the
     // last full frame.
     if (header.quality !== 'moving') S.full = header;
     S.frame = frame;

@@ -6,7 +6,7 @@
 //! | `/api/scene` | JSON: bounds, scene camera, frame times, targets, maps, materials, warnings |
 //! | `/api/geometry?state` | the clear scene's triangles in geometry state `state` (default 0; FDS `HIDE_OBST`/`SHOW_OBST` give more than one, `/api/scene` says which frames are in which), little-endian, see `geometry::Geometry::to_bytes` |
 //! | `/api/optical_depth?t&eye&look_at&width&height` | τ, float32 H×W, as a NumPy `.npy` body |
-//! | `/api/frame?t&eye&look_at&width&height&quality` | one frame for the page: u32 header length, JSON header, then τ, opacity and visibility distance as f32 H×W; `quality=moving`: τ and opacity only, for a moving camera or time scrubbed (see `fast`) |
+//! | `/api/frame?t&eye&look_at&width&height&quality` | one frame for the page: u32 header length, JSON header, then τ, opacity and visibility distance as f32 H×W; `quality=moving`: τ only (the page takes opacity = 1 − e^−τ itself: half the bytes), for a moving camera or time scrubbed (see `fast`) |
 //! | `/api/targets?eye&look_at` | JSON: every target's visibility per frame and its time of loss, at the scene's resolution |
 //!
 //! `eye` and `look_at` are `x,y,z` in m (default: the scene's camera), `t` in s (the nearest
@@ -726,8 +726,9 @@ fn frame_bundle(state: &State, v: &View, f: &FrameResult, timing: &Timing) -> Ve
     out
 }
 
-/// A moving frame for the page, laid out as [`frame_bundle`]: τ and opacity, the image
-/// statistics; no targets, maps or visibility distances (the still frame brings those).
+/// A moving frame for the page, laid out as [`frame_bundle`]: τ (the page computes the opacity,
+/// 1 − e^−τ, itself: half the bytes to send), the image statistics; no targets, maps or
+/// visibility distances (the still frame brings those).
 fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec<u8> {
     let op: Vec<f64> = f.tau.iter().map(|&t| sightline_render::optics::opacity(t)).collect();
     let stats = sightline_analysis::ImageStats::of(&op, state.plan.output.obscured_threshold);
@@ -747,7 +748,7 @@ fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec
             "obscured_fraction": stats.obscured_fraction,
         },
         "visibility": null,
-        "arrays": ["optical_depth", "opacity"],
+        "arrays": ["optical_depth"],
         "server_ms": {"wait": timing.wait_ms, "camera": timing.camera_ms, "frame": timing.frame_ms, "alpha": timing.alpha_ms},
         // Wall clock (ms since 1970) when the request reached the server and as the answer
         // leaves: with the page's clock on the same machine, they split the wait for an answer
@@ -756,7 +757,7 @@ fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec
         "sent_epoch_ms": epoch_ms(),
     });
     let head = serde_json::to_vec(&header).unwrap_or_default();
-    let mut out = Vec::with_capacity(8 + head.len() + 8 * f.tau.len());
+    let mut out = Vec::with_capacity(8 + head.len() + 4 * f.tau.len());
     out.extend((head.len() as u32).to_le_bytes());
     out.extend(&head);
     while out.len() % 4 != 0 {
@@ -764,9 +765,6 @@ fn moving_bundle(state: &State, v: &View, f: &FastFrame, timing: &Timing) -> Vec
     }
     for &t in &f.tau {
         out.extend((t as f32).to_le_bytes());
-    }
-    for &o in &op {
-        out.extend((o as f32).to_le_bytes());
     }
     out
 }

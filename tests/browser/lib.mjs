@@ -30,7 +30,9 @@ export const CHROMIUM_FLAGS = [
 ];
 
 /// A fresh chromium profile and page; every request that leaves 127.0.0.1 or file:// is
-/// recorded in `external` and aborted.
+/// recorded in `external`. Watched, not intercepted: an intercepting route pauses every request
+/// until this process answers it over the DevTools protocol, which adds tens of ms to each of
+/// the viewer's frames while the test drives the mouse (and no user's browser does that).
 export async function launch() {
   const userDataDir = mkdtempSync(path.join(os.tmpdir(), 'sightline-chromium-'));
   const context = await chromium.launchPersistentContext(userDataDir, {
@@ -40,11 +42,10 @@ export async function launch() {
     viewport: { width: 1150, height: 760 },
   });
   const external = [];
-  await context.route('**/*', (route) => {
-    const u = new URL(route.request().url());
-    if (u.protocol === 'file:' || u.protocol === 'data:' || u.protocol === 'blob:' || u.hostname === '127.0.0.1') return route.continue();
+  context.on('request', (request) => {
+    const u = new URL(request.url());
+    if (u.protocol === 'file:' || u.protocol === 'data:' || u.protocol === 'blob:' || u.hostname === '127.0.0.1') return;
     external.push(u.href);
-    return route.abort();
   });
   const page = context.pages()[0] || await context.newPage();
   const errors = [];

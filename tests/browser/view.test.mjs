@@ -333,6 +333,7 @@ test('speed: moving frames and scrubbing on the paper case (figures printed)', a
       return rows.length > 0 && rows.every((r) => r.cells[3].textContent !== '…');
     }, null, { timeout: 120000 });
     await page.evaluate(() => { window.sightlineViewer.timings.length = 0; });
+    const draws0 = await page.evaluate(() => [window.sightlineViewer.sceneDraws, window.sightlineViewer.framesShown]);
     const box = await page.locator('#view').boundingBox();
     await page.mouse.move(box.x + 360, box.y + 240);
     await page.mouse.down();
@@ -343,6 +344,8 @@ test('speed: moving frames and scrubbing on the paper case (figures printed)', a
     await page.mouse.up();
     await page.waitForFunction(() => window.sightlineViewer.shown && window.sightlineViewer.shown.current, null, { timeout: 30000 });
     const moving = await page.evaluate(() => window.sightlineViewer.timings.filter((t) => t.quality === 'moving'));
+    const draws1 = await page.evaluate(() => [window.sightlineViewer.sceneDraws, window.sightlineViewer.framesShown, window.sightlineViewer.twoStage]);
+    console.log(`# speed: during the drag the scene was drawn ${draws1[0] - draws0[0]} times for ${draws1[1] - draws0[1]} frames shown (scene colour kept between frames: ${draws1[2]})`);
     assert.ok(moving.length >= 5, `${moving.length} frames came while moving`);
     assert.ok(moving.every((t) => t.width === 240 && t.height === 160));
     // Scrubbing: the camera still, the slider stepped as soon as each frame is shown.

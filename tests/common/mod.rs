@@ -3,6 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+pub mod cache;
+
 /// The shipped example's data folder.
 pub fn room_fire_data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/room_fire/data")
@@ -38,6 +40,24 @@ dir = "{out}"
     let path = dir.join("scene.toml");
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// A scene file in `dir` for the committed two-mesh FDS fixture (`testdata/fds/room_fire_2mesh`):
+/// a camera along the room at `resolution`, output `out`, no animation.
+pub fn fds_fixture_scene(dir: &Path, resolution: [usize; 2]) -> PathBuf {
+    let smv = Path::new(env!("CARGO_MANIFEST_DIR")).join("testdata/fds/room_fire_2mesh/model.smv");
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[data]\npath = \"{}\"\n[camera]\neye = [0.3, 3.9, 2.0]\nlook_at = [9.5, 3.9, 2.0]\nvertical_fov_deg = 60.0\nresolution = [{}, {}]\n[output]\ndir = \"out\"\nanimation = \"none\"\n",
+            smv.display(),
+            resolution[0],
+            resolution[1]
+        ),
+    )
+    .unwrap();
+    scene
 }
 
 /// Runs the binary.

@@ -14,6 +14,7 @@
 //! Frames: map row 0 is the largest y (north up), column 0 the smallest x; point (r, c) sits at
 //! the centre of its square. Units: m, s.
 use crate::targets::Facing;
+use rayon::prelude::*;
 use sightline_field::{vec3, Location};
 use sightline_render::compose::Sign;
 use sightline_render::table::{RayTable, TableError};
@@ -297,6 +298,30 @@ impl Observers {
             .iter()
             .map(|l| l.table.optical_depth(alpha))
             .collect::<Result<Vec<_>, _>>()?;
+        Ok(self.at(&taus))
+    }
+
+    /// [`Observers::frame`] of each of `alphas` (one α per frame), each line table's products
+    /// computed for all frames in one pass ([`sightline_render::table::RayTable::optical_depth_frames`]):
+    /// the same results.
+    pub fn frames(&self, alphas: &[&[f32]]) -> Result<Vec<MapFrame>, TableError> {
+        // Per line: τ per frame.
+        let per_line = self
+            .lines
+            .iter()
+            .map(|l| l.table.optical_depth_frames(alphas))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((0..alphas.len())
+            .into_par_iter()
+            .map(|f| {
+                let taus: Vec<&[f64]> = per_line.iter().map(|t| t[f].as_slice()).collect();
+                self.at(&taus)
+            })
+            .collect())
+    }
+
+    /// The points given each line's τ per point.
+    fn at<T: AsRef<[f64]>>(&self, taus: &[T]) -> MapFrame {
         let n = self.points;
         let (mut optical_depth, mut sees) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let (mut with_data, mut blocked, mut seen) = (0usize, 0usize, 0usize);
@@ -304,14 +329,14 @@ impl Observers {
             // The target seen best: the smallest τ/limit over the open lines (limits ≤ 0 last).
             let mut best: Option<(f64, f64)> = None; // (score, τ)
             let (mut any_data, mut any_open, mut sees_one) = (false, false, false);
-            for (lines, tau) in self.lines.iter().zip(&taus) {
+            for (lines, tau) in self.lines.iter().zip(taus) {
                 match lines.state[p] {
                     PointState::NoData => continue,
                     PointState::Blocked => any_data = true,
                     PointState::Open => {
                         any_data = true;
                         any_open = true;
-                        let (t, lim) = (tau[p], lines.limit[p]);
+                        let (t, lim) = (tau.as_ref()[p], lines.limit[p]);
                         sees_one |= t <= lim;
                         let score = if lim > 0.0 { t / lim } else { f64::INFINITY };
                         if best.is_none_or(|(s, bt)| score < s || (score == s && t < bt)) {
@@ -338,13 +363,13 @@ impl Observers {
                 0.0
             }
         };
-        Ok(MapFrame {
+        MapFrame {
             optical_depth,
             sees,
             points: with_data,
             visible_fraction: frac(seen),
             blocked_fraction: frac(blocked),
-        })
+        }
     }
 
     /// Whether any line of point `p` has data.
@@ -377,6 +402,11 @@ impl MapView {
     /// target and are blocked.
     pub fn frame(&self, alpha: &[f32]) -> Result<MapFrame, TableError> {
         self.observers.frame(alpha)
+    }
+
+    /// [`MapView::frame`] of each of `alphas`, in one pass over each line table.
+    pub fn frames(&self, alphas: &[&[f32]]) -> Result<Vec<MapFrame>, TableError> {
+        self.observers.frames(alphas)
     }
 }
 
@@ -513,5 +543,75 @@ impl LossClock {
 
     fn first_time(&self) -> f64 {
         self.times.iter().copied().fold(f64::NAN, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::targets::Facing;
+    use sightline_field::{Domain, MultiMesh, RectGrid};
+    use sightline_render::traverse::{Method, Tracer};
+
+    /// The frames of a map computed together (one pass over each line table for all frames)
+    /// equal each frame computed alone, to the bit.
+    #[test]
+    fn frames_together_equal_each_frame_alone() {
+        // Coarse cells, dense points: the line tables are long against the field, so their
+        // frames are interleaved.
+        let grid = RectGrid::uniform("room", [0.0; 3], [6.0, 4.0, 3.0], [12, 8, 6]).unwrap();
+        let domain = Domain::Rectilinear(MultiMesh::new(vec![grid], vec![], vec![]).unwrap());
+        let tracer = Tracer::new(&domain, Method::Exact).unwrap();
+        let sign = Sign {
+            name: "exit".into(),
+            corner: [5.99, 1.5, 2.0],
+            edge_u: [0.0, 1.0, 0.0],
+            edge_v: [0.0, 0.0, 0.4],
+            colour: [0.0, 1.0, 0.0],
+        };
+        let looked = [Looked {
+            rect: &sign,
+            visibility_factor: 8.0,
+            facing: Facing::default(),
+        }];
+        let spec = MapSpec {
+            name: "floor".into(),
+            targets: vec!["exit".into()],
+            z_m: 1.8,
+            spacing_m: 0.1,
+            min_xy: None,
+            max_xy: None,
+        };
+        let view = MapView::prepare(&tracer, domain.bounds(), Location::Cell, &spec, &looked).unwrap();
+        let n = domain.cell_count();
+        let table = &view.observers.lines[0].table;
+        assert!(
+            table.entry_count() >= 4 * n,
+            "{} entries over {n} cells",
+            table.entry_count()
+        );
+        // 11 frames (a full batch and a partial one), smoke thickening and moving.
+        let frames: Vec<Vec<f32>> = (0..11)
+            .map(|f| {
+                (0..n)
+                    .map(|i| 0.5 * f as f32 * ((i * 31 + f * 7) % 13) as f32 / 13.0)
+                    .collect()
+            })
+            .collect();
+        let views: Vec<&[f32]> = frames.iter().map(Vec::as_slice).collect();
+        let together = view.frames(&views).unwrap();
+        assert_eq!(together.len(), frames.len());
+        let bits = |m: &MapFrame| m.optical_depth.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut seen = Vec::new();
+        for (f, alpha) in frames.iter().enumerate() {
+            let alone = view.frame(alpha).unwrap();
+            assert_eq!(bits(&together[f]), bits(&alone), "frame {f}");
+            assert_eq!(together[f].sees, alone.sees, "frame {f}");
+            assert_eq!(together[f].visible_fraction, alone.visible_fraction);
+            seen.push(alone.visible_fraction);
+        }
+        // Not a trivial map: clear at first, less visible as the smoke thickens.
+        assert_eq!(seen[0], 1.0, "{seen:?}");
+        assert!(seen[10] < seen[0], "{seen:?}");
     }
 }

@@ -1,7 +1,7 @@
 //! The saved ray table: a key that hashes everything the table depends on (camera, method,
 //! data location, mesh geometry and solids), the layout of `ray_table.bin`, written and read
 //! streaming, and the [`TableCache`] a front-end offers the job to load a table saved by an
-//! earlier run.
+//! earlier run (and the frames cache it saved, [`crate::frames_cache`]).
 //!
 //! Layout, little-endian: the magic `SLCACHE5`, the key (32 bytes), the table
 //! ([`RayTable::write_to`]), per pixel its hit (`t` f64, surface u32, class u8, normal 3 × f64),
@@ -71,6 +71,10 @@ pub trait TableCache {
     /// A reader of the bytes an earlier run saved for camera `camera` of the plan
     /// ([`SavedTable::write_to`]'s layout) and their length, if there are any.
     fn open(&self, camera: usize) -> Option<(Box<dyn Read>, u64)>;
+    /// The frames cache an earlier run saved ([`crate::frames_cache`]), if there is one.
+    fn frames(&self) -> Option<Box<dyn crate::frames_cache::ReadAt>> {
+        None
+    }
 }
 
 const HIT_BYTES: usize = 8 + 4 + 1 + 24;

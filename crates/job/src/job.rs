@@ -12,10 +12,11 @@
 use crate::cache::{read_table, table_key, Cached, Expected, SavedTable, TableCache};
 use crate::error::JobError;
 use crate::frames::{nearest, select_frames, FramePick};
+use crate::frames_cache::{FramesHeader, Opened, SavedFrames};
 use crate::plan::Plan;
 use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
-use crate::sink::{CameraStart, Contour, Losses, MapLayout, RunEnd, RunStart, Sink};
+use crate::sink::{CameraStart, Contour, FrameAlpha, FramesCacheStart, Losses, MapLayout, RunEnd, RunStart, Sink};
 use rayon::prelude::*;
 use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, LOSS_BLOCKED, LOSS_NO_DATA, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
@@ -30,6 +31,8 @@ use sightline_render::table::{RayTable, TableError};
 use sightline_render::traverse::{Method, Prepared, TraceError, Tracer};
 use sightline_render::Hit;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+mod batch;
 
 /// What the camera sees of one geometry state.
 #[derive(Debug, Clone)]
@@ -51,15 +54,18 @@ pub struct CameraView {
 struct GeometryState {
     /// Surfaces of the solids removed (sorted).
     removed: Vec<u32>,
-    /// The traversal's structures for this state's domain, kept for camera changes.
-    prepared: Prepared,
+    /// The traversal's structures for this state's domain, kept for camera changes; built only
+    /// when something traces (a camera table not reused, maps, routes, beams, contours, a camera
+    /// change, a view), as their setup is a large part of a rerun whose tables are reused.
+    prepared: std::sync::OnceLock<Prepared>,
     /// The domain with those solids removed; `None`: the case's own domain.
     changed: Option<Domain>,
     /// Per camera of the plan.
     cameras: Vec<CameraView>,
     maps: Vec<MapView>,
     routes: Vec<RouteView>,
-    beams: BeamView,
+    /// `None` when the plan has no beams.
+    beams: Option<BeamView>,
 }
 
 /// A plan running on a case.
@@ -76,6 +82,14 @@ pub struct Job {
     table_reused: Vec<bool>,
     /// Negative values read and clamped to 0 (densities, mass fractions, extinction).
     clamped: AtomicUsize,
+    /// The frames cache read, verified (frames then come from it, not the source).
+    frames_saved: Option<SavedFrames>,
+    /// The header a cache of this run's frames would have, when one may be written (the key
+    /// could be made, the source is worth caching, the cache fits the budget).
+    frames_header: Option<FramesHeader>,
+    /// Frames of a verified cache that failed their check when read again (then read from the
+    /// source): (frame, why).
+    frames_failed: std::sync::Mutex<Vec<(usize, String)>>,
 }
 
 impl std::fmt::Debug for Job {
@@ -93,6 +107,7 @@ impl Job {
     /// table (or takes the camera's from `cache` when its key matches). An impossible camera is
     /// an error here, before any result exists.
     pub fn new(plan: Plan, mut case: Case, cache: Option<&dyn TableCache>) -> Result<Job, JobError> {
+        let now = std::time::SystemTime::now();
         plan.check()?;
         let origin = plan.origin.as_deref();
         let reader = crate::case::select_source(&plan.data, origin, &case)?;
@@ -152,18 +167,16 @@ impl Job {
                 _ => None,
             };
             let domain = changed.as_ref().unwrap_or(&case.domain);
-            let prepared = Prepared::new(domain, plan.method).map_err(|e| camera_error(&plan, 0, e))?;
-            let tracer = tracer_of(domain, &prepared)?;
-            let mut cameras = Vec::with_capacity(plan.cameras.len());
-            for (c, reused) in table_reused.iter_mut().enumerate() {
-                // Only the first state's camera tables are cached.
+            // Only the first state's camera tables are cached.
+            let mut cached_views = Vec::with_capacity(plan.cameras.len());
+            for c in 0..plan.cameras.len() {
                 let cached = match cache {
                     Some(cache) if i == 0 && plan.output.reuse_table => {
                         cached_table(&plan, c, cache, domain, info.location)
                     }
                     _ => Cached::Stale,
                 };
-                let cached = match cached {
+                cached_views.push(match cached {
                     Cached::Valid(table, hits) => Some((table, hits)),
                     Cached::Stale => None,
                     Cached::Damaged(why) => {
@@ -173,19 +186,54 @@ impl Job {
                         ));
                         None
                     }
-                };
+                });
+            }
+            // The traversal is set up only when this state traces now.
+            let traces = cached_views.iter().any(Option::is_none)
+                || info.location == Location::Node
+                || !plan.maps.is_empty()
+                || !plan.routes.is_empty()
+                || !plan.beams.is_empty();
+            let prepared = std::sync::OnceLock::new();
+            if traces {
+                let _ = prepared.set(Prepared::new(domain, plan.method).map_err(|e| camera_error(&plan, 0, e))?);
+            }
+            let tracer = prepared.get().map(|p| tracer_of(domain, p)).transpose()?;
+            let mut cameras = Vec::with_capacity(plan.cameras.len());
+            for (c, (reused, cached)) in table_reused.iter_mut().zip(cached_views).enumerate() {
                 *reused |= cached.is_some();
-                let camera = camera_view(&plan, c, &tracer, info.location, &palette, cached, &mut budget)?;
+                let camera = camera_view(
+                    &plan,
+                    c,
+                    domain,
+                    tracer.as_ref(),
+                    info.location,
+                    &palette,
+                    cached,
+                    &mut budget,
+                )?;
                 let kept = camera.table.as_ref().map_or(0, |t| t.size_bytes() as u64);
                 budget.table_bytes = budget.table_bytes.saturating_sub(kept);
                 cameras.push(camera);
             }
-            let maps = map_views(&plan, &tracer, info.location)?;
-            let routes = route_views(&plan, &tracer, info.location)?;
-            let beams = BeamView::prepare(&tracer, info.location, &plan.beams).map_err(|(i, e)| match e {
-                sightline_analysis::beams::BeamError::Table(t) => JobError::Table(t),
-                other => plan.bad(plan.beam_key(i), other.to_string()),
-            })?;
+            let (maps, routes, beams) = match &tracer {
+                Some(tracer) => {
+                    let maps = map_views(&plan, tracer, info.location)?;
+                    let routes = route_views(&plan, tracer, info.location)?;
+                    let beams = if plan.beams.is_empty() {
+                        None
+                    } else {
+                        Some(
+                            BeamView::prepare(tracer, info.location, &plan.beams).map_err(|(i, e)| match e {
+                                sightline_analysis::beams::BeamError::Table(t) => JobError::Table(t),
+                                other => plan.bad(plan.beam_key(i), other.to_string()),
+                            })?,
+                        )
+                    };
+                    (maps, routes, beams)
+                }
+                None => (Vec::new(), Vec::new(), None),
+            };
             drop(tracer);
             states.push(GeometryState {
                 removed: removed.clone(),
@@ -198,6 +246,16 @@ impl Job {
             });
         }
         warnings.append(&mut budget.notes);
+        let (frames_saved, frames_header) = frames_cache(
+            &plan,
+            &case,
+            &info,
+            &picks,
+            cache,
+            budget.table_bytes,
+            now,
+            &mut warnings,
+        );
         warnings.extend(optics_notes(&plan, &info));
         warnings.extend(figure_notes(&plan, &picks));
         if states.len() > 1 {
@@ -228,7 +286,29 @@ impl Job {
             warnings,
             table_reused,
             clamped: AtomicUsize::new(0),
+            frames_saved,
+            frames_header,
+            frames_failed: Default::default(),
         })
+    }
+
+    /// Whether the frames come from a verified frames cache (`frames_cache.bin`).
+    pub fn frames_reused(&self) -> bool {
+        self.frames_saved.is_some()
+    }
+
+    /// The warnings of the run so far: the setup's, then frames of a reused cache that failed
+    /// their check when read (read from the source instead).
+    fn run_warnings(&self) -> Vec<String> {
+        let mut w = self.warnings.clone();
+        let failed = self.frames_failed.lock().map(|f| f.clone()).unwrap_or_default();
+        if let Some((k, why)) = failed.iter().min_by_key(|(k, _)| *k) {
+            w.push(format!(
+                "the saved frames cache changed during the run ({} frame(s), first frame {k}: {why}); those frames were read from the source, and the next run rebuilds it",
+                failed.len()
+            ));
+        }
+        w
     }
 
     /// The input files the run reads: the case file (when the case is a file) and the smoke
@@ -270,7 +350,7 @@ impl Job {
     /// Things the user should know (from the reader and from the job, including how many
     /// negative values the frames read so far held).
     pub fn warnings(&self) -> Vec<String> {
-        let mut w = self.warnings.clone();
+        let mut w = self.run_warnings();
         w.extend(negative_values_warning(self.clamped.load(Ordering::Relaxed)));
         w
     }
@@ -345,10 +425,19 @@ impl Job {
             notes: Vec::new(),
         };
         let mut views = Vec::with_capacity(self.states.len());
-        for s in &self.states {
-            let domain = s.changed.as_ref().unwrap_or(&self.case.domain);
-            let tracer = tracer_of(domain, &s.prepared)?;
-            let view = camera_view(&plan, 0, &tracer, location, &self.palette, None, &mut budget)?;
+        for i in 0..self.states.len() {
+            let domain = self.state_domain(i);
+            let tracer = tracer_of(domain, self.state_prepared(i)?)?;
+            let view = camera_view(
+                &plan,
+                0,
+                domain,
+                Some(&tracer),
+                location,
+                &self.palette,
+                None,
+                &mut budget,
+            )?;
             budget.table_bytes = budget
                 .table_bytes
                 .saturating_sub(view.table.as_ref().map_or(0, |t| t.size_bytes() as u64));
@@ -366,6 +455,19 @@ impl Job {
     /// Reads frame `pick` (interpolating when it blends two) and converts it to α (1/m), with
     /// the number of negative values read and clamped to 0.
     fn alpha(&self, pick: &FramePick) -> Result<(Vec<f32>, usize), JobError> {
+        if let Some(saved) = &self.frames_saved {
+            match saved.read(pick.ordinal) {
+                Ok((alpha, negative)) => {
+                    self.clamped.fetch_add(negative, Ordering::Relaxed);
+                    return Ok((alpha, negative));
+                }
+                Err(why) => {
+                    if let Ok(mut failed) = self.frames_failed.lock() {
+                        failed.push((pick.ordinal, why));
+                    }
+                }
+            }
+        }
         let reader = self.reader();
         let files = reader
             .info()
@@ -464,7 +566,25 @@ impl Job {
     /// A tracer over geometry state `s` with the structures the job prepared for it (the
     /// plan's method). Panics if `s` is not below [`Job::geometry_state_count`].
     pub fn state_tracer(&self, s: usize) -> Result<Tracer<'_>, JobError> {
-        tracer_of(self.state_domain(s), &self.states[s].prepared)
+        tracer_of(self.state_domain(s), self.state_prepared(s)?)
+    }
+
+    /// Whether the traversal structures of geometry state `s` are set up: at [`Job::new`] when
+    /// something traces there (a camera table not reused, node data, maps, routes, beams), else
+    /// on first use ([`Job::state_tracer`], contours, a camera change, a frame traced without a
+    /// table). Panics if `s` is not below [`Job::geometry_state_count`].
+    pub fn traversal_ready(&self, s: usize) -> bool {
+        self.states[s].prepared.get().is_some()
+    }
+
+    /// The traversal's structures of geometry state `s`, set up on first use.
+    fn state_prepared(&self, s: usize) -> Result<&Prepared, JobError> {
+        let state = &self.states[s];
+        if let Some(p) = state.prepared.get() {
+            return Ok(p);
+        }
+        let p = Prepared::new(self.state_domain(s), self.plan.method).map_err(|e| camera_error(&self.plan, 0, e))?;
+        Ok(state.prepared.get_or_init(|| p))
     }
 
     /// The frame nearest time `t` (s) of the selected frames.
@@ -483,6 +603,17 @@ impl Job {
         cameras: std::ops::Range<usize>,
         frame_level: bool,
     ) -> Result<Vec<FrameResult>, JobError> {
+        Ok(self.compute_keeping(k, cameras, frame_level, false)?.0)
+    }
+
+    /// [`Job::compute`], also returning the frame's α when `keep` (for the frames cache).
+    fn compute_keeping(
+        &self,
+        k: usize,
+        cameras: std::ops::Range<usize>,
+        frame_level: bool,
+        keep: bool,
+    ) -> Result<(Vec<FrameResult>, Option<FrameAlpha>), JobError> {
         let pick = &self.picks[k];
         let state = &self.states[self.pick_state[k]];
         let (alpha, negative) = self.alpha(pick)?;
@@ -505,10 +636,18 @@ impl Job {
                 .iter()
                 .map(|r| r.observers.frame(&alpha))
                 .collect::<Result<Vec<_>, _>>()?;
-            first.beams = state.beams.frame(&alpha)?;
+            first.beams = match &state.beams {
+                Some(beams) => beams.frame(&alpha)?,
+                None => Vec::new(),
+            };
             first.negative_values = negative;
         }
-        Ok(out)
+        let kept = keep.then_some(FrameAlpha {
+            ordinal: pick.ordinal,
+            alpha,
+            negative,
+        });
+        Ok((out, kept))
     }
 
     /// What camera `c` sees of a frame whose α is `alpha`.
@@ -528,7 +667,7 @@ impl Job {
         let domain = state.changed.as_ref().unwrap_or(&self.case.domain);
         let Some(table) = &view.table else {
             // Over the memory budget: traced for this frame, no distances.
-            let tracer = tracer_of(domain, &state.prepared)?;
+            let tracer = tracer_of(domain, self.state_prepared(self.pick_state[pick.ordinal])?)?;
             let tau = camera_optical_depth(&tracer, camera, self.source().location, alpha)?;
             return Ok(self.finish_frame(pick, view, c, tau, None));
         };
@@ -627,7 +766,10 @@ impl Job {
             let p = &self.picks[k];
             let s = self.pick_state[k];
             let state_domain = self.states[s].changed.as_ref().unwrap_or(domain);
-            let prepared = exact.as_ref().map_or(&self.states[s].prepared, |e| &e[s]);
+            let prepared = match &exact {
+                Some(e) => &e[s],
+                None => self.state_prepared(s)?,
+            };
             let tracer = tracer_of(state_domain, prepared)?;
             let frame = self.reader().read(p.index)?;
             let (label, values) = display_field(&frame);
@@ -718,7 +860,15 @@ impl Job {
                         .fold(0.0, f64::max),
                 })
                 .collect(),
+            frames_cache: FramesCacheStart {
+                // Only a whole run saves the cache, and only when it did not come from one.
+                to_save: self
+                    .frames_header
+                    .filter(|_| self.frames_saved.is_none() && part == (0..total)),
+                reused: self.frames_saved.is_some(),
+            },
         };
+        let save_frames = start.frames_cache.to_save.is_some();
         sink.begin(&start).map_err(JobError::Sink)?;
         // The frames the part touches, each with its range of cameras.
         let per = self.plan.cameras.len().max(1);
@@ -734,29 +884,51 @@ impl Job {
                 })
                 .collect()
         };
-        let batch = 2 * rayon::current_num_threads().max(1);
+        let batch = frame_batch();
         let mut rows: Vec<Vec<(f64, ImageStats)>> = vec![Vec::new(); ncam];
         let (mut done, mut negative) = (0, 0);
         let mut clocks = LossClocks::default();
-        for chunk in work.chunks(batch) {
-            let results = chunk
-                .par_iter()
-                .map(|(k, cams)| {
-                    let frame_level = cams.start == 0;
-                    self.compute(*k, if ncam == 0 { 0..0 } else { cams.clone() }, frame_level)
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            let results: Vec<FrameResult> = results.into_iter().flatten().collect();
-            for r in &results {
-                if ncam > 0 {
-                    rows[r.camera].push((r.time_s, r.stats));
+        // One batch of frames, each table's products for all of them in one pass (see
+        // `batch`): the units' results in order, and the frames' α when the sink saves the
+        // frames cache.
+        let compute = |chunk: &[(usize, std::ops::Range<usize>)]| -> Result<Batch, JobError> {
+            let computed = self.compute_batch(chunk, save_frames)?;
+            let (results, alphas): (Vec<Vec<FrameResult>>, Vec<Option<FrameAlpha>>) = computed.into_iter().unzip();
+            Ok((
+                results.into_iter().flatten().collect(),
+                alphas.into_iter().flatten().collect(),
+            ))
+        };
+        // Batch k + 1 is computed (in the pool) while batch k is written (on this thread, the
+        // sink's own parallel work in the pool too): the sink still receives the batches in
+        // order, so outputs do not depend on the overlap nor on the thread count.
+        let mut chunks = work.chunks(batch);
+        let mut ready = chunks.next().map(compute).transpose()?;
+        while let Some((results, alphas)) = ready.take() {
+            let next = chunks.next();
+            let mut computed: Option<Result<Batch, JobError>> = None;
+            let written = rayon::in_place_scope(|scope| -> Result<(), JobError> {
+                if let Some(chunk) = next {
+                    let (compute, computed) = (&compute, &mut computed);
+                    scope.spawn(move |_| *computed = Some(compute(chunk)));
                 }
-                negative += r.negative_values;
-                clocks.record(r);
-            }
-            sink.frames(&results).map_err(JobError::Sink)?;
-            done += results.len();
-            progress(done);
+                if !alphas.is_empty() {
+                    sink.frame_alphas(&alphas).map_err(JobError::Sink)?;
+                }
+                for r in &results {
+                    if ncam > 0 {
+                        rows[r.camera].push((r.time_s, r.stats));
+                    }
+                    negative += r.negative_values;
+                    clocks.record(r);
+                }
+                sink.frames(&results).map_err(JobError::Sink)?;
+                done += results.len();
+                progress(done);
+                Ok(())
+            });
+            written?;
+            ready = computed.transpose()?;
         }
         let reports: Vec<RunReport> = (0..ncam)
             .map(|c| {
@@ -772,7 +944,8 @@ impl Job {
                     self.table_reused[c],
                     &rows[c],
                 );
-                report.add_observers(&self.plan, &first.maps, &first.routes, &first.beams, &clocks.finish(c));
+                let beams = first.beams.as_ref().map_or(&[][..], |b| &b.lines[..]);
+                report.add_observers(&self.plan, &first.maps, &first.routes, beams, &clocks.finish(c));
                 report
             })
             .collect();
@@ -782,10 +955,11 @@ impl Job {
             Vec::new()
         };
         let losses = clocks.finish(0);
+        let warnings = self.run_warnings();
         sink.finish(&RunEnd {
             reports: &reports,
             contours: &contours,
-            setup_warnings: &self.warnings,
+            setup_warnings: &warnings,
             negative_values: negative,
             losses: &losses,
         })
@@ -793,6 +967,65 @@ impl Job {
         Ok(reports)
     }
 }
+
+/// The frames cache of a job: the verified cache `cache` offers, if it is this run's, and the
+/// header of the one this run may write (`None`: none is kept). Warns when a saved cache is
+/// damaged; stays silent when it was saved for other inputs, or the source is raw binary, or
+/// the cache would not fit in `budget_left` (bytes of the memory budget left after the tables:
+/// the cache is read frame by frame, but a larger one would mostly evict itself from the page
+/// cache).
+#[allow(clippy::too_many_arguments)]
+fn frames_cache(
+    plan: &Plan,
+    case: &Case,
+    info: &SourceInfo,
+    picks: &[FramePick],
+    cache: Option<&dyn TableCache>,
+    budget_left: u64,
+    now: std::time::SystemTime,
+    warnings: &mut Vec<String>,
+) -> (Option<SavedFrames>, Option<FramesHeader>) {
+    if !plan.output.cache_frames || !crate::frames_cache::worth_caching(info.kind) {
+        return (None, None);
+    }
+    let Some(samples) = case.domain.sample_count(info.location) else {
+        return (None, None);
+    };
+    let mut inputs = info.files.clone();
+    if plan.data.path.is_file() {
+        inputs.push(plan.data.path.clone());
+    }
+    inputs.sort();
+    inputs.dedup();
+    let Some(key) = crate::frames_cache::frames_key(&inputs, info, picks, &plan.optics, samples, now) else {
+        return (None, None);
+    };
+    let header = FramesHeader {
+        key,
+        frames: picks.len(),
+        samples,
+    };
+    let saved = match cache.and_then(|c| c.frames()) {
+        // Kept in memory when the cache takes at most half of the budget left.
+        Some(file) => match crate::frames_cache::open_saved(file, &header, budget_left / 2) {
+            Opened::Valid(saved) => Some(saved),
+            Opened::Stale => None,
+            Opened::Damaged(why) => {
+                warnings.push(format!(
+                    "the saved frames cache is damaged ({why}); the frames were read from the source and it is rewritten"
+                ));
+                None
+            }
+        },
+        None => None,
+    };
+    let fits = header.file_bytes() <= budget_left;
+    (saved, fits.then_some(header))
+}
+
+/// A batch of computed frames: the results of its units in order, and the α of its frames kept
+/// for the frames cache.
+type Batch = (Vec<FrameResult>, Vec<FrameAlpha>);
 
 /// The warning for `n` negative values read as 0 (none for 0).
 pub fn negative_values_warning(n: usize) -> Option<String> {
@@ -993,17 +1226,26 @@ fn cached_table(plan: &Plan, c: usize, cache: &dyn TableCache, domain: &Domain, 
 }
 
 /// Camera `c`'s table (traced after checking the eye, unless `cached`), clear scene and target
-/// pixels in `domain`.
+/// pixels in `domain`. `tracer` (over `domain`) is needed unless the table is `cached` and of
+/// cell data.
+#[allow(clippy::too_many_arguments)]
 fn camera_view(
     plan: &Plan,
     c: usize,
-    tracer: &Tracer,
+    domain: &Domain,
+    tracer: Option<&Tracer>,
     location: Location,
     palette: &Palette,
     cached: Option<(RayTable, Vec<Hit>)>,
     budget: &mut TableBudget,
 ) -> Result<CameraView, JobError> {
-    let domain = tracer.domain();
+    let tracer = || {
+        tracer.ok_or_else(|| {
+            JobError::Table(TableError::Corrupt(
+                "the traversal was not prepared for a table to build".into(),
+            ))
+        })
+    };
     let camera = &plan.cameras[c].camera;
     let trace_error = |e: TableError| match e {
         TableError::Trace { source, .. }
@@ -1017,6 +1259,7 @@ fn camera_view(
         // Same camera, geometry and method: the eye was valid when it was built.
         Some((table, hits)) => (Some(table), hits),
         None => {
+            let tracer = tracer()?;
             // Validate the eye once: the centre ray must start in gas inside the domain.
             let centre = camera.ray(camera.width() / 2, camera.height() / 2);
             tracer
@@ -1051,7 +1294,9 @@ fn camera_view(
     // Node data: distances along the rays need rows in traversal order, which the node table
     // (merged per node) does not keep; a cell table of the same rays gives them.
     let distance_table = match (location, domain, &table) {
-        (Location::Node, Domain::Rectilinear(_), Some(_)) => Some(RayTable::build(tracer, camera, Location::Cell)?.0),
+        (Location::Node, Domain::Rectilinear(_), Some(_)) => {
+            Some(RayTable::build(tracer()?, camera, Location::Cell)?.0)
+        }
         _ => None,
     };
     Ok(CameraView {
@@ -1069,12 +1314,20 @@ fn camera_view(
 /// budget less this.
 fn case_bytes(domain: &Domain, location: Location) -> u64 {
     let samples = domain.sample_count(location).unwrap_or(0) as u64;
-    let threads = rayon::current_num_threads().max(1) as u64;
     let per_cell = match domain {
         Domain::Rectilinear(_) => 16,
         Domain::Polyhedral(_) => 200,
     };
-    domain.cell_count() as u64 * per_cell + samples * 4 * 4 * 2 * threads
+    // Per sample, f32: α of two batches of frames (one computed while the other is written)
+    // and the batch's frames interleaved for the products.
+    let frames = 2 * frame_batch() as u64 + sightline_render::table::FRAME_BATCH as u64;
+    domain.cell_count() as u64 * per_cell + samples * 4 * frames
+}
+
+/// Frames computed together in a run: at least the frames one pass over a table serves
+/// ([`sightline_render::table::FRAME_BATCH`]), and two per thread.
+fn frame_batch() -> usize {
+    sightline_render::table::FRAME_BATCH.max(2 * rayon::current_num_threads().max(1))
 }
 
 /// What the camera tables may still take of the memory budget, and what was decided.

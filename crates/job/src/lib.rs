@@ -42,6 +42,7 @@ pub mod cache;
 pub mod case;
 pub mod error;
 pub mod frames;
+pub mod frames_cache;
 pub mod job;
 pub mod memory;
 pub mod plan;
@@ -62,4 +63,7 @@ pub use report::RunReport;
 pub use result::{FrameImages, FrameResult};
 pub use shard::Shard;
 pub use sightline_analysis::{BeamSpec, Facing, MapSpec, RouteSpec};
-pub use sink::{CameraStart, Contour, Losses, MapLayout, MemorySink, RunEnd, RunStart, Sink, SinkError};
+pub use sink::{
+    CameraStart, Contour, FrameAlpha, FramesCacheStart, Losses, MapLayout, MemorySink, RunEnd, RunStart, Sink,
+    SinkError,
+};

@@ -317,6 +317,10 @@ pub struct OutputSpec {
     pub fps: u32,
     /// Save the ray table and reuse it when camera, mesh and method are unchanged.
     pub reuse_table: bool,
+    /// Save the frames' decoded α (`frames_cache.bin`) and reuse it while the inputs, frames
+    /// and optics are unchanged (text or compressed sources only; see
+    /// [`crate::frames_cache`]).
+    pub cache_frames: bool,
 }
 
 impl Default for OutputSpec {
@@ -331,6 +335,7 @@ impl Default for OutputSpec {
             animation: Animation::Apng,
             fps: 4,
             reuse_table: true,
+            cache_frames: true,
         }
     }
 }

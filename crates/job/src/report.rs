@@ -7,7 +7,7 @@ use crate::plan::Plan;
 use crate::sink::Losses;
 use serde::{Deserialize, Serialize};
 use sightline_analysis::maps::{slug, LOSS_BLOCKED, LOSS_NO_DATA};
-use sightline_analysis::{peak_and_dip, BeamView, ImageStats, MapView, Mark, RouteView};
+use sightline_analysis::{peak_and_dip, ImageStats, MapView, Mark, RouteView};
 use sightline_input::{Case, SourceInfo};
 use sightline_render::compose::ClearScene;
 use sightline_render::table::RayTable;
@@ -355,7 +355,7 @@ impl RunReport {
         plan: &Plan,
         maps: &[MapView],
         routes: &[RouteView],
-        beams: &BeamView,
+        beams: &[sightline_analysis::beams::BeamLine],
         losses: &Losses,
     ) {
         self.targets = plan
@@ -403,7 +403,7 @@ impl RunReport {
         self.beams = plan
             .beams
             .iter()
-            .zip(&beams.lines)
+            .zip(beams)
             .map(|(b, line)| BeamReport {
                 name: b.name.clone(),
                 from: b.from,

@@ -22,6 +22,33 @@ pub trait Sink {
     fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError>;
     /// After the last frame.
     fn finish(&mut self, end: &RunEnd) -> Result<(), SinkError>;
+    /// The decoded α of the next frames, in output order, each batch before the results of the
+    /// same frames; given only when [`RunStart::frames_cache`] asks the sink to save them
+    /// (`frames_cache.bin`). Sinks that keep no cache ignore them.
+    fn frame_alphas(&mut self, batch: &[FrameAlpha]) -> Result<(), SinkError> {
+        let _ = batch;
+        Ok(())
+    }
+}
+
+/// One frame's decoded α, for the frames cache.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameAlpha {
+    /// Output number of the frame.
+    pub ordinal: usize,
+    /// Extinction coefficient per sample (1/m), after optics and blend.
+    pub alpha: Vec<f32>,
+    /// Negative values its reading clamped to 0.
+    pub negative: usize,
+}
+
+/// What a sink is to do with the frames cache ([`crate::frames_cache`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FramesCacheStart {
+    /// Save the frames given to [`Sink::frame_alphas`] under this header.
+    pub to_save: Option<crate::frames_cache::FramesHeader>,
+    /// The frames came from the sink's own cache, verified: the sink keeps its copy.
+    pub reused: bool,
 }
 
 /// What a sink knows before the frames come.
@@ -39,6 +66,8 @@ pub struct RunStart<'a> {
     pub cameras: Vec<CameraStart<'a>>,
     /// The floor maps, in plan order.
     pub maps: Vec<MapLayout>,
+    /// The frames cache: whether to save one, or keep the one reused.
+    pub frames_cache: FramesCacheStart,
 }
 
 /// What a sink knows of one camera before the frames come.

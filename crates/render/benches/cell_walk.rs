@@ -3,7 +3,8 @@
 //! the same box split into 6 tetrahedra per hex), a camera at (0.5, 15, 2) m looking +x with
 //! 240 × 160 rays over a 60° horizontal field of view; and the real 0.5 m room-fire OpenFOAM mesh
 //! (71,640 hexes) where the shared data (`../shared/data` beside the repository) are present.
-//! One thread; prints segments per second.
+//! One thread, rays from the eye's cell located once (as a camera's); prints segments per
+//! second, with and without the box-cell rule where the mesh has box cells.
 //!
 //! Run: `cargo bench -p sightline-render --bench cell_walk`.
 use sightline_field::PolyMesh;
@@ -52,13 +53,35 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
     let t = Instant::now();
     let walker = CellWalker::new(mesh);
     let build_walker = t.elapsed().as_secs_f64();
-    let rays = camera_rays([0.5, 15.0, 2.0], 240, 160, 60.0);
+    if walker.box_cell_count() > 0 {
+        // The slow reference of the box rule, for scale: every cell by general convex clipping.
+        let reference = CellWalker::new(mesh).without_box_cells();
+        walk(
+            &format!("{name} (boxes as general convex cells)"),
+            mesh,
+            reference,
+            build_mesh,
+            build_walker,
+        );
+    }
+    walk(name, mesh, walker, build_mesh, build_walker);
+    if marcher {
+        march(name, mesh);
+    }
+}
+
+/// Segments per second of `walker` over the camera's rays, each from the eye's cell (located
+/// once, as a camera's rays are).
+fn walk(name: &str, mesh: &PolyMesh, walker: CellWalker, build_mesh: f64, build_walker: f64) {
+    let eye = [0.5, 15.0, 2.0];
+    let rays = camera_rays(eye, 240, 160, 60.0);
+    let start = walker.locate(eye).expect("the eye is inside the mesh");
     let mut out = Vec::new();
     // Warm-up and count.
     let mut segs = 0usize;
     for r in &rays {
         out.clear();
-        walker.trace(mesh, r, &mut out).expect("ray traces");
+        walker.trace_located(mesh, start, r, &mut out).expect("ray traces");
         segs += out.len();
     }
     let mut passes = 0usize;
@@ -67,7 +90,7 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
     while passes < 3 || t.elapsed().as_secs_f64() < 2.0 {
         for r in &rays {
             out.clear();
-            std::hint::black_box(walker.trace(mesh, r, &mut out).expect("ray traces"));
+            std::hint::black_box(walker.trace_located(mesh, start, r, &mut out).expect("ray traces"));
         }
         passes += 1;
     }
@@ -79,12 +102,13 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
     };
     let rate = (segs * passes) as f64 / secs;
     println!(
-        "{name}: {} cells, mesh {:.2} s, walker setup {:.2} s ({} convex-fast cells); {} rays, {} segments/pass ({:.1}/ray); \
+        "{name}: {} cells, mesh {:.2} s, walker setup {:.2} s ({} convex-fast cells, {} boxes); {} rays, {} segments/pass ({:.1}/ray); \
          walker {:.1} M segments/s/core ({:.1} ns/segment, {:.2} µs/ray; {:.2} s CPU of {:.2} s wall)",
         mesh.cell_count(),
         build_mesh,
         build_walker,
         walker.convex_cell_count(),
+        walker.box_cell_count(),
         rays.len(),
         segs,
         segs as f64 / rays.len() as f64,
@@ -94,7 +118,13 @@ fn bench(name: &str, mesh: &PolyMesh, build_mesh: f64, marcher: bool) {
         secs,
         wall
     );
-    if marcher {
+}
+
+/// The fixed-step reference over the same rays.
+fn march(name: &str, mesh: &PolyMesh) {
+    let rays = camera_rays([0.5, 15.0, 2.0], 240, 160, 60.0);
+    let mut out = Vec::new();
+    {
         let m = PolyMarcher::new(mesh);
         let t = Instant::now();
         let mut msegs = 0usize;

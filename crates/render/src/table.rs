@@ -16,6 +16,11 @@ use thiserror::Error;
 
 /// Rays per parallel work item: large enough to amortise scheduling, small enough to balance.
 const RAYS_PER_CHUNK: usize = 256;
+/// τ per ray and, per ray, the distance at which τ reaches a limit (see
+/// [`RayTable::optical_depth_and_distance`]).
+pub type TauAndReach = (Vec<f64>, Vec<Option<f64>>);
+/// Frames whose products [`RayTable::optical_depth_frames`] computes in one pass over a table.
+pub const FRAME_BATCH: usize = 8;
 
 /// Why a table cannot be built or read.
 #[derive(Debug, Clone, Error, PartialEq)]
@@ -340,6 +345,192 @@ impl RayTable {
         Ok(tau)
     }
 
+    /// [`RayTable::optical_depth`] of each frame of `alphas` (α per sample, 1/m, one slice per
+    /// frame): the same additions in the same order per frame and ray, so the same bits, but
+    /// each table entry read once for up to [`FRAME_BATCH`] frames, whose α are interleaved
+    /// per sample first (one gather then brings every frame's value). The table's bytes cross
+    /// the memory bus once per batch of frames instead of once per frame. Tables with fewer
+    /// than 4 entries per sample take the frames one at a time.
+    pub fn optical_depth_frames(&self, alphas: &[&[f32]]) -> Result<Vec<Vec<f64>>, TableError> {
+        Ok(self
+            .frames_product(alphas, None, false)?
+            .into_iter()
+            .map(|(tau, _)| tau)
+            .collect())
+    }
+
+    /// [`RayTable::optical_depth_frames`] with the frames always interleaved, whatever the
+    /// table's length (the tests run it against [`RayTable::optical_depth`] on small tables).
+    pub fn optical_depth_interleaved(&self, alphas: &[&[f32]]) -> Result<Vec<Vec<f64>>, TableError> {
+        Ok(self
+            .frames_product(alphas, None, true)?
+            .into_iter()
+            .map(|(tau, _)| tau)
+            .collect())
+    }
+
+    /// [`RayTable::optical_depth_and_distance`] of each frame of `alphas`: the same numbers,
+    /// the products by [`RayTable::optical_depth_frames`], and each row that reaches the limit
+    /// in some frame walked again for all frames right after its sum, while it is in cache.
+    pub fn optical_depth_and_distance_frames(
+        &self,
+        alphas: &[&[f32]],
+        tau_limit: f64,
+    ) -> Result<Vec<TauAndReach>, TableError> {
+        self.frames_product(alphas, Some(tau_limit), false)
+    }
+
+    /// [`RayTable::optical_depth_and_distance_frames`] with the frames always interleaved.
+    pub fn optical_depth_and_distance_interleaved(
+        &self,
+        alphas: &[&[f32]],
+        tau_limit: f64,
+    ) -> Result<Vec<TauAndReach>, TableError> {
+        self.frames_product(alphas, Some(tau_limit), true)
+    }
+
+    /// τ (and, with `limit`, the distances) of each frame of `alphas`, interleaved in batches
+    /// when `always` or when the table is long against the field.
+    fn frames_product(
+        &self,
+        alphas: &[&[f32]],
+        limit: Option<f64>,
+        always: bool,
+    ) -> Result<Vec<TauAndReach>, TableError> {
+        if let Some(bad) = alphas.iter().find(|a| a.len() != self.samples) {
+            return Err(TableError::FrameSize {
+                found: bad.len(),
+                expected: self.samples,
+            });
+        }
+        let single = |a: &[f32]| -> Result<TauAndReach, TableError> {
+            match limit {
+                Some(l) => self.optical_depth_and_distance(a, l),
+                None => Ok((self.optical_depth(a)?, Vec::new())),
+            }
+        };
+        // Interleaving costs a pass over every frame's α: worth it when the table is long
+        // against the field (measured: 2.6× faster per frame at 13 entries per sample, 1.1× at 2).
+        if !always && self.entry_count() < 4 * self.samples {
+            return alphas.iter().map(|a| single(a)).collect();
+        }
+        let mut out = Vec::with_capacity(alphas.len());
+        for batch in alphas.chunks(FRAME_BATCH) {
+            // Lanes: the batch's size rounded up to 2, 4 or 8 (the rest zeros).
+            match batch.len() {
+                1 => out.push(single(batch[0])?),
+                2 => out.extend(self.interleaved::<2>(batch, limit)),
+                3..=4 => out.extend(self.interleaved::<4>(batch, limit)),
+                _ => out.extend(self.interleaved::<FRAME_BATCH>(batch, limit)),
+            }
+        }
+        Ok(out)
+    }
+
+    /// τ of each frame of `batch` (at most `B`, each of `samples` values) with `B` lanes, and
+    /// with `limit` the distances (empty without): the additions of [`RayTable::optical_depth`]
+    /// and [`RayTable::reach`] per lane, in the same order.
+    fn interleaved<const B: usize>(&self, batch: &[&[f32]], limit: Option<f64>) -> Vec<TauAndReach> {
+        const SAMPLES_PER_CHUNK: usize = 4096;
+        // Sample-major: α of sample i for frame f at i·B + f (missing frames 0).
+        let mut inter = vec![0.0f32; self.samples * B];
+        inter
+            .par_chunks_mut(B * SAMPLES_PER_CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                for (j, lanes) in chunk.chunks_exact_mut(B).enumerate() {
+                    let i = c * SAMPLES_PER_CHUNK + j;
+                    for (lane, a) in lanes.iter_mut().zip(batch) {
+                        *lane = a[i];
+                    }
+                }
+            });
+        // Distances: per lane, whether every row must be walked (α may be negative or the limit
+        // ≤ 0, see `distances_given`) or only those whose τ reaches the limit.
+        let walk = limit.filter(|_| self.is_ordered()).map(|l| {
+            let mut always = [false; B];
+            for (f, a) in batch.iter().enumerate() {
+                always[f] = !(l > 0.0 && a.iter().all(|&x| x >= 0.0));
+            }
+            (l, always)
+        });
+        let lanes = batch.len();
+        let rows = self.ray_count();
+        let mut flat = vec![0.0f64; rows * B];
+        let mut reach: Vec<Option<f64>> = vec![None; if walk.is_some() { rows * B } else { 0 }];
+        let row_sums = |r: usize, sums: &mut [f64], reached: &mut [Option<f64>]| {
+            let (ids, ws) = self.row(r);
+            let mut acc = [0.0f64; B];
+            for (&id, &w) in ids.iter().zip(ws) {
+                let w = f64::from(w);
+                let at = id as usize * B;
+                let a: &[f32; B] = inter[at..at + B].try_into().expect("a slice of B values");
+                for f in 0..B {
+                    acc[f] += w * f64::from(a[f]);
+                }
+            }
+            sums.copy_from_slice(&acc);
+            let Some((l, always)) = walk else { return };
+            let mut open = [false; B];
+            for f in 0..lanes {
+                open[f] = always[f] || acc[f] >= l;
+            }
+            let mut left = open.iter().filter(|&&o| o).count();
+            let (mut tau, mut dist) = ([0.0f64; B], 0.0f64);
+            for (&id, &w) in ids.iter().zip(ws) {
+                if left == 0 {
+                    break;
+                }
+                let w = f64::from(w);
+                let at = id as usize * B;
+                for f in 0..lanes {
+                    if !open[f] {
+                        continue;
+                    }
+                    let a = f64::from(inter[at + f]);
+                    let next = tau[f] + w * a;
+                    if next >= l && a > 0.0 {
+                        reached[f] = Some(dist + (l - tau[f]) / a);
+                        open[f] = false;
+                        left -= 1;
+                    } else {
+                        tau[f] = next;
+                    }
+                }
+                dist += w;
+            }
+        };
+        if walk.is_some() {
+            flat.par_chunks_mut(RAYS_PER_CHUNK * B)
+                .zip(reach.par_chunks_mut(RAYS_PER_CHUNK * B))
+                .enumerate()
+                .for_each(|(c, (chunk, reached))| {
+                    for (k, (sums, got)) in chunk.chunks_exact_mut(B).zip(reached.chunks_exact_mut(B)).enumerate() {
+                        row_sums(c * RAYS_PER_CHUNK + k, sums, got);
+                    }
+                });
+        } else {
+            flat.par_chunks_mut(RAYS_PER_CHUNK * B)
+                .enumerate()
+                .for_each(|(c, chunk)| {
+                    for (k, sums) in chunk.chunks_exact_mut(B).enumerate() {
+                        row_sums(c * RAYS_PER_CHUNK + k, sums, &mut []);
+                    }
+                });
+        }
+        (0..lanes)
+            .map(|f| {
+                let tau: Vec<f64> = flat.iter().skip(f).step_by(B).copied().collect();
+                let got = match walk {
+                    Some(_) => reach.iter().skip(f).step_by(B).copied().collect(),
+                    None if limit.is_some() => vec![None; rows],
+                    None => Vec::new(),
+                };
+                (tau, got)
+            })
+            .collect()
+    }
+
     /// Whether each row lists segments in traversal order (cell data), so that distances along
     /// the ray can be read from it.
     pub fn is_ordered(&self) -> bool {
@@ -367,14 +558,19 @@ impl RayTable {
         tau_limit: f64,
     ) -> Result<(Vec<f64>, Vec<Option<f64>>), TableError> {
         let tau = self.optical_depth(alpha)?;
+        let reach = self.distances_given(&tau, alpha, tau_limit);
+        Ok((tau, reach))
+    }
+
+    /// The distances of [`RayTable::optical_depth_and_distance`] from the rays' τ for `alpha`.
+    fn distances_given(&self, tau: &[f64], alpha: &[f32], tau_limit: f64) -> Vec<Option<f64>> {
         if !self.is_ordered() {
-            let none = vec![None; tau.len()];
-            return Ok((tau, none));
+            return vec![None; tau.len()];
         }
         // With α ≥ 0 and C > 0 the running sum only grows, so it reaches C somewhere iff the
         // whole row's τ does: only those rows are walked, and only up to where they do.
         let monotone = tau_limit > 0.0 && alpha.iter().all(|&a| a >= 0.0);
-        let reach = (0..self.ray_count())
+        (0..self.ray_count())
             .into_par_iter()
             .with_min_len(RAYS_PER_CHUNK)
             .map(|r| {
@@ -384,8 +580,7 @@ impl RayTable {
                     self.reach(r, alpha, tau_limit)
                 }
             })
-            .collect();
-        Ok((tau, reach))
+            .collect()
     }
 
     /// Where along ray `r` (m) τ first reaches `tau_limit`: at dist + (limit − τ)/α of the

@@ -1,6 +1,7 @@
 //! The table product on random tables against a plain sum written here: τ = Σ w·α per row,
 //! and the distance at which τ first reaches C (τ linear within each segment), for any row
-//! lengths, zero and negative α, and limits at, below and above every τ.
+//! lengths, zero and negative α, and limits at, below and above every τ; and the product of
+//! several frames in one pass over the table against each frame's own product, to the bit.
 use proptest::prelude::*;
 use sightline_render::table::RayTable;
 
@@ -76,6 +77,52 @@ proptest! {
             }
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn frames_in_one_pass_equal_each_frame_alone(
+        (samples, rows, first) in case(),
+        more in prop::collection::vec(prop::collection::vec(prop_oneof![3 => 0.0f32..1.5, 1 => Just(0.0f32), 1 => -0.5f32..0.0], 50), 0..20),
+        limit in prop_oneof![Just(-1.0f64), Just(0.0f64), 0.01f64..20.0],
+    ) {
+        let t = table(samples, &rows);
+        // Up to 21 frames: batches of FRAME_BATCH, a partial one, or a single frame.
+        let frames: Vec<Vec<f32>> = std::iter::once(first).chain(more.into_iter().map(|mut a| { a.truncate(samples); a })).collect();
+        let views: Vec<&[f32]> = frames.iter().map(Vec::as_slice).collect();
+        let together = t.optical_depth_and_distance_frames(&views, limit).unwrap();
+        prop_assert_eq!(together.len(), frames.len());
+        let interleaved = t.optical_depth_interleaved(&views).unwrap();
+        let walked = t.optical_depth_and_distance_interleaved(&views, limit).unwrap();
+        for (f, alpha) in frames.iter().enumerate() {
+            let (tau, reach) = t.optical_depth_and_distance(alpha, limit).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&together[f].0), bits(&tau), "frame {}", f);
+            prop_assert_eq!(bits(&interleaved[f]), bits(&tau), "frame {}", f);
+            prop_assert_eq!(bits(&walked[f].0), bits(&tau), "frame {}", f);
+            let reach_bits = |v: &[Option<f64>]| v.iter().map(|x| x.map(f64::to_bits)).collect::<Vec<_>>();
+            prop_assert_eq!(reach_bits(&walked[f].1), reach_bits(&reach), "frame {}", f);
+            prop_assert_eq!(&together[f].1, &reach, "frame {}", f);
+        }
+    }
+}
+
+#[test]
+fn frames_of_the_wrong_size_are_refused() {
+    let t = table(2, &[vec![(0, 1.0), (1, 2.0)]]);
+    let (good, bad) = ([1.0f32, 0.5], [1.0f32]);
+    assert!(t.optical_depth_frames(&[&good, &bad]).is_err());
+    assert!(t.optical_depth_interleaved(&[&good, &bad]).is_err());
+    assert_eq!(
+        t.optical_depth_interleaved(&[&good, &good]).unwrap(),
+        vec![vec![2.0], vec![2.0]]
+    );
+    assert_eq!(
+        t.optical_depth_frames(&[&good, &good]).unwrap(),
+        vec![vec![2.0], vec![2.0]]
+    );
+    assert!(t.optical_depth_frames(&[]).unwrap().is_empty());
 }
 
 #[test]

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use sightline_analysis::MapFrame;
 use sightline_analysis::Mark;
 use sightline_job::cache::TableCache;
+use sightline_job::frames_cache::{FileAt, FramesWriter, FRAMES_CACHE};
 use sightline_job::{
     Animation, CameraStart, Contour, FramePick, FrameResult, MapLayout, Plan, RunEnd, RunReport, RunStart, Sink,
     SinkError,
@@ -53,6 +54,8 @@ pub struct FolderSink {
     beam_rows: Vec<Vec<String>>,
     /// The shard folders a merged run was made of (named in `run.json`).
     merged_from: Option<Vec<String>>,
+    /// The frames cache being written into the staging folder.
+    frames_cache: Option<FramesWriter<std::io::BufWriter<std::fs::File>>>,
 }
 
 /// The tables of one camera, as its frames come.
@@ -107,6 +110,7 @@ impl FolderSink {
             merged_from: None,
             route_rows: Vec::new(),
             beam_rows: Vec::new(),
+            frames_cache: None,
         }
     }
 
@@ -686,6 +690,47 @@ impl TableCache for FolderSink {
         let len = f.metadata().ok()?.len();
         Some((Box::new(std::io::BufReader::with_capacity(1 << 20, f)), len))
     }
+
+    /// The `frames_cache.bin` of the run already in the output folder.
+    fn frames(&self) -> Option<Box<dyn sightline_job::frames_cache::ReadAt>> {
+        let f = FileAt::open(&self.final_dir.join(FRAMES_CACHE)).ok()?;
+        Some(Box::new(f))
+    }
+}
+
+impl FolderSink {
+    /// The frames cache: the reused one goes on into the new run (hard-linked, else copied);
+    /// a new one is started in the staging folder, its records written as the frames come.
+    fn begin_frames_cache(&mut self, start: &sightline_job::FramesCacheStart) -> Result<(), SinkError> {
+        let staged = self.out(FRAMES_CACHE);
+        if let Some(header) = start.to_save {
+            let file = std::fs::File::create(&staged).map_err(|e| folder_err(&staged, e))?;
+            let w = std::io::BufWriter::with_capacity(1 << 20, file);
+            self.frames_cache = Some(FramesWriter::new(w, header).map_err(|e| folder_err(&staged, e))?);
+        } else if start.reused {
+            // A cache that cannot be taken over (gone since it was read) is only not kept: the
+            // next run writes it again.
+            let old = self.final_dir.join(FRAMES_CACHE);
+            if std::fs::hard_link(&old, &staged).is_err() && std::fs::copy(&old, &staged).is_err() {
+                let _ = std::fs::remove_file(&staged);
+            }
+        }
+        Ok(())
+    }
+
+    /// Closes the frames cache being written; one that did not receive every frame is removed.
+    fn finish_frames_cache(&mut self) -> Result<(), SinkError> {
+        let Some(w) = self.frames_cache.take() else {
+            return Ok(());
+        };
+        let staged = self.out(FRAMES_CACHE);
+        let complete = w.is_complete();
+        w.finish().map_err(|e| folder_err(&staged, e))?;
+        if !complete {
+            std::fs::remove_file(&staged).map_err(|e| folder_err(&staged, e))?;
+        }
+        Ok(())
+    }
 }
 
 impl FolderSink {
@@ -795,6 +840,26 @@ impl Sink for FolderSink {
         for (c, cs) in start.cameras.iter().enumerate() {
             self.begin_camera(c, cs)?;
         }
+        self.begin_frames_cache(&start.frames_cache)
+    }
+
+    fn frame_alphas(&mut self, batch: &[sightline_job::FrameAlpha]) -> Result<(), SinkError> {
+        let staged = self.out(FRAMES_CACHE);
+        let Some(w) = &mut self.frames_cache else {
+            return Ok(());
+        };
+        for f in batch {
+            match w.push(f.ordinal, &f.alpha, f.negative) {
+                Ok(()) => {}
+                // Frames the cache cannot hold (α not finite, say): the run goes on without it.
+                Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => {
+                    self.frames_cache = None;
+                    std::fs::remove_file(&staged).map_err(|e| folder_err(&staged, e))?;
+                    return Ok(());
+                }
+                Err(e) => return Err(folder_err(&staged, e)),
+            }
+        }
         Ok(())
     }
 
@@ -818,6 +883,7 @@ impl Sink for FolderSink {
                 ),
             ));
         }
+        self.finish_frames_cache()?;
         self.write_tables()?;
         self.write_time_of_loss(end)?;
         let warnings = end.warnings();

@@ -53,16 +53,58 @@ pub fn quantize8(v: f32) -> u8 {
 
 /// Encodes linear light in 0..1 to an 8-bit sRGB value (IEC 61966-2-1 piecewise curve: 12.92·v
 /// below 0.0031308, else 1.055·v^(1/2.4) − 0.055), then [`quantize8`].
+#[inline]
 pub fn srgb_encode8(linear: f32) -> u8 {
     let v = linear.clamp(0.0, 1.0);
     // NaN fails every comparison and, like `quantize8`, ends at 0.
     if v.is_nan() {
         return 0;
     }
-    // The curve is increasing, so the byte is the number of level thresholds at or below v:
-    // a binary search over 255 precomputed linear values gives the same byte as the formula.
-    let t = srgb_thresholds();
-    t.partition_point(|&x| x <= v) as u8
+    // The curve is increasing, so the byte is the number of level thresholds at or below v
+    // (which gives the same byte as the formula), counted from where v's bucket starts.
+    srgb_levels().byte(v)
+}
+
+/// The byte of an increasing quantisation of 0..1 from its 255 level thresholds: the number of
+/// thresholds at or below v. Positive f32 order like their bit patterns, so the thresholds below
+/// each bucket of 2¹⁶ bit patterns are counted once, and a value needs one or two comparisons
+/// past its bucket's count instead of a binary search (the same count, so the same byte).
+struct Levels {
+    thresholds: [f32; 255],
+    /// Per bucket `b` (bits `b << 16 ..`), the thresholds below its first value.
+    below: Vec<u8>,
+}
+
+impl Levels {
+    fn new(thresholds: [f32; 255]) -> Levels {
+        let buckets = (1.0f32.to_bits() >> 16) as usize + 1;
+        let below = (0..buckets)
+            .map(|b| {
+                let first = f32::from_bits((b as u32) << 16);
+                thresholds.partition_point(|&x| x < first) as u8
+            })
+            .collect();
+        Levels { thresholds, below }
+    }
+
+    /// The byte of `v`, which is in 0..=1 (clamped, not NaN; −0 is searched).
+    #[inline]
+    fn byte(&self, v: f32) -> u8 {
+        let Some(&below) = self.below.get((v.to_bits() >> 16) as usize) else {
+            return self.thresholds.partition_point(|&x| x <= v) as u8;
+        };
+        let mut k = below as usize;
+        while k < 255 && self.thresholds[k] <= v {
+            k += 1;
+        }
+        k as u8
+    }
+}
+
+#[inline]
+fn srgb_levels() -> &'static Levels {
+    static L: std::sync::OnceLock<Levels> = std::sync::OnceLock::new();
+    L.get_or_init(|| Levels::new(*srgb_thresholds()))
 }
 
 /// Reference formula of [`srgb_encode8`], evaluated directly.
@@ -284,9 +326,27 @@ mod srgb_tests {
                 assert_eq!(srgb_encode8(v), srgb_encode8_formula(v), "v = {v:e}");
             }
         }
-        for v in [-1.0, 0.0, 1.0, 2.0, f32::INFINITY, f32::NEG_INFINITY] {
+        // Each bucket's first value and the one before it.
+        for b in 1..=(1.0f32.to_bits() >> 16) {
+            for bits in [(b << 16) - 1, b << 16] {
+                let v = f32::from_bits(bits);
+                assert_eq!(srgb_encode8(v), srgb_encode8_formula(v), "v = {v:e}");
+            }
+        }
+        for v in [-1.0, -0.0, 0.0, 1.0, 2.0, f32::INFINITY, f32::NEG_INFINITY] {
             assert_eq!(srgb_encode8(v), srgb_encode8_formula(v));
         }
         assert_eq!(srgb_encode8(f32::NAN), 0);
+    }
+
+    /// Every f32 in 0..=1 (about 10⁹; run by hand: `cargo test --release -p sightline-report
+    /// -- --ignored every_value`).
+    #[test]
+    #[ignore]
+    fn every_value_in_0_1_equals_the_formula() {
+        let bad = (0..=1.0f32.to_bits())
+            .filter(|&b| srgb_encode8(f32::from_bits(b)) != srgb_encode8_formula(f32::from_bits(b)))
+            .count();
+        assert_eq!(bad, 0);
     }
 }

@@ -2,7 +2,7 @@
 //! version, the scene file (name and SHA-256), every input file (path relative to the scene
 //! file's folder, size, SHA-256), the settings as applied (the run's report: α_m used, source
 //! chosen, camera, table), every warning, and every file written (size, SHA-256; the ray table
-//! by size only, it carries its own checksum), in the folder and its subfolders (`cameras/<name>/`),
+//! and the frames cache by size only, they carry their own checksums), in the folder and its subfolders (`cameras/<name>/`),
 //! by relative path with `/`. No timestamps, no absolute paths, so equal runs give equal bytes;
 //! a run merged from shards differs from an unsplit one only in `merged_from`, which names the
 //! shards. The same list tells a later run which files of the folder are sightline's.
@@ -253,9 +253,13 @@ pub(crate) fn file_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<
         .par_iter()
         .map(|n| {
             let path = dir.join(n);
-            // Caches: listed by size only (the ray table carries its own checksum; the hash
-            // cache holds the inputs' modification times).
-            if n == "ray_table.bin" || n.ends_with("/ray_table.bin") || n == HASH_CACHE {
+            // Caches: listed by size only (the ray table and the frames cache carry their own
+            // checksums; the hash cache holds the inputs' modification times).
+            if n == "ray_table.bin"
+                || n.ends_with("/ray_table.bin")
+                || n == HASH_CACHE
+                || n == sightline_job::frames_cache::FRAMES_CACHE
+            {
                 let bytes = std::fs::metadata(&path)?.len();
                 return Ok(FileEntry {
                     path: n.clone(),

@@ -9,8 +9,10 @@
 //! still recognised). A staging folder is removed when its [`Staging`] is dropped
 //! unpublished, by [`abandon_all`] (the command calls it on SIGINT and SIGTERM), or by a later
 //! run once the process that made it is gone: its process id names no process, or the marker,
-//! which the owner holds locked until it publishes, can be locked. Only marked folders of that
-//! name are removed.
+//! which the owner holds locked until it publishes, can be locked. Only folders of that name
+//! are removed, and only marked ones or, once their process id names no process, ones that hold
+//! exactly one sightline run by their own `run.json` (or nothing): publishing removes the
+//! marker before its sync and the swap, so a run killed there leaves a whole run, unmarked.
 use crate::atomic::{defer_sync_under, stop_deferring, sync_tree};
 use std::io;
 use std::path::{Path, PathBuf};
@@ -181,8 +183,10 @@ fn exchange(a: &Path, b: &Path) -> io::Result<()> {
     std::fs::rename(&aside, a)
 }
 
-/// Removes, in `parent`, the marked staging folders named `prefix<pid>-…` and the trash folders
-/// of processes that are gone.
+/// Removes, in `parent`, the trash folders and the marked staging folders named `prefix<pid>-…`
+/// of processes that are gone, and the unmarked staging folders of dead process ids that hold
+/// exactly one run by their `run.json` or nothing (a run killed while publishing: its marker
+/// is removed before the sync and the swap, after which the staging name holds the previous run).
 fn remove_stale(parent: &Path, prefix: &str) {
     let Ok(entries) = std::fs::read_dir(parent) else { return };
     let trash_prefix = prefix.replacen("sightline-staging-", "sightline-trash-", 1);
@@ -197,7 +201,16 @@ fn remove_stale(parent: &Path, prefix: &str) {
         };
         let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
         let gone = |p: u32| !process_alive(p) || marker_unlocked(&entry.path());
-        if marked && pid.is_some_and(|p| p != std::process::id() && gone(p)) {
+        let a_whole_run = || crate::manifest::check_run_folder(&entry.path()).is_ok();
+        let stale = pid.is_some_and(|p| {
+            p != std::process::id()
+                && if marked {
+                    gone(p)
+                } else {
+                    !process_alive(p) && a_whole_run()
+                }
+        });
+        if stale {
             let _ = std::fs::remove_dir_all(entry.path());
         }
     }

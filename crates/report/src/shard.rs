@@ -528,6 +528,7 @@ impl ShardSet {
             inputs: start.inputs.clone(),
             cameras,
             maps: start.maps.clone(),
+            frames_cache: Default::default(),
         })
         .map_err(ShardError::Sink)?;
         let per = plan.cameras.len().max(1);

@@ -12,7 +12,8 @@
 //!
 //! Numerics (the rules that keep the walk from leaking out of the mesh or stalling):
 //! - Every face is one surface shared by its two cells: a planar face is its plane (unit normal
-//!   from the area vector, through the face centre); a non-planar face is the fan of triangles
+//!   from the area vector, through the face centre; a face whose points all share one
+//!   coordinate is exactly that coordinate plane); a non-planar face is the fan of triangles
 //!   about its face centre (OpenFOAM's decomposition). Both cells use the same numbers, with the
 //!   sign flipped, so a ray can only leave a cell into the cell across the face it crossed.
 //! - Convex cells with planar faces, no two in one plane (checked once per cell, relative
@@ -22,6 +23,13 @@
 //!   (non-convex, warped or split faces) intersect the face triangles
 //!   (barycentric tolerance 1e-9) and take the smallest exit `t ≥ t_entry − tol`, falling back to
 //!   plane clipping when no triangle is hit.
+//! - Box cells (of those convex cells, the ones with six sides, one facing each of −x, +x, −y,
+//!   +y, −z, +z to within `MAX_TILT`, as a blockMesh or any Cartesian grid gives) evaluate only
+//!   the sides the ray can leave by: per axis, the one facing the way the ray goes, both when
+//!   the ray is within twice the mesh's largest tilt of parallel to that axis's faces. Every
+//!   other side has `n·d < 0`, which convex clipping skips, and the sides evaluated are
+//!   evaluated as there, so the exit is the same to the bit (the reference is
+//!   [`CellWalker::without_box_cells`]; `tests/poly_box.rs` runs both).
 //! - Exit distances below the entry distance (rounding at edges and vertices) are clamped to it:
 //!   such a cell gets no segment. Ties keep the first face in the cell's face order
 //!   (deterministic). The face the ray entered by is never its exit, and while the ray stays at
@@ -41,6 +49,7 @@
 use crate::ray::{Hit, Ray, Segment};
 use crate::traverse::TraceError;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use rayon::prelude::*;
 use sightline_field::vec3::{add, cross, dot, norm, scale, sub};
 use sightline_field::PolyMesh;
 use std::num::NonZeroUsize;
@@ -72,6 +81,14 @@ struct Side {
     next: u32,
     face: u32,
 }
+
+/// A box cell's sides by the axis and way they face (slot `2a` facing −a, `2a + 1` facing +a):
+/// the index of each among the cell's sides.
+type BoxSlots = [u8; 6];
+/// The slots of a cell that is not a box cell.
+const NOT_BOX: BoxSlots = [u8::MAX; 6];
+/// Largest length of the off-axis part of a box side's unit normal.
+const MAX_TILT: f64 = 1e-2;
 
 /// One triangle of a face's fan, in the owner's orientation (`n` unit, out of the owner), with
 /// its barycentric constants (`inv_den` is NaN for a degenerate triangle, which never hits).
@@ -106,6 +123,11 @@ pub struct CellWalker {
     /// Per side: the cell is the face's neighbour (the stored face orientation points into it).
     side_flip: Vec<bool>,
     fast: Vec<bool>,
+    /// Per cell: its sides by the way they face, or `NOT_BOX`.
+    box_slots: Vec<BoxSlots>,
+    box_count: usize,
+    /// Largest off-axis length of a box side's normal (0 on a Cartesian grid).
+    box_tilt: f64,
     tri_off: Vec<u32>,
     tris: Vec<Tri>,
     /// Per face where any cell needs triangles (empty when every cell is fast).
@@ -136,21 +158,42 @@ type Plane = ([f64; 3], f64, [f64; 3]);
 /// The plane of every face, and whether the face is planar (all its points within
 /// `FLAT` × its size of the plane, and a non-zero area).
 fn face_planes(mesh: &PolyMesh, diag: f64) -> (Vec<Plane>, Vec<bool>) {
-    let n_faces = mesh.face_count();
     let pts = mesh.points();
-    let mut planes = Vec::with_capacity(n_faces);
-    let mut planar = Vec::with_capacity(n_faces);
-    for f in 0..n_faces {
-        let (c, a) = mesh.face_centre_and_area(f);
-        let mag = norm(a);
-        let n = if mag > 0.0 { scale(a, 1.0 / mag) } else { [0.0; 3] };
-        let d = dot(n, c);
-        let tol = FLAT * mag.sqrt().max(1e-12 * diag);
-        let flat = mesh.face(f).iter().all(|&p| (dot(n, pts[p as usize]) - d).abs() <= tol);
-        planes.push((n, d, c));
-        planar.push(flat && mag > 0.0);
-    }
-    (planes, planar)
+    (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| {
+            let (c, a) = mesh.face_centre_and_area(f);
+            let mag = norm(a);
+            let (n, d) = match axis_plane(mesh.face(f), pts, a) {
+                Some(exact) => exact,
+                None => {
+                    let n = if mag > 0.0 { scale(a, 1.0 / mag) } else { [0.0; 3] };
+                    (n, dot(n, c))
+                }
+            };
+            let tol = FLAT * mag.sqrt().max(1e-12 * diag);
+            let flat = mesh.face(f).iter().all(|&p| (dot(n, pts[p as usize]) - d).abs() <= tol);
+            ((n, d, c), flat && mag > 0.0)
+        })
+        .unzip()
+}
+
+/// The plane of a face whose points all have the same coordinate along one axis: that
+/// coordinate plane exactly (unit normal ±e_a the way the area vector `area` points, offset
+/// `n·x`), rather than the normalised area vector, whose other components are rounding noise.
+fn axis_plane(face: &[u32], pts: &[[f64; 3]], area: [f64; 3]) -> Option<([f64; 3], f64)> {
+    let first = pts[*face.first()? as usize];
+    let a = (0..3).find(|&a| face.iter().all(|&p| pts[p as usize][a] == first[a]))?;
+    let sign = if area[a] > 0.0 {
+        1.0
+    } else if area[a] < 0.0 {
+        -1.0
+    } else {
+        return None;
+    };
+    let mut n = [0.0; 3];
+    n[a] = sign;
+    Some((n, sign * first[a]))
 }
 
 /// The sides of every cell, oriented out of it (cell `c`'s are `sides[side_off[c]..side_off[c + 1]]`),
@@ -164,31 +207,43 @@ struct CellSides {
 
 fn cell_sides(mesh: &PolyMesh, planes: &[Plane], planar: &[bool], diag: f64) -> CellSides {
     let n_cells = mesh.cell_count();
-    let mut side_off = Vec::with_capacity(n_cells + 1);
-    let mut sides = Vec::new();
-    let mut side_flip = Vec::new();
-    let mut fast = Vec::with_capacity(n_cells);
     let (owner, neighbour) = (mesh.owner(), mesh.neighbour());
+    // Per cell in parallel (the convexity check is most of the set-up), then concatenated.
+    let per_cell: Vec<(Vec<Side>, Vec<bool>, bool)> = (0..n_cells)
+        .into_par_iter()
+        .map(|c| {
+            let cf = mesh.cell_faces(c);
+            let mut sides = Vec::with_capacity(cf.len());
+            let mut flips = Vec::with_capacity(cf.len());
+            let mut ok = true;
+            for &f in cf {
+                let fu = f as usize;
+                let (n, d, _) = planes[fu];
+                let is_owner = owner[fu] as usize == c;
+                let next = if is_owner {
+                    neighbour.get(fu).copied().unwrap_or(NO_CELL)
+                } else {
+                    owner[fu]
+                };
+                let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
+                sides.push(Side { n, d, next, face: f });
+                flips.push(!is_owner);
+                ok &= planar[fu];
+            }
+            let fast = ok && is_convex_and_distinct(mesh, c, &sides, diag);
+            (sides, flips, fast)
+        })
+        .collect();
+    let mut side_off = Vec::with_capacity(n_cells + 1);
+    let total: usize = per_cell.iter().map(|(s, _, _)| s.len()).sum();
+    let mut sides = Vec::with_capacity(total);
+    let mut side_flip = Vec::with_capacity(total);
+    let mut fast = Vec::with_capacity(n_cells);
     side_off.push(0u32);
-    for c in 0..n_cells {
-        let cf = mesh.cell_faces(c);
-        let mut ok = true;
-        let first = sides.len();
-        for &f in cf {
-            let fu = f as usize;
-            let (n, d, _) = planes[fu];
-            let is_owner = owner[fu] as usize == c;
-            let next = if is_owner {
-                neighbour.get(fu).copied().unwrap_or(NO_CELL)
-            } else {
-                owner[fu]
-            };
-            let (n, d) = if is_owner { (n, d) } else { (scale(n, -1.0), -d) };
-            sides.push(Side { n, d, next, face: f });
-            side_flip.push(!is_owner);
-            ok &= planar[fu];
-        }
-        fast.push(ok && is_convex_and_distinct(mesh, c, &sides[first..], diag));
+    for (s, f, ok) in per_cell {
+        sides.extend(s);
+        side_flip.extend(f);
+        fast.push(ok);
         side_off.push(sides.len() as u32);
     }
     CellSides {
@@ -302,10 +357,45 @@ fn fan_triangle(p0: [f64; 3], p1: [f64; 3], p2: [f64; 3], bound: &mut FaceBound)
     }
 }
 
+/// The box cells among the convex ones: six sides, one facing each of −x, +x, −y, +y, −z, +z
+/// (the off-axis part of its normal at most `MAX_TILT` long); their slots, count and largest tilt.
+fn box_cells(side_off: &[u32], sides: &[Side], fast: &[bool]) -> (Vec<BoxSlots>, usize, f64) {
+    let mut slots = vec![NOT_BOX; fast.len()];
+    let (mut count, mut tilt) = (0, 0.0f64);
+    for c in 0..fast.len() {
+        let own = &sides[side_off[c] as usize..side_off[c + 1] as usize];
+        if !fast[c] || own.len() != 6 {
+            continue;
+        }
+        let mut b = NOT_BOX;
+        let mut cell_tilt = 0.0f64;
+        for (k, s) in own.iter().enumerate() {
+            let a = (0..3)
+                .max_by(|&i, &j| s.n[i].abs().total_cmp(&s.n[j].abs()))
+                .unwrap_or(0);
+            let off = (0..3).filter(|&o| o != a).map(|o| s.n[o] * s.n[o]).sum::<f64>().sqrt();
+            let slot = 2 * a + usize::from(s.n[a] > 0.0);
+            if off > MAX_TILT || b[slot] != u8::MAX {
+                b = NOT_BOX;
+                break;
+            }
+            b[slot] = k as u8;
+            cell_tilt = cell_tilt.max(off);
+        }
+        if b != NOT_BOX {
+            slots[c] = b;
+            count += 1;
+            tilt = tilt.max(cell_tilt);
+        }
+    }
+    (slots, count, tilt)
+}
+
 /// The axis-aligned box of every cell's points.
 fn cell_boxes(mesh: &PolyMesh) -> Vec<([f64; 3], [f64; 3])> {
     let pts = mesh.points();
     (0..mesh.cell_count())
+        .into_par_iter()
         .map(|c| {
             let mut b = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
             for &f in mesh.cell_faces(c) {
@@ -335,6 +425,7 @@ impl CellWalker {
             side_flip,
             fast,
         } = cell_sides(mesh, &planes, &planar, diag);
+        let (box_slots, box_count, box_tilt) = box_cells(&side_off, &sides, &fast);
         let (tri_off, tris, bounds) = face_triangles(mesh, &planes, &fast);
         let centres = mesh.cell_centres().to_vec();
         let cell_box = cell_boxes(mesh);
@@ -345,6 +436,9 @@ impl CellWalker {
             sides,
             side_flip,
             fast,
+            box_slots,
+            box_count,
+            box_tilt,
             tri_off,
             tris,
             bounds,
@@ -363,6 +457,19 @@ impl CellWalker {
     /// use face triangles.
     pub fn convex_cell_count(&self) -> usize {
         self.fast.iter().filter(|&&f| f).count()
+    }
+
+    /// Number of convex cells walked as boxes (only the sides facing the way the ray goes).
+    pub fn box_cell_count(&self) -> usize {
+        self.box_count
+    }
+
+    /// The same walker with every box cell walked by general convex clipping: the slow
+    /// reference of the box rule, for tests and benchmarks.
+    pub fn without_box_cells(mut self) -> Self {
+        self.box_slots.iter_mut().for_each(|b| *b = NOT_BOX);
+        self.box_count = 0;
+        self
     }
 
     /// Appends to `out` the segments of `ray` from its origin to the first boundary patch, which
@@ -502,6 +609,71 @@ impl CellWalker {
         })
     }
 
+    /// [`CellWalker::exit_planes`] of box cell `cell` outside a run of zero-length visits, over
+    /// the sides in `wanted` (slots, from [`CellWalker::exit_slots`]) only: every other side has
+    /// `n·d < 0`. Ties keep the first side in the cell's order, as there.
+    #[inline(always)]
+    fn exit_box(&self, cell: usize, slots: &BoxSlots, wanted: &[usize], ray: &Ray, entry: u32) -> Option<Exit> {
+        let base = self.side_off[cell] as usize;
+        let mut best = f64::INFINITY;
+        let mut bk = usize::MAX;
+        let mut consider = |slot: usize| {
+            let k = base + usize::from(slots[slot]);
+            let t = self.side_exit(k, ray, entry);
+            if t < best || (t == best && k < bk && bk != usize::MAX) {
+                best = t;
+                bk = k;
+            }
+        };
+        if let [a, b, c] = *wanted {
+            // The usual case (no axis near parallel), unrolled.
+            consider(a);
+            consider(b);
+            consider(c);
+        } else {
+            wanted.iter().for_each(|&slot| consider(slot));
+        }
+        (bk != usize::MAX).then(|| Exit {
+            t: best,
+            k: bk,
+            n: self.sides[bk].n,
+        })
+    }
+
+    /// Exit distance of `ray` through side `k` as convex clipping computes it: infinite (never an
+    /// exit) when the ray does not point out of it or entered by it.
+    #[inline(always)]
+    fn side_exit(&self, k: usize, ray: &Ray, entry: u32) -> f64 {
+        let s = &self.sides[k];
+        let nd = dot(s.n, ray.dir);
+        if nd <= PARALLEL || s.face == entry {
+            return f64::INFINITY;
+        }
+        (s.d - dot(s.n, ray.origin)) / nd
+    }
+
+    /// The box-cell sides a ray along `ray.dir` can leave by, as slots, and how many: per axis
+    /// `a`, the side facing +a when `d_a` exceeds `clear`, the one facing −a when `−d_a` does,
+    /// both otherwise. With `clear = 2·tilt + 2·PARALLEL`, a side facing against the ray has
+    /// `n·d ≤ −(1 − tilt²)^½·clear + tilt < PARALLEL`.
+    fn exit_slots(&self, ray: &Ray) -> ([usize; 6], usize) {
+        let clear = 2.0 * self.box_tilt + 2.0 * PARALLEL;
+        let mut out = [0; 6];
+        let mut n = 0;
+        for a in 0..3 {
+            let d = ray.dir[a];
+            if d <= clear {
+                out[n] = 2 * a;
+                n += 1;
+            }
+            if d >= -clear {
+                out[n] = 2 * a + 1;
+                n += 1;
+            }
+        }
+        (out, n)
+    }
+
     /// Exit from any cell through its face triangles (barycentric tolerance `BARY`).
     ///
     /// An outgoing crossing at the entry distance (within `tol_t`) may be a mere touch of a
@@ -605,7 +777,7 @@ impl CellWalker {
     /// [`CellWalker::trace`] of a ray whose origin lies in `cell`, as [`CellWalker::locate`]
     /// found it (rays from one eye share it): the same segments and hit, without locating the
     /// origin again.
-    pub(crate) fn trace_located(
+    pub fn trace_located(
         &self,
         mesh: &PolyMesh,
         cell: u32,
@@ -614,11 +786,7 @@ impl CellWalker {
     ) -> Result<Hit, TraceError> {
         let first = out.len();
         self.walk_located(mesh, cell, ray, &mut |cell, t0, t1| {
-            let mine = out.len() > first;
-            match out.last_mut() {
-                Some(last) if mine && last.cell == cell && last.t1 == t0 => last.t1 = t1,
-                _ => out.push(Segment { cell, t0, t1 }),
-            }
+            push_merged(out, first, cell, t0, t1)
         })
     }
 
@@ -630,13 +798,23 @@ impl CellWalker {
         ray: &Ray,
         emit: &mut F,
     ) -> Result<Hit, TraceError> {
+        self.hit_of(mesh, ray, self.walk_from(cell, ray, f64::INFINITY, emit))
+    }
+
+    /// The hit of a walk of `ray` to the boundary that ended as `end`.
+    fn hit_of(
+        &self,
+        mesh: &PolyMesh,
+        ray: &Ray,
+        end: Result<End, (u32, f64, &'static str)>,
+    ) -> Result<Hit, TraceError> {
         let stalled = |(cell, t, why): (u32, f64, &str)| TraceError::Stalled {
             origin: ray.origin,
             cell,
             t,
             why: why.to_string(),
         };
-        match self.walk_from(cell, ray, f64::INFINITY, emit).map_err(stalled)? {
+        match end.map_err(stalled)? {
             End::Reached(cell) => Err(stalled((cell, f64::INFINITY, "the walk never reached the boundary"))),
             End::Boundary { t, k, n, cell } => {
                 let face = self.sides[k].face as usize;
@@ -667,51 +845,123 @@ impl CellWalker {
         t_max: f64,
         emit: &mut F,
     ) -> Result<End, (u32, f64, &'static str)> {
-        let mut cell = start;
-        let mut t0 = 0.0f64;
-        let mut entry = NO_FACE;
-        let mut run = [0u32; MAX_RUN];
-        run[0] = cell;
-        let mut run_len = 1usize;
-        for _ in 0..self.max_steps {
-            let c = cell as usize;
-            let exit = match self.fast.get(c) {
-                Some(true) => self.exit_planes(c, ray, t0, entry, &run[..run_len]),
-                Some(false) => self.exit_triangles(c, ray, t0, entry, &run[..run_len]),
-                None => return Err((cell, t0, "the walk reached a cell id outside the mesh")),
-            };
-            let Some(ex) = exit else {
-                return Err((cell, t0, "no face of the cell lets the ray out (degenerate cell?)"));
-            };
-            if ex.t >= t_max {
-                return Ok(End::Reached(cell));
+        let mut walk = Walk::new(start);
+        let (wanted, n_wanted) = self.exit_slots(ray);
+        loop {
+            if let Some(end) = self.step(&mut walk, ray, &wanted[..n_wanted], t_max, emit) {
+                return end;
             }
-            let t1 = if ex.t > t0 { ex.t } else { t0 };
-            if t1 > t0 {
-                emit(cell, t0, t1);
-            }
-            let s = self.sides[ex.k];
-            if s.next == NO_CELL {
-                return Ok(End::Boundary {
-                    t: t1,
-                    k: ex.k,
-                    n: ex.n,
-                    cell,
-                });
-            }
-            if t1 - t0 > self.tol_t {
-                run_len = 0;
-            }
-            if run_len == MAX_RUN {
-                return Err((cell, t1, "too many cells meet at one point of the ray"));
-            }
-            run[run_len] = s.next;
-            run_len += 1;
-            entry = s.face;
-            cell = s.next;
-            t0 = t1;
         }
-        Err((cell, t0, "step limit reached (the walk loops)"))
+    }
+
+    /// One cell of `walk`: its exit, the segment to `emit`, and the cell beyond; `Some` when the
+    /// walk ends (at the boundary, at the cell holding `t_max`, or stalled). `wanted`: the ray's
+    /// [`CellWalker::exit_slots`].
+    #[inline(always)]
+    fn step<F: FnMut(u32, f64, f64)>(
+        &self,
+        walk: &mut Walk,
+        ray: &Ray,
+        wanted: &[usize],
+        t_max: f64,
+        emit: &mut F,
+    ) -> Option<Result<End, (u32, f64, &'static str)>> {
+        let Walk {
+            cell,
+            t0,
+            entry,
+            run,
+            run_len,
+            steps,
+        } = walk;
+        if *steps >= self.max_steps {
+            return Some(Err((*cell, *t0, "step limit reached (the walk loops)")));
+        }
+        *steps += 1;
+        let c = *cell as usize;
+        let boxed = match self.box_slots.get(c) {
+            Some(b) if *b != NOT_BOX && *run_len <= 1 => Some(b),
+            _ => None,
+        };
+        let exit = match self.fast.get(c) {
+            Some(true) if boxed.is_some() => boxed.and_then(|b| self.exit_box(c, b, wanted, ray, *entry)),
+            Some(true) => self.exit_planes(c, ray, *t0, *entry, &run[..*run_len]),
+            Some(false) => self.exit_triangles(c, ray, *t0, *entry, &run[..*run_len]),
+            None => return Some(Err((*cell, *t0, "the walk reached a cell id outside the mesh"))),
+        };
+        let Some(ex) = exit else {
+            return Some(Err((
+                *cell,
+                *t0,
+                "no face of the cell lets the ray out (degenerate cell?)",
+            )));
+        };
+        if ex.t >= t_max {
+            return Some(Ok(End::Reached(*cell)));
+        }
+        let t1 = if ex.t > *t0 { ex.t } else { *t0 };
+        if t1 > *t0 {
+            emit(*cell, *t0, t1);
+        }
+        let s = self.sides[ex.k];
+        if s.next == NO_CELL {
+            return Some(Ok(End::Boundary {
+                t: t1,
+                k: ex.k,
+                n: ex.n,
+                cell: *cell,
+            }));
+        }
+        if t1 - *t0 > self.tol_t {
+            *run_len = 0;
+        }
+        if *run_len == MAX_RUN {
+            return Some(Err((*cell, t1, "too many cells meet at one point of the ray")));
+        }
+        run[*run_len] = s.next;
+        *run_len += 1;
+        *entry = s.face;
+        *cell = s.next;
+        *t0 = t1;
+        None
+    }
+}
+
+/// A walk in progress: the cell the ray is in, the distance it entered at, the face it entered
+/// by, the cells visited at that distance, and the cells stepped through so far.
+struct Walk {
+    cell: u32,
+    t0: f64,
+    entry: u32,
+    run: [u32; MAX_RUN],
+    run_len: usize,
+    steps: usize,
+}
+
+impl Walk {
+    fn new(start: u32) -> Walk {
+        let mut run = [0u32; MAX_RUN];
+        run[0] = start;
+        Walk {
+            cell: start,
+            t0: 0.0,
+            entry: NO_FACE,
+            run,
+            run_len: 1,
+            steps: 0,
+        }
+    }
+}
+
+/// Appends the segment `cell, t0..t1` to `out`, merged into the last one when that one, also
+/// of this walk (at or after `first`), is of the same cell and ends at `t0` (a non-convex cell
+/// left and re-entered at one point gives one segment).
+#[inline(always)]
+fn push_merged(out: &mut Vec<Segment>, first: usize, cell: u32, t0: f64, t1: f64) {
+    let mine = out.len() > first;
+    match out.last_mut() {
+        Some(last) if mine && last.cell == cell && last.t1 == t0 => last.t1 = t1,
+        _ => out.push(Segment { cell, t0, t1 }),
     }
 }
 
