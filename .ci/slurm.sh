@@ -162,12 +162,14 @@ done
 ls -d "$t"/work/run.shard-* 2>/dev/null && { echo "slurm.sh: the merge job left the shards" >&2; exit 1; }
 
 echo "-- merged = unsplit"
-[ ! -e "$t/work/run/frames_cache.bin" ] || { echo "slurm.sh: a merged run holds a frames cache" >&2; exit 1; }
-diff -r -x run.json -x frames_cache.bin "$t/work/whole" "$t/work/run"
+for cache in frames_cache.bin lines_cache.bin; do
+    [ ! -e "$t/work/run/$cache" ] || { echo "slurm.sh: a merged run holds $cache" >&2; exit 1; }
+done
+diff -r -x run.json -x frames_cache.bin -x lines_cache.bin "$t/work/whole" "$t/work/run"
 python3 - "$t/work/whole/run.json" "$t/work/run/run.json" <<'EOF'
 import json, sys
 whole, merged = (json.load(open(p)) for p in sys.argv[1:3])
-whole["files"] = [f for f in whole["files"] if f["path"] != "frames_cache.bin"]
+whole["files"] = [f for f in whole["files"] if f["path"] not in ("frames_cache.bin", "lines_cache.bin")]
 shards = merged.pop("merged_from")
 assert shards == [f"run.shard-{i}-of-3" for i in range(3)], shards
 assert whole == merged, "run.json differs beyond merged_from"

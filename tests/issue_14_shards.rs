@@ -153,19 +153,29 @@ fn merge(out: &Path, dirs: &[PathBuf]) -> std::process::Output {
 
 /// `merged` equals `whole` file for file; `run.json` but for `merged_from`, which names `n`
 /// shards.
-/// The unsplit run's frames cache (`frames_cache.bin`) is no result and has no counterpart:
-/// shards keep no decoded frames, so a merged folder holds none (its first rerun writes one).
+/// The unsplit run's frames and lines caches (`frames_cache.bin`, `lines_cache.bin`) are no
+/// results and have no counterpart: shards keep neither decoded frames nor the maps' lines, so
+/// a merged folder holds neither (its first rerun writes them).
 fn assert_same_run(whole: &Path, merged: &Path, n: usize) {
-    let cache = sightline_job::frames_cache::FRAMES_CACHE;
+    let caches = [
+        sightline_job::frames_cache::FRAMES_CACHE,
+        sightline_job::lines_cache::LINES_CACHE,
+    ];
     let (mut a, b) = (tree(whole), tree(merged));
-    assert!(!b.iter().any(|f| f.0 == cache), "a merged run holds no frames cache");
-    a.retain(|f| f.0 != cache);
+    assert!(
+        !b.iter().any(|f| caches.contains(&f.0.as_str())),
+        "a merged run holds no frames or lines cache"
+    );
+    a.retain(|f| !caches.contains(&f.0.as_str()));
     let names = |t: &[(String, Vec<u8>)]| t.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
     assert_eq!(names(&a), names(&b), "the same files");
     for ((name, x), (_, y)) in a.iter().zip(&b) {
         if name == "run.json" {
             let mut x: serde_json::Value = serde_json::from_slice(x).unwrap();
-            x["files"].as_array_mut().unwrap().retain(|f| f["path"] != cache);
+            x["files"]
+                .as_array_mut()
+                .unwrap()
+                .retain(|f| !caches.iter().any(|c| f["path"] == *c));
             let mut y: serde_json::Value = serde_json::from_slice(y).unwrap();
             let from = y.as_object_mut().unwrap().remove("merged_from").expect("merged_from");
             assert_eq!(from.as_array().unwrap().len(), n);

@@ -1,14 +1,15 @@
 //! Helpers shared by the tests of the run folder's caches (`ray_table.bin`,
-//! `frames_cache.bin`): a run's outputs without the caches and the pages that say whether they
+//! `frames_cache.bin`, `lines_cache.bin`): a run's outputs without the caches and the pages that say whether they
 //! were reused, and a BLAKE3 checksum recomputed over changed bytes, as someone editing a cache
 //! file would.
 use super::{files, sightline};
 use std::path::Path;
 
 /// Files a run writes that say whether a cache was reused (or are the caches themselves).
-pub const CACHES_AND_PAGES: [&str; 5] = [
+pub const CACHES_AND_PAGES: [&str; 6] = [
     "ray_table.bin",
     "frames_cache.bin",
+    "lines_cache.bin",
     "summary.json",
     "run.json",
     "report.html",

@@ -23,7 +23,7 @@ use sightline_render::Ray;
 
 /// How far before the target centre a line of sight is cut, and how much earlier a surface
 /// must be hit to count as blocking it (m): a sign mounted on a wall must not block itself.
-const TARGET_TOL: f64 = 0.05;
+pub const TARGET_TOL: f64 = 0.05;
 
 /// The most observer points one map may have.
 pub const MAX_MAP_POINTS: usize = 4_000_000;
@@ -265,11 +265,19 @@ impl TargetLines {
                 Some(_) => PointState::Open,
             })
             .collect();
+        Ok(TargetLines::from_saved(points, target, table, state))
+    }
+
+    /// The lines from `points` to `target` given their table and point states as
+    /// [`TargetLines::prepare`] made them (saved by an earlier run): only the limits are
+    /// computed.
+    pub fn from_saved(points: &[[f64; 3]], target: &Looked, table: RayTable, state: Vec<PointState>) -> TargetLines {
+        let goal = centre(target.rect);
         let limit = points
             .iter()
             .map(|&p| target.facing.tau_limit(target.visibility_factor, goal, p))
             .collect();
-        Ok(TargetLines { state, limit, table })
+        TargetLines { state, limit, table }
     }
 }
 

@@ -26,6 +26,13 @@ pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &D
     h.update(format!("traversal revision {}\n", sightline_render::traverse::REVISION).as_bytes());
     h.update(camera.fingerprint().as_bytes());
     h.update(format!("{method:?}{location:?}").as_bytes());
+    hash_domain(&mut h, domain);
+    h.finalize().into()
+}
+
+/// Feeds everything a line of sight depends on in `domain` into `h`: mesh geometry, solids,
+/// openings and surfaces.
+pub fn hash_domain(h: &mut Sha256, domain: &Domain) {
     match domain {
         Domain::Rectilinear(mm) => {
             for g in mm.meshes() {
@@ -62,7 +69,6 @@ pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &D
     for s in domain.surfaces() {
         h.update(format!("{}:{:?};", s.name, s.class).as_bytes());
     }
-    h.finalize().into()
 }
 
 /// Where a job may find a ray table saved by an earlier run (the job itself reads and writes no
@@ -73,6 +79,11 @@ pub trait TableCache {
     fn open(&self, camera: usize) -> Option<(Box<dyn Read>, u64)>;
     /// The frames cache an earlier run saved ([`crate::frames_cache`]), if there is one.
     fn frames(&self) -> Option<Box<dyn crate::frames_cache::ReadAt>> {
+        None
+    }
+    /// A reader of the lines of sight of the maps and routes an earlier run saved
+    /// ([`crate::lines_cache`]) and their length, if there are any.
+    fn lines(&self) -> Option<(Box<dyn Read>, u64)> {
         None
     }
 }

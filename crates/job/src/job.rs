@@ -13,10 +13,13 @@ use crate::cache::{read_table, table_key, Cached, Expected, SavedTable, TableCac
 use crate::error::JobError;
 use crate::frames::{nearest, select_frames, FramePick};
 use crate::frames_cache::{FramesHeader, Opened, SavedFrames};
+use crate::lines_cache::SavedLines;
 use crate::plan::Plan;
 use crate::report::RunReport;
 use crate::result::{FrameImages, FrameResult};
-use crate::sink::{CameraStart, Contour, FrameAlpha, FramesCacheStart, Losses, MapLayout, RunEnd, RunStart, Sink};
+use crate::sink::{
+    CameraStart, Contour, FrameAlpha, FramesCacheStart, LinesCacheStart, Losses, MapLayout, RunEnd, RunStart, Sink,
+};
 use rayon::prelude::*;
 use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, LOSS_BLOCKED, LOSS_NO_DATA, MAX_MAP_POINTS};
 use sightline_analysis::plane::sample_plane;
@@ -33,6 +36,7 @@ use sightline_render::Hit;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 mod batch;
+mod observers;
 
 /// What the camera sees of one geometry state.
 #[derive(Debug, Clone)]
@@ -90,6 +94,11 @@ pub struct Job {
     /// Frames of a verified cache that failed their check when read again (then read from the
     /// source): (frame, why).
     frames_failed: std::sync::Mutex<Vec<(usize, String)>>,
+    /// The key of the first state's lines of sight of the maps and routes, when they are kept
+    /// for later runs ([`crate::lines_cache`]).
+    lines_key: Option<[u8; 32]>,
+    /// Whether those lines came from the lines cache.
+    lines_reused: bool,
 }
 
 impl std::fmt::Debug for Job {
@@ -157,6 +166,9 @@ impl Job {
         }
         let mut states = Vec::with_capacity(removed_sets.len());
         let mut table_reused = vec![false; plan.cameras.len()];
+        // The first state's lines of sight of the maps and routes: their key (when kept for
+        // later runs) and whether they came from the lines cache.
+        let (mut first_lines_key, mut lines_reused) = (None, false);
         let mut budget = TableBudget {
             table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&case.domain, info.location)),
             notes: Vec::new(),
@@ -188,12 +200,28 @@ impl Job {
                     }
                 });
             }
+            let groups = observers::observer_groups(&plan, domain)?;
+            let sets = observers::line_sets(&groups);
+            // Only the first state's lines are cached.
+            let saved_lines = if i == 0 {
+                first_lines_key = observers::key_of(&plan, &sets, info.location, domain);
+                let saved = match (cache, &first_lines_key) {
+                    (Some(cache), Some(key)) => {
+                        observers::cached_lines(cache, key, &sets, domain, info.location, &mut warnings)
+                    }
+                    _ => None,
+                };
+                lines_reused = saved.is_some();
+                saved
+            } else {
+                None
+            };
             // The traversal is set up only when this state traces now.
             let traces = cached_views.iter().any(Option::is_none)
                 || info.location == Location::Node
-                || !plan.maps.is_empty()
-                || !plan.routes.is_empty()
+                || (!sets.is_empty() && saved_lines.is_none())
                 || !plan.beams.is_empty();
+            drop(sets);
             let prepared = std::sync::OnceLock::new();
             if traces {
                 let _ = prepared.set(Prepared::new(domain, plan.method).map_err(|e| camera_error(&plan, 0, e))?);
@@ -216,23 +244,21 @@ impl Job {
                 budget.table_bytes = budget.table_bytes.saturating_sub(kept);
                 cameras.push(camera);
             }
-            let (maps, routes, beams) = match &tracer {
-                Some(tracer) => {
-                    let maps = map_views(&plan, tracer, info.location)?;
-                    let routes = route_views(&plan, tracer, info.location)?;
-                    let beams = if plan.beams.is_empty() {
-                        None
-                    } else {
-                        Some(
-                            BeamView::prepare(tracer, info.location, &plan.beams).map_err(|(i, e)| match e {
-                                sightline_analysis::beams::BeamError::Table(t) => JobError::Table(t),
-                                other => plan.bad(plan.beam_key(i), other.to_string()),
-                            })?,
-                        )
-                    };
-                    (maps, routes, beams)
-                }
-                None => (Vec::new(), Vec::new(), None),
+            let lines = match (saved_lines, &tracer) {
+                (Some(saved), _) => observers::saved_lines(&groups, saved),
+                (None, Some(tracer)) => observers::cast_lines(tracer, info.location, &groups)?,
+                // No lines to cast (`traces` covers every other case).
+                (None, None) => groups.iter().map(|_| Vec::new()).collect(),
+            };
+            let (maps, routes) = observers::views(groups, lines);
+            let beams = match &tracer {
+                Some(tracer) if !plan.beams.is_empty() => Some(
+                    BeamView::prepare(tracer, info.location, &plan.beams).map_err(|(i, e)| match e {
+                        sightline_analysis::beams::BeamError::Table(t) => JobError::Table(t),
+                        other => plan.bad(plan.beam_key(i), other.to_string()),
+                    })?,
+                ),
+                _ => None,
             };
             drop(tracer);
             states.push(GeometryState {
@@ -289,6 +315,8 @@ impl Job {
             frames_saved,
             frames_header,
             frames_failed: Default::default(),
+            lines_key: first_lines_key,
+            lines_reused,
         })
     }
 
@@ -867,6 +895,13 @@ impl Job {
                     .filter(|_| self.frames_saved.is_none() && part == (0..total)),
                 reused: self.frames_saved.is_some(),
             },
+            lines_cache: LinesCacheStart {
+                to_save: self.lines_key.filter(|_| !self.lines_reused).map(|key| SavedLines {
+                    key,
+                    sets: observers::state_lines(&first.maps, &first.routes),
+                }),
+                reused: self.lines_reused,
+            },
         };
         let save_frames = start.frames_cache.to_save.is_some();
         sink.begin(&start).map_err(JobError::Sink)?;
@@ -902,34 +937,46 @@ impl Job {
         // Batch k + 1 is computed (in the pool) while batch k is written (on this thread, the
         // sink's own parallel work in the pool too): the sink still receives the batches in
         // order, so outputs do not depend on the overlap nor on the thread count.
-        let mut chunks = work.chunks(batch);
-        let mut ready = chunks.next().map(compute).transpose()?;
-        while let Some((results, alphas)) = ready.take() {
-            let next = chunks.next();
-            let mut computed: Option<Result<Batch, JobError>> = None;
-            let written = rayon::in_place_scope(|scope| -> Result<(), JobError> {
-                if let Some(chunk) = next {
-                    let (compute, computed) = (&compute, &mut computed);
-                    scope.spawn(move |_| *computed = Some(compute(chunk)));
-                }
-                if !alphas.is_empty() {
-                    sink.frame_alphas(&alphas).map_err(JobError::Sink)?;
-                }
-                for r in &results {
-                    if ncam > 0 {
-                        rows[r.camera].push((r.time_s, r.stats));
+        // The contour figures (and the traversal they may set up first) are made in the pool
+        // beside the frames; they are only needed at the end.
+        let mut contours: Option<Result<Vec<Contour>, JobError>> = None;
+        let looped = rayon::in_place_scope(|beside| -> Result<(), JobError> {
+            if part.contains(&0) {
+                let contours = &mut contours;
+                beside.spawn(move |_| *contours = Some(self.contours()));
+            }
+            let mut chunks = work.chunks(batch);
+            let mut ready = chunks.next().map(compute).transpose()?;
+            while let Some((results, alphas)) = ready.take() {
+                let next = chunks.next();
+                let mut computed: Option<Result<Batch, JobError>> = None;
+                let written = rayon::in_place_scope(|scope| -> Result<(), JobError> {
+                    if let Some(chunk) = next {
+                        let (compute, computed) = (&compute, &mut computed);
+                        scope.spawn(move |_| *computed = Some(compute(chunk)));
                     }
-                    negative += r.negative_values;
-                    clocks.record(r);
-                }
-                sink.frames(&results).map_err(JobError::Sink)?;
-                done += results.len();
-                progress(done);
-                Ok(())
-            });
-            written?;
-            ready = computed.transpose()?;
-        }
+                    if !alphas.is_empty() {
+                        sink.frame_alphas(&alphas).map_err(JobError::Sink)?;
+                    }
+                    for r in &results {
+                        if ncam > 0 {
+                            rows[r.camera].push((r.time_s, r.stats));
+                        }
+                        negative += r.negative_values;
+                        clocks.record(r);
+                    }
+                    sink.frames(&results).map_err(JobError::Sink)?;
+                    done += results.len();
+                    progress(done);
+                    Ok(())
+                });
+                written?;
+                ready = computed.transpose()?;
+            }
+            Ok(())
+        });
+        looped?;
+        let contours = contours.transpose()?.unwrap_or_default();
         let reports: Vec<RunReport> = (0..ncam)
             .map(|c| {
                 let view = &first.cameras[c];
@@ -949,11 +996,6 @@ impl Job {
                 report
             })
             .collect();
-        let contours = if part.contains(&0) {
-            self.contours()?
-        } else {
-            Vec::new()
-        };
         let losses = clocks.finish(0);
         let warnings = self.run_warnings();
         sink.finish(&RunEnd {
@@ -1390,37 +1432,6 @@ fn tracer_of<'a>(domain: &'a Domain, prepared: &'a Prepared) -> Result<Tracer<'a
     })
 }
 
-/// Every map of the plan in the tracer's domain.
-fn map_views(plan: &Plan, tracer: &Tracer, location: Location) -> Result<Vec<MapView>, JobError> {
-    let domain = tracer.domain();
-    if plan.maps.is_empty() {
-        return Ok(Vec::new());
-    }
-    // Points summed over all maps, before any line of sight is cast.
-    let (lo, hi) = domain.bounds();
-    let mut points = 0usize;
-    for (i, spec) in plan.maps.iter().enumerate() {
-        let grid = MapGrid::place(spec, lo, hi).map_err(|e| plan.bad(plan.map_key(i), e.to_string()))?;
-        points = points.saturating_add(grid.nx * grid.ny);
-    }
-    if points > MAX_MAP_POINTS {
-        return Err(plan.bad(
-            "map",
-            format!("the maps hold {points} points in all, more than {MAX_MAP_POINTS}; use a larger spacing_m or smaller areas"),
-        ));
-    }
-    let mut out = Vec::with_capacity(plan.maps.len());
-    for (i, spec) in plan.maps.iter().enumerate() {
-        let looked = looked(plan, &spec.targets);
-        let view = MapView::prepare(tracer, domain.bounds(), location, spec, &looked).map_err(|e| match e {
-            sightline_analysis::maps::MapError::Table(t) => JobError::Table(t),
-            size => plan.bad(plan.map_key(i), size.to_string()),
-        })?;
-        out.push(view);
-    }
-    Ok(out)
-}
-
 /// The targets named, as observers see them (names were checked by [`Plan::check`]).
 fn looked<'p>(plan: &'p Plan, names: &[String]) -> Vec<Looked<'p>> {
     names
@@ -1432,19 +1443,6 @@ fn looked<'p>(plan: &'p Plan, names: &[String]) -> Vec<Looked<'p>> {
             facing: t.facing,
         })
         .collect()
-}
-
-/// Every route of the plan in the tracer's domain.
-fn route_views(plan: &Plan, tracer: &Tracer, location: Location) -> Result<Vec<RouteView>, JobError> {
-    let mut out = Vec::with_capacity(plan.routes.len());
-    for (i, spec) in plan.routes.iter().enumerate() {
-        let view = RouteView::prepare(tracer, location, spec, &looked(plan, &spec.targets)).map_err(|e| match e {
-            sightline_analysis::maps::MapError::Table(t) => JobError::Table(t),
-            size => plan.bad(plan.route_key(i), size.to_string()),
-        })?;
-        out.push(view);
-    }
-    Ok(out)
 }
 
 /// Per-surface and per-vent colours from the plan, by name (patch, obstruction or vent). A

@@ -44,6 +44,7 @@ pub mod error;
 pub mod frames;
 pub mod frames_cache;
 pub mod job;
+pub mod lines_cache;
 pub mod memory;
 pub mod plan;
 pub mod report;
@@ -64,6 +65,6 @@ pub use result::{FrameImages, FrameResult};
 pub use shard::Shard;
 pub use sightline_analysis::{BeamSpec, Facing, MapSpec, RouteSpec};
 pub use sink::{
-    CameraStart, Contour, FrameAlpha, FramesCacheStart, Losses, MapLayout, MemorySink, RunEnd, RunStart, Sink,
-    SinkError,
+    CameraStart, Contour, FrameAlpha, FramesCacheStart, LinesCacheStart, Losses, MapLayout, MemorySink, RunEnd,
+    RunStart, Sink, SinkError,
 };

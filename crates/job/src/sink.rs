@@ -68,6 +68,19 @@ pub struct RunStart<'a> {
     pub maps: Vec<MapLayout>,
     /// The frames cache: whether to save one, or keep the one reused.
     pub frames_cache: FramesCacheStart,
+    /// The lines of sight of the maps and routes: whether to save them, or keep the file reused.
+    pub lines_cache: LinesCacheStart<'a>,
+}
+
+/// What a sink that keeps a lines cache ([`crate::lines_cache`]) does with it. Sinks that keep
+/// none ignore it.
+#[derive(Debug, Clone, Default)]
+pub struct LinesCacheStart<'a> {
+    /// Freshly traced lines to save for a later run; `None` when they came from the cache,
+    /// the plan has none, or it does not reuse tables.
+    pub to_save: Option<crate::lines_cache::SavedLines<'a>>,
+    /// Whether they came from the sink's cache (the sink keeps its copy).
+    pub reused: bool,
 }
 
 /// What a sink knows of one camera before the frames come.

@@ -21,6 +21,7 @@ use sightline_analysis::MapFrame;
 use sightline_analysis::Mark;
 use sightline_job::cache::TableCache;
 use sightline_job::frames_cache::{FileAt, FramesWriter, FRAMES_CACHE};
+use sightline_job::lines_cache::LINES_CACHE;
 use sightline_job::{
     Animation, CameraStart, Contour, FramePick, FrameResult, MapLayout, Plan, RunEnd, RunReport, RunStart, Sink,
     SinkError,
@@ -696,6 +697,13 @@ impl TableCache for FolderSink {
         let f = FileAt::open(&self.final_dir.join(FRAMES_CACHE)).ok()?;
         Some(Box::new(f))
     }
+
+    /// The `lines_cache.bin` of the run already in the output folder.
+    fn lines(&self) -> Option<(Box<dyn std::io::Read>, u64)> {
+        let f = std::fs::File::open(self.final_dir.join(LINES_CACHE)).ok()?;
+        let len = f.metadata().ok()?.len();
+        Some((Box::new(std::io::BufReader::with_capacity(1 << 20, f)), len))
+    }
 }
 
 impl FolderSink {
@@ -711,6 +719,22 @@ impl FolderSink {
             // A cache that cannot be taken over (gone since it was read) is only not kept: the
             // next run writes it again.
             let old = self.final_dir.join(FRAMES_CACHE);
+            if std::fs::hard_link(&old, &staged).is_err() && std::fs::copy(&old, &staged).is_err() {
+                let _ = std::fs::remove_file(&staged);
+            }
+        }
+        Ok(())
+    }
+
+    /// The lines cache: freshly traced lines are saved in the staging folder; the reused file
+    /// goes on into the new run (hard-linked, else copied; one that cannot be taken over is
+    /// only not kept, and the next run traces and saves the lines again).
+    fn begin_lines_cache(&self, start: &sightline_job::LinesCacheStart) -> Result<(), SinkError> {
+        let staged = self.out(LINES_CACHE);
+        if let Some(saved) = &start.to_save {
+            atomic::atomic_write(&staged, |f| saved.write_to(f))?;
+        } else if start.reused {
+            let old = self.final_dir.join(LINES_CACHE);
             if std::fs::hard_link(&old, &staged).is_err() && std::fs::copy(&old, &staged).is_err() {
                 let _ = std::fs::remove_file(&staged);
             }
@@ -840,6 +864,7 @@ impl Sink for FolderSink {
         for (c, cs) in start.cameras.iter().enumerate() {
             self.begin_camera(c, cs)?;
         }
+        self.begin_lines_cache(&start.lines_cache)?;
         self.begin_frames_cache(&start.frames_cache)
     }
 

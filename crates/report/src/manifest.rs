@@ -253,12 +253,13 @@ pub(crate) fn file_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<
         .par_iter()
         .map(|n| {
             let path = dir.join(n);
-            // Caches: listed by size only (the ray table and the frames cache carry their own
+            // Caches: listed by size only (the ray table, the frames and lines caches carry their own
             // checksums; the hash cache holds the inputs' modification times).
             if n == "ray_table.bin"
                 || n.ends_with("/ray_table.bin")
                 || n == HASH_CACHE
                 || n == sightline_job::frames_cache::FRAMES_CACHE
+                || n == sightline_job::lines_cache::LINES_CACHE
             {
                 let bytes = std::fs::metadata(&path)?.len();
                 return Ok(FileEntry {

@@ -529,6 +529,7 @@ impl ShardSet {
             cameras,
             maps: start.maps.clone(),
             frames_cache: Default::default(),
+            lines_cache: Default::default(),
         })
         .map_err(ShardError::Sink)?;
         let per = plan.cameras.len().max(1);

@@ -1,0 +1,252 @@
+//! Issue 10: the lines cache (`lines_cache.bin`, crates/job/src/lines_cache.rs). A rerun on the
+//! same geometry takes the maps' and routes' lines of sight from it and writes outputs
+//! byte-identical to a run that traces them, at any thread count; each of a catalogue of
+//! damaged files is reported, traced again and rewritten with outputs equal to a clean run; a
+//! file saved for other maps is not used; `reuse_table = false` writes none.
+mod common;
+use common::cache::{reseal_at, run_outputs, run_outputs_with};
+use common::*;
+use std::path::{Path, PathBuf};
+
+const FRAMES: &str = "times_s = [60.0, 150.0, 240.0]";
+
+/// A sign, two targets, a map looking at both and a route, added to the room-fire scene.
+const OBSERVERS: &str = r#"
+[[sign]]
+name = "exit sign"
+centre = [15.0, 0.0, 2.5]
+width_m = 1.2
+height_m = 0.4
+width_direction = [1.0, 0.0, 0.0]
+
+[[target]]
+name = "window centre"
+centre = [30.0, 15.0, 6.0]
+width_m = 2.0
+height_m = 2.0
+width_direction = [0.0, 1.0, 0.0]
+
+[[map]]
+name = "exit"
+targets = ["exit sign", "window centre"]
+z_m = 1.8
+spacing_m = 2.0
+
+[[route]]
+name = "walk"
+waypoints = [[25.0, 25.0], [15.0, 5.0]]
+targets = ["exit sign"]
+z_m = 1.8
+spacing_m = 1.0
+"#;
+
+fn scene(dir: &Path, output: &str, spacing: &str) -> PathBuf {
+    let path = room_fire_scene(dir, "out", FRAMES, &format!("animation = \"none\"\n{output}"));
+    let text = std::fs::read_to_string(&path).unwrap() + &OBSERVERS.replace("spacing_m = 2.0", spacing);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn cache_of(dir: &Path) -> PathBuf {
+    dir.join("out/lines_cache.bin")
+}
+
+fn run_warnings(dir: &Path) -> serde_json::Value {
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("out/run.json")).unwrap()).unwrap();
+    v["warnings"].clone()
+}
+
+fn inode(p: &Path) -> u64 {
+    std::os::unix::fs::MetadataExt::ino(&std::fs::metadata(p).unwrap())
+}
+
+/// Magic 8, key 32, set count 8.
+const HEADER: usize = 48;
+
+/// Where each set starts, its point count and where its point states start, read from the
+/// layout the module documents: table (location u8, samples, rays, entries u64; offsets;
+/// ids; weights), then a state byte per point.
+fn sets(b: &[u8]) -> Vec<(usize, usize, usize)> {
+    let count = u64::from_le_bytes(b[40..48].try_into().unwrap()) as usize;
+    let u64_at = |o: usize| u64::from_le_bytes(b[o..o + 8].try_into().unwrap()) as usize;
+    let mut at = HEADER;
+    let mut out = Vec::new();
+    for _ in 0..count {
+        let (rays, entries) = (u64_at(at + 9), u64_at(at + 17));
+        let states = at + 25 + 8 * (rays + 1) + 8 * entries;
+        out.push((at, rays, states));
+        at = states + rays;
+    }
+    assert_eq!(at + 32, b.len(), "layout as documented");
+    out
+}
+
+/// `b` with its checksum recomputed over all that comes before it.
+fn reseal(b: Vec<u8>) -> Vec<u8> {
+    let end = b.len() - 32;
+    reseal_at(b, 0, end)
+}
+
+#[test]
+fn issue_10_lines_cache_rerun_is_byte_identical_at_any_thread_count() {
+    // The reference: the same scene without any cache.
+    let off = tempfile::tempdir().unwrap();
+    let scene_off = scene(off.path(), "reuse_table = false", "spacing_m = 2.0");
+    let (_, reference) = run_outputs(&scene_off);
+    assert!(!cache_of(off.path()).exists(), "reuse_table = false writes none");
+
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene(dir.path(), "", "spacing_m = 2.0");
+    let (err, first) = run_outputs(&scene);
+    assert_eq!(first, reference, "{err}");
+    let cache = cache_of(dir.path());
+    let saved = std::fs::read(&cache).unwrap();
+    let layout = sets(&saved);
+    // The map's two targets, then the route's one; 15 x 15 map points.
+    assert_eq!(layout.iter().map(|s| s.1).collect::<Vec<_>>()[..2], [225, 225]);
+    assert_eq!(layout.len(), 3);
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("out/run.json")).unwrap()).unwrap();
+    let entry = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["path"] == "lines_cache.bin")
+        .expect("run.json lists the lines cache");
+    assert_eq!(entry["bytes"].as_u64(), Some(saved.len() as u64));
+    assert!(entry["sha256"].is_null(), "listed by size only, like the table");
+    assert_eq!(run_warnings(dir.path()), run_warnings(off.path()));
+
+    for threads in ["1", "2"] {
+        let before = inode(&cache);
+        let (err, again) = run_outputs_with(&scene, &[("RAYON_NUM_THREADS", threads)]);
+        assert!(!err.contains("damaged"), "{err}");
+        assert_eq!(again, reference, "{threads} thread(s)");
+        assert_eq!(
+            inode(&cache),
+            before,
+            "the verified file goes on into the new run (linked)"
+        );
+        assert_eq!(std::fs::read(&cache).unwrap(), saved);
+    }
+
+    // Proof that a rerun takes its lines from the file: every point state of the map's first
+    // target forged to "blocked" (still a valid state, checksum recomputed) changes the map.
+    let mut forged = saved.clone();
+    let (_, rays, states) = layout[0];
+    forged[states..states + rays].fill(1);
+    std::fs::write(&cache, reseal(forged)).unwrap();
+    let (_, changed) = run_outputs(&scene);
+    assert_ne!(changed, reference, "the rerun read its lines from the file");
+}
+
+#[test]
+fn issue_10_a_damaged_lines_cache_is_traced_again_rewritten_and_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene(dir.path(), "", "spacing_m = 2.0");
+    let (clean_err, clean) = run_outputs(&scene);
+    let cache = cache_of(dir.path());
+    let original = std::fs::read(&cache).unwrap();
+    let clean_warnings = run_warnings(dir.path());
+
+    // Another map spacing: another key, and other point counts under this key.
+    let other_dir = tempfile::tempdir().unwrap();
+    run_outputs(&scene_in(other_dir.path()));
+    let other = std::fs::read(cache_of(other_dir.path())).unwrap();
+    assert_ne!(other[8..40], original[8..40]);
+    let grafted = reseal([&original[..40], &other[40..other.len() - 32], &[0u8; 32][..]].concat());
+
+    let o = &original;
+    let layout = sets(o);
+    let (first, rays, states) = layout[0];
+    let ids = first + 25 + 8 * (rays + 1);
+    let entries = u64::from_le_bytes(o[first + 17..first + 25].try_into().unwrap()) as usize;
+    let weights = ids + 4 * entries;
+    let with = |f: &dyn Fn(&mut Vec<u8>)| {
+        let mut b = o.to_vec();
+        f(&mut b);
+        b
+    };
+    let resealed = |f: &dyn Fn(&mut Vec<u8>)| reseal(with(f));
+    let end = o.len();
+    let stale: Vec<(&str, Vec<u8>)> = vec![("saved for another map spacing (another key)", other.clone())];
+    let damaged: Vec<(&str, Vec<u8>)> = vec![
+        ("a flipped bit", with(&|b| b[end / 2] ^= 0x10)),
+        ("a flipped bit in the checksum", with(&|b| b[end - 1] ^= 1)),
+        ("cut short", o[..end - 100].to_vec()),
+        ("cut inside the header", o[..30].to_vec()),
+        ("empty", Vec::new()),
+        ("bytes after the checksum", [o.clone(), vec![0u8; 8]].concat()),
+        ("another magic", with(&|b| b[7] = b'9')),
+        (
+            "another format's file",
+            [b"SLCACHE5".to_vec(), o[8..].to_vec()].concat(),
+        ),
+        ("one set fewer, resealed", resealed(&|b| b[40] = 2)),
+        ("one set more, resealed", resealed(&|b| b[40] = 4)),
+        ("another key's sets under this key", grafted.clone()),
+        ("a point state out of range, resealed", resealed(&|b| b[states + 3] = 7)),
+        (
+            "a weight negative, resealed",
+            resealed(&|b| b[weights..weights + 4].copy_from_slice(&(-1.0f32).to_le_bytes())),
+        ),
+        (
+            "a weight NaN, resealed",
+            resealed(&|b| b[weights + 4..weights + 8].copy_from_slice(&f32::NAN.to_le_bytes())),
+        ),
+        (
+            "a sample id out of range, resealed",
+            resealed(&|b| b[ids..ids + 4].copy_from_slice(&u32::MAX.to_le_bytes())),
+        ),
+        ("a point count changed, resealed", resealed(&|b| b[first + 9] ^= 1)),
+        ("a sample count changed, resealed", resealed(&|b| b[first + 1] ^= 1)),
+        ("node data, resealed", resealed(&|b| b[first] = 1)),
+        ("a bad location, resealed", resealed(&|b| b[first] = 9)),
+        (
+            "row offsets not monotone, resealed",
+            resealed(&|b| b[first + 25 + 8..first + 25 + 16].copy_from_slice(&u64::MAX.to_le_bytes())),
+        ),
+        (
+            "an entry count that claims 2^60, resealed",
+            resealed(&|b| b[first + 17..first + 25].copy_from_slice(&(1u64 << 60).to_le_bytes())),
+        ),
+        ("zeros", vec![0u8; end]),
+    ];
+    assert!(damaged.len() >= 15, "{} corruptions", damaged.len());
+    for (what, bytes, said) in stale
+        .into_iter()
+        .map(|(w, b)| (w, b, false))
+        .chain(damaged.into_iter().map(|(w, b)| (w, b, true)))
+    {
+        std::fs::write(&cache, &bytes).unwrap();
+        let (err, outputs) = run_outputs(&scene);
+        assert_eq!(
+            err.contains("lines of sight of the maps and routes") && err.contains("rewritten"),
+            said,
+            "{what}: {err}"
+        );
+        assert_eq!(
+            err.lines().count(),
+            clean_err.lines().count() + usize::from(said),
+            "{what}: one line more: {err}"
+        );
+        assert_eq!(outputs, clean, "{what}: results as from a clean run");
+        assert!(
+            std::fs::read(&cache).unwrap() == original,
+            "{what}: the file is rewritten"
+        );
+        let mut warnings = run_warnings(dir.path());
+        if said {
+            warnings
+                .as_array_mut()
+                .unwrap()
+                .retain(|w| !w.as_str().unwrap().contains("lines of sight"));
+        }
+        assert_eq!(warnings, clean_warnings, "{what}: the same warnings otherwise");
+    }
+}
+
+/// The scene with the map's points 2.5 m apart instead of 2 m.
+fn scene_in(dir: &Path) -> PathBuf {
+    scene(dir, "", "spacing_m = 2.5")
+}
