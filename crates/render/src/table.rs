@@ -458,22 +458,13 @@ impl RayTable {
         let rows = self.ray_count();
         let mut flat = vec![0.0f64; rows * B];
         let mut reach: Vec<Option<f64>> = vec![None; if walk.is_some() { rows * B } else { 0 }];
-        let row_sums = |r: usize, sums: &mut [f64], reached: &mut [Option<f64>]| {
-            let (ids, ws) = self.row(r);
-            let mut acc = [0.0f64; B];
-            for (&id, &w) in ids.iter().zip(ws) {
-                let w = f64::from(w);
-                let at = id as usize * B;
-                let a: &[f32; B] = inter[at..at + B].try_into().expect("a slice of B values");
-                for f in 0..B {
-                    acc[f] += w * f64::from(a[f]);
-                }
-            }
-            sums.copy_from_slice(&acc);
+        // The distances of row `r` given its sums: walked again only for the lanes that need it.
+        let walk_row = |r: usize, sums: &[f64], reached: &mut [Option<f64>]| {
             let Some((l, always)) = walk else { return };
+            let (ids, ws) = self.row(r);
             let mut open = [false; B];
             for f in 0..lanes {
-                open[f] = always[f] || acc[f] >= l;
+                open[f] = always[f] || sums[f] >= l;
             }
             let mut left = open.iter().filter(|&&o| o).count();
             let (mut tau, mut dist) = ([0.0f64; B], 0.0f64);
@@ -500,23 +491,22 @@ impl RayTable {
                 dist += w;
             }
         };
+        let chunk_rows = |c: usize, len: usize| c * RAYS_PER_CHUNK..c * RAYS_PER_CHUNK + len / B;
         if walk.is_some() {
             flat.par_chunks_mut(RAYS_PER_CHUNK * B)
                 .zip(reach.par_chunks_mut(RAYS_PER_CHUNK * B))
                 .enumerate()
                 .for_each(|(c, (chunk, reached))| {
-                    for (k, (sums, got)) in chunk.chunks_exact_mut(B).zip(reached.chunks_exact_mut(B)).enumerate() {
-                        row_sums(c * RAYS_PER_CHUNK + k, sums, got);
+                    let rows = chunk_rows(c, chunk.len());
+                    self.lane_sums::<B>(rows.clone(), &inter, chunk);
+                    for ((r, sums), got) in rows.zip(chunk.chunks_exact(B)).zip(reached.chunks_exact_mut(B)) {
+                        walk_row(r, sums, got);
                     }
                 });
         } else {
             flat.par_chunks_mut(RAYS_PER_CHUNK * B)
                 .enumerate()
-                .for_each(|(c, chunk)| {
-                    for (k, sums) in chunk.chunks_exact_mut(B).enumerate() {
-                        row_sums(c * RAYS_PER_CHUNK + k, sums, &mut []);
-                    }
-                });
+                .for_each(|(c, chunk)| self.lane_sums::<B>(chunk_rows(c, chunk.len()), &inter, chunk));
         }
         (0..lanes)
             .map(|f| {
@@ -529,6 +519,79 @@ impl RayTable {
                 (tau, got)
             })
             .collect()
+    }
+
+    /// The sums of rows `rows` for `B` interleaved frames (`inter`: α of sample i for frame f at
+    /// i·B + f) into `out`, B per row: with AVX2 where the processor has it, else the plain
+    /// build of the same code. AVX2 only widens the vectors (no fused multiply-add is enabled),
+    /// so both give the same bits.
+    fn lane_sums<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.lane_sums_avx2::<B>(rows, inter, out) };
+        }
+        self.lane_sums_plain::<B>(rows, inter, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn lane_sums_avx2<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+        self.lane_sums_plain::<B>(rows, inter, out)
+    }
+
+    /// [`RayTable::lane_sums`]: each row's additions in entry order, as
+    /// [`RayTable::optical_depth`] makes them. Rows go two at a time, both stepped together
+    /// while both have entries, so that two chains of dependent additions overlap; each row
+    /// keeps its own order, hence the same bits as one row at a time.
+    #[inline(always)]
+    fn lane_sums_plain<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+        #[inline(always)]
+        fn add<const B: usize>(acc: &mut [f64; B], inter: &[f32], id: u32, w: f32) {
+            let w = f64::from(w);
+            let at = id as usize * B;
+            // Ids were checked against `samples` when the table was built or read.
+            let a: &[f32; B] = inter[at..at + B].try_into().expect("a slice of B values");
+            for f in 0..B {
+                acc[f] += w * f64::from(a[f]);
+            }
+        }
+        let mut out = out.chunks_exact_mut(B);
+        let mut r = rows.start;
+        while r < rows.end {
+            let (ia, wa) = self.row(r);
+            let mut x = [0.0f64; B];
+            if r + 1 < rows.end {
+                let (ib, wb) = self.row(r + 1);
+                let mut y = [0.0f64; B];
+                let n = ia.len().min(ib.len());
+                for k in 0..n {
+                    add(&mut x, inter, ia[k], wa[k]);
+                    add(&mut y, inter, ib[k], wb[k]);
+                }
+                for k in n..ia.len() {
+                    add(&mut x, inter, ia[k], wa[k]);
+                }
+                for k in n..ib.len() {
+                    add(&mut y, inter, ib[k], wb[k]);
+                }
+                if let Some(o) = out.next() {
+                    o.copy_from_slice(&x);
+                }
+                if let Some(o) = out.next() {
+                    o.copy_from_slice(&y);
+                }
+                r += 2;
+            } else {
+                for (&id, &w) in ia.iter().zip(wa) {
+                    add(&mut x, inter, id, w);
+                }
+                if let Some(o) = out.next() {
+                    o.copy_from_slice(&x);
+                }
+                r += 1;
+            }
+        }
     }
 
     /// Whether each row lists segments in traversal order (cell data), so that distances along
@@ -736,4 +799,67 @@ pub fn optical_depth_direct(
             },
         )
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A cell table with these rows (through its on-disk layout).
+    fn table(samples: usize, rows: &[Vec<(u32, f32)>]) -> RayTable {
+        let entries: usize = rows.iter().map(Vec::len).sum();
+        let mut bytes = vec![0u8];
+        for n in [samples, rows.len(), entries] {
+            bytes.extend_from_slice(&(n as u64).to_le_bytes());
+        }
+        let mut offset = 0u64;
+        bytes.extend_from_slice(&offset.to_le_bytes());
+        for r in rows {
+            offset += r.len() as u64;
+            bytes.extend_from_slice(&offset.to_le_bytes());
+        }
+        rows.iter()
+            .flatten()
+            .for_each(|(id, _)| bytes.extend_from_slice(&id.to_le_bytes()));
+        rows.iter()
+            .flatten()
+            .for_each(|(_, w)| bytes.extend_from_slice(&w.to_le_bytes()));
+        RayTable::read_from(&mut bytes.as_slice(), bytes.len() as u64).expect("a valid table")
+    }
+
+    proptest! {
+        /// Both builds of the lane sums (the plain one, and the one this processor runs) give
+        /// each row's per-frame product to the bit, for any row lengths, odd row counts and
+        /// any sub-range of rows.
+        #[test]
+        fn lane_sums_both_builds_equal_the_per_frame_product(
+            (samples, rows, alphas) in (1usize..30).prop_flat_map(|samples| (
+                Just(samples),
+                prop::collection::vec(prop::collection::vec((0..samples as u32, 0.0f32..2.0), 0..30), 0..17),
+                prop::collection::vec(prop::collection::vec(-0.5f32..1.5, samples), 8),
+            )),
+            from in 0usize..4,
+        ) {
+            let t = table(samples, &rows);
+            let mut inter = vec![0.0f32; samples * 8];
+            for (i, lanes) in inter.chunks_exact_mut(8).enumerate() {
+                for (f, lane) in lanes.iter_mut().enumerate() {
+                    *lane = alphas[f][i];
+                }
+            }
+            let per_frame: Vec<Vec<f64>> = alphas.iter().map(|a| t.optical_depth(a).unwrap()).collect();
+            let range = from.min(rows.len())..rows.len();
+            let mut plain = vec![0.0f64; range.len() * 8];
+            let mut chosen = vec![0.0f64; range.len() * 8];
+            t.lane_sums_plain::<8>(range.clone(), &inter, &mut plain);
+            t.lane_sums::<8>(range.clone(), &inter, &mut chosen);
+            for (k, r) in range.enumerate() {
+                for f in 0..8 {
+                    prop_assert_eq!(plain[k * 8 + f].to_bits(), per_frame[f][r].to_bits());
+                    prop_assert_eq!(chosen[k * 8 + f].to_bits(), per_frame[f][r].to_bits());
+                }
+            }
+        }
+    }
 }
