@@ -438,10 +438,11 @@ impl RayTable {
             .par_chunks_mut(B * SAMPLES_PER_CHUNK)
             .enumerate()
             .for_each(|(c, chunk)| {
-                for (j, lanes) in chunk.chunks_exact_mut(B).enumerate() {
-                    let i = c * SAMPLES_PER_CHUNK + j;
-                    for (lane, a) in lanes.iter_mut().zip(batch) {
-                        *lane = a[i];
+                let from = c * SAMPLES_PER_CHUNK;
+                let n = chunk.len() / B;
+                for (f, a) in batch.iter().enumerate() {
+                    for (lanes, &v) in chunk.chunks_exact_mut(B).zip(&a[from..from + n]) {
+                        lanes[f] = v;
                     }
                 }
             });
@@ -508,17 +509,27 @@ impl RayTable {
                 .enumerate()
                 .for_each(|(c, chunk)| self.lane_sums::<B>(chunk_rows(c, chunk.len()), &inter, chunk));
         }
-        (0..lanes)
-            .map(|f| {
-                let tau: Vec<f64> = flat.iter().skip(f).step_by(B).copied().collect();
-                let got = match walk {
-                    Some(_) => reach.iter().skip(f).step_by(B).copied().collect(),
-                    None if limit.is_some() => vec![None; rows],
-                    None => Vec::new(),
-                };
-                (tau, got)
-            })
-            .collect()
+        // Lane-major again, in one pass over the rows.
+        let mut taus: Vec<Vec<f64>> = (0..lanes).map(|_| Vec::with_capacity(rows)).collect();
+        for sums in flat.chunks_exact(B) {
+            for (tau, &x) in taus.iter_mut().zip(sums) {
+                tau.push(x);
+            }
+        }
+        let mut gots: Vec<Vec<Option<f64>>> = match walk {
+            Some(_) => {
+                let mut gots: Vec<Vec<Option<f64>>> = (0..lanes).map(|_| Vec::with_capacity(rows)).collect();
+                for got in reach.chunks_exact(B) {
+                    for (g, &x) in gots.iter_mut().zip(got) {
+                        g.push(x);
+                    }
+                }
+                gots
+            }
+            None if limit.is_some() => vec![vec![None; rows]; lanes],
+            None => vec![Vec::new(); lanes],
+        };
+        taus.into_iter().zip(gots.drain(..)).collect()
     }
 
     /// The sums of rows `rows` for `B` interleaved frames (`inter`: α of sample i for frame f at
