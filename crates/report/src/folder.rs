@@ -629,15 +629,16 @@ impl FolderSink {
     /// Closes the stacks, writes `run.json`, syncs and swaps the staged run into the output
     /// folder, then copies the figures to the gallery.
     fn publish(&mut self, end: &RunEnd, inputs: Vec<crate::manifest::FileEntry>) -> Result<(), SinkError> {
-        for (_, stack) in std::mem::take(&mut self.stacks) {
-            stack.finish()?;
+        let mut known = crate::manifest::KnownHashes::new();
+        for (name, stack) in std::mem::take(&mut self.stacks) {
+            known.insert(name, stack.finish()?);
         }
         let staging = self
             .staging
             .take()
             .ok_or_else(|| folder_err(&self.final_dir, "the run was not begun"))?;
         let warnings = end.warnings();
-        let mut manifest = Manifest::new(&self.plan, inputs, end.reports, &warnings, staging.path())?;
+        let mut manifest = Manifest::new(&self.plan, inputs, end.reports, &warnings, staging.path(), &known)?;
         manifest.merged_from = self.merged_from.clone();
         let json = serde_json::to_value(&manifest).map_err(|e| folder_err(&staging.path().join("run.json"), e))?;
         table::write_json(staging.path().join("run.json"), &json)?;

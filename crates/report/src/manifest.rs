@@ -246,13 +246,27 @@ pub fn input_entries_cached(
     Ok((entries, cache))
 }
 
+/// Length and SHA-256 (hex) of files the writer hashed as it wrote them, by path relative to
+/// the run folder.
+pub type KnownHashes = std::collections::HashMap<String, (u64, String)>;
+
 /// Entries (size, SHA-256; ray tables and the hash cache by size only) of the
-/// files `names` under `dir`, hashed in parallel.
-pub(crate) fn file_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<FileEntry>> {
+/// files `names` under `dir`, hashed in parallel; a file in `known` whose length is still the
+/// one recorded takes the hash recorded as it was written.
+pub(crate) fn file_entries(dir: &Path, names: &[String], known: &KnownHashes) -> std::io::Result<Vec<FileEntry>> {
     names
         .par_iter()
         .map(|n| {
             let path = dir.join(n);
+            if let Some((bytes, sha)) = known.get(n) {
+                if std::fs::metadata(&path)?.len() == *bytes {
+                    return Ok(FileEntry {
+                        path: n.clone(),
+                        bytes: *bytes,
+                        sha256: Some(sha.clone()),
+                    });
+                }
+            }
             // Caches: listed by size only (the ray table, the frames and lines caches carry their own
             // checksums; the hash cache holds the inputs' modification times).
             if n == "ray_table.bin"
@@ -280,16 +294,17 @@ pub(crate) fn file_entries(dir: &Path, names: &[String]) -> std::io::Result<Vec<
 
 impl<'a> Manifest<'a> {
     /// The manifest of the run staged in `dir`, whose inputs are `inputs` (see `input_entries`) and
-    /// cameras' reports `reports` (in plan order).
+    /// cameras' reports `reports` (in plan order); `known` holds the hashes taken while writing.
     pub fn new(
         plan: &Plan,
         inputs: Vec<FileEntry>,
         reports: &'a [RunReport],
         warnings: &'a [String],
         dir: &Path,
+        known: &KnownHashes,
     ) -> std::io::Result<Manifest<'a>> {
         let scene = scene_entry(plan)?;
-        let files = file_entries(dir, &list_files(dir)?)?;
+        let files = file_entries(dir, &list_files(dir)?, known)?;
         let settings = match plan.cameras.as_slice() {
             [only] if only.name.is_none() && reports.len() == 1 => Settings::One(&reports[0]),
             cameras => Settings::ByCamera(

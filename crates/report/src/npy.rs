@@ -111,12 +111,15 @@ pub fn write_npy_f64_nd(path: impl AsRef<Path>, shape: &[usize], data: &[f64]) -
 
 /// A float32 array of shape `[frames, rows, cols]` written one frame at a time, in order (a
 /// run's `optical_depth.npy`, T×H×W). The header is written first, so memory stays one frame;
-/// [`NpyStack::finish`] checks that exactly `frames` frames came and commits the file.
+/// [`NpyStack::finish`] checks that exactly `frames` frames came and commits the file. The bytes
+/// are hashed (SHA-256) as they are written, so `run.json` need not read the file again.
 pub struct NpyStack {
     file: crate::atomic::AtomicFile,
     frame_len: usize,
     left: usize,
     buf: Vec<u8>,
+    hash: sha2::Sha256,
+    bytes: u64,
 }
 
 impl std::fmt::Debug for NpyStack {
@@ -146,11 +149,14 @@ impl NpyStack {
             what: "writing NPY",
             source,
         })?;
+        use sha2::Digest;
         Ok(NpyStack {
             file,
             frame_len,
             left: frames,
             buf: Vec::with_capacity(frame_len * 4),
+            hash: sha2::Sha256::new_with_prefix(&head),
+            bytes: head.len() as u64,
         })
     }
 
@@ -178,19 +184,23 @@ impl NpyStack {
             what: "writing NPY",
             source,
         })?;
+        sha2::Digest::update(&mut self.hash, &self.buf);
+        self.bytes += self.buf.len() as u64;
         self.left -= 1;
         Ok(())
     }
 
-    /// Commits the file once every frame has come.
-    pub fn finish(self) -> Result<()> {
+    /// Commits the file once every frame has come; returns its length and SHA-256 (hex).
+    pub fn finish(self) -> Result<(u64, String)> {
         if self.left != 0 {
             return Err(ReportError::input(
                 self.file.path(),
                 format!("NPY stack closed with {} frames missing", self.left),
             ));
         }
-        self.file.commit()
+        self.file.commit()?;
+        let digest = sha2::Digest::finalize(self.hash);
+        Ok((self.bytes, digest.iter().map(|b| format!("{b:02x}")).collect()))
     }
 }
 

@@ -251,7 +251,7 @@ impl Sink for ShardSink {
             .ok_or_else(|| sink_err(&self.final_dir, "the shard was not begun"))?;
         let (scene, inputs) = scene_and_inputs(&self.plan, &self.inputs).map_err(|e| sink_err(&self.final_dir, e))?;
         let files = list_files(staging.path())
-            .and_then(|names| file_entries(staging.path(), &names))
+            .and_then(|names| file_entries(staging.path(), &names, &Default::default()))
             .map_err(|e| sink_err(staging.path(), e))?;
         let manifest = ShardManifest {
             format: SHARD_FORMAT,
