@@ -124,7 +124,8 @@ fn node_weights(mm: &MultiMesh, ray: &Ray, seg: &Segment, out: &mut Vec<(u32, f6
     out.extend_from_slice(&w);
 }
 
-/// Reads `count` items of `size` bytes through `buf`, handing each to `take`.
+/// Reads `count` items of `size` bytes through `buf`, handing each chunk of whole items to
+/// `take`.
 fn read_chunks(
     r: &mut dyn std::io::Read,
     buf: &mut [u8],
@@ -139,9 +140,7 @@ fn read_chunks(
         let chunk = &mut buf[..n * size];
         r.read_exact(chunk)
             .map_err(|e| TableError::Corrupt(format!("cannot be read: {e}")))?;
-        for item in chunk.chunks_exact(size) {
-            take(item)?;
-        }
+        take(chunk)?;
         left -= n;
     }
     Ok(())
@@ -737,33 +736,41 @@ impl RayTable {
         }
         let mut buf = vec![0u8; 1 << 16];
         let mut offsets = Vec::with_capacity(rays as usize + 1);
+        // Each chunk is decoded whole, then checked whole (loops the compiler can vectorise).
         read_chunks(r, &mut buf, rays as usize + 1, 8, |c| {
-            let o = u64::from_le_bytes(c.try_into().unwrap_or([0; 8]));
-            if o > entries || offsets.last().is_some_and(|&p| o < p) || (offsets.is_empty() && o != 0) {
+            let from = offsets.len();
+            offsets.extend(c.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))));
+            let first_ok = from > 0 || offsets[0] == 0;
+            let prev = if from > 0 { offsets[from - 1] } else { 0 };
+            let new = &offsets[from..];
+            let ordered = new.first().is_none_or(|&o| o >= prev) && new.windows(2).all(|p| p[0] <= p[1]);
+            if !first_ok || !ordered || new.iter().any(|&o| o > entries) {
                 return Err(corrupt("row offsets are not monotone"));
             }
-            offsets.push(o);
             Ok(())
         })?;
         if offsets.last() != Some(&entries) {
             return Err(corrupt("row offsets are not monotone"));
         }
-        let mut ids = Vec::with_capacity(entries as usize);
+        let mut ids: Vec<u32> = Vec::with_capacity(entries as usize);
         read_chunks(r, &mut buf, entries as usize, 4, |c| {
-            let id = u32::from_le_bytes(c.try_into().unwrap_or([0; 4]));
-            if u64::from(id) >= samples {
+            let from = ids.len();
+            ids.extend(c.chunks_exact(4).map(|b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4]))));
+            if ids[from..].iter().fold(false, |bad, &id| bad | (u64::from(id) >= samples)) {
                 return Err(corrupt("sample id out of range"));
             }
-            ids.push(id);
             Ok(())
         })?;
-        let mut weights = Vec::with_capacity(entries as usize);
+        let mut weights: Vec<f32> = Vec::with_capacity(entries as usize);
         read_chunks(r, &mut buf, entries as usize, 4, |c| {
-            let w = f32::from_le_bytes(c.try_into().unwrap_or([0; 4]));
-            if !(w.is_finite() && w >= 0.0) {
+            let from = weights.len();
+            weights.extend(c.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap_or([0; 4]))));
+            if weights[from..]
+                .iter()
+                .fold(false, |bad, &w| bad | !(w.is_finite() && w >= 0.0))
+            {
                 return Err(corrupt("a weight that is negative or not finite"));
             }
-            weights.push(w);
             Ok(())
         })?;
         Ok(RayTable {
