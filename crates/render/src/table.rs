@@ -739,7 +739,10 @@ impl RayTable {
         // Each chunk is decoded whole, then checked whole (loops the compiler can vectorise).
         read_chunks(r, &mut buf, rays as usize + 1, 8, |c| {
             let from = offsets.len();
-            offsets.extend(c.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))));
+            offsets.extend(
+                c.chunks_exact(8)
+                    .map(|b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
+            );
             let first_ok = from > 0 || offsets[0] == 0;
             let prev = if from > 0 { offsets[from - 1] } else { 0 };
             let new = &offsets[from..];
@@ -755,8 +758,14 @@ impl RayTable {
         let mut ids: Vec<u32> = Vec::with_capacity(entries as usize);
         read_chunks(r, &mut buf, entries as usize, 4, |c| {
             let from = ids.len();
-            ids.extend(c.chunks_exact(4).map(|b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4]))));
-            if ids[from..].iter().fold(false, |bad, &id| bad | (u64::from(id) >= samples)) {
+            ids.extend(
+                c.chunks_exact(4)
+                    .map(|b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4]))),
+            );
+            if ids[from..]
+                .iter()
+                .fold(false, |bad, &id| bad | (u64::from(id) >= samples))
+            {
                 return Err(corrupt("sample id out of range"));
             }
             Ok(())
@@ -764,7 +773,10 @@ impl RayTable {
         let mut weights: Vec<f32> = Vec::with_capacity(entries as usize);
         read_chunks(r, &mut buf, entries as usize, 4, |c| {
             let from = weights.len();
-            weights.extend(c.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap_or([0; 4]))));
+            weights.extend(
+                c.chunks_exact(4)
+                    .map(|b| f32::from_le_bytes(b.try_into().unwrap_or([0; 4]))),
+            );
             if weights[from..]
                 .iter()
                 .fold(false, |bad, &w| bad | !(w.is_finite() && w >= 0.0))
