@@ -551,11 +551,33 @@ impl RayTable {
     }
 
     /// [`RayTable::lane_sums`]: each row's additions in entry order, as
-    /// [`RayTable::optical_depth`] makes them. Rows go two at a time, both stepped together
-    /// while both have entries, so that two chains of dependent additions overlap; each row
-    /// keeps its own order, hence the same bits as one row at a time.
+    /// [`RayTable::optical_depth`] makes them. Rows go four (then two, then one) at a time,
+    /// stepped together while all have entries, so that several chains of dependent additions
+    /// overlap; each row keeps its own order, hence the same bits as one row at a time.
     #[inline(always)]
     fn lane_sums_plain<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+        let mut r = rows.start;
+        let mut out = out;
+        while r < rows.end {
+            let take = match rows.end - r {
+                1 => 1,
+                2 | 3 => 2,
+                _ => 4,
+            };
+            let (here, rest) = out.split_at_mut(take * B);
+            match take {
+                1 => self.row_group::<B, 1>(r, inter, here),
+                2 => self.row_group::<B, 2>(r, inter, here),
+                _ => self.row_group::<B, 4>(r, inter, here),
+            }
+            out = rest;
+            r += take;
+        }
+    }
+
+    /// The sums of the `G` rows from `first` into `out` (B per row), stepped together.
+    #[inline(always)]
+    fn row_group<const B: usize, const G: usize>(&self, first: usize, inter: &[f32], out: &mut [f64]) {
         #[inline(always)]
         fn add<const B: usize>(acc: &mut [f64; B], inter: &[f32], id: u32, w: f32) {
             let w = f64::from(w);
@@ -566,41 +588,23 @@ impl RayTable {
                 acc[f] += w * f64::from(a[f]);
             }
         }
-        let mut out = out.chunks_exact_mut(B);
-        let mut r = rows.start;
-        while r < rows.end {
-            let (ia, wa) = self.row(r);
-            let mut x = [0.0f64; B];
-            if r + 1 < rows.end {
-                let (ib, wb) = self.row(r + 1);
-                let mut y = [0.0f64; B];
-                let n = ia.len().min(ib.len());
-                for k in 0..n {
-                    add(&mut x, inter, ia[k], wa[k]);
-                    add(&mut y, inter, ib[k], wb[k]);
-                }
-                for k in n..ia.len() {
-                    add(&mut x, inter, ia[k], wa[k]);
-                }
-                for k in n..ib.len() {
-                    add(&mut y, inter, ib[k], wb[k]);
-                }
-                if let Some(o) = out.next() {
-                    o.copy_from_slice(&x);
-                }
-                if let Some(o) = out.next() {
-                    o.copy_from_slice(&y);
-                }
-                r += 2;
-            } else {
-                for (&id, &w) in ia.iter().zip(wa) {
-                    add(&mut x, inter, id, w);
-                }
-                if let Some(o) = out.next() {
-                    o.copy_from_slice(&x);
-                }
-                r += 1;
+        let rows: [(&[u32], &[f32]); G] = std::array::from_fn(|g| self.row(first + g));
+        let n = rows.iter().map(|(ids, _)| ids.len()).min().unwrap_or(0);
+        let ids: [&[u32]; G] = std::array::from_fn(|g| &rows[g].0[..n]);
+        let ws: [&[f32]; G] = std::array::from_fn(|g| &rows[g].1[..n]);
+        let mut acc = [[0.0f64; B]; G];
+        for k in 0..n {
+            for g in 0..G {
+                add(&mut acc[g], inter, ids[g][k], ws[g][k]);
             }
+        }
+        for (g, (ids, ws)) in rows.iter().enumerate() {
+            for (&id, &w) in ids[n..].iter().zip(&ws[n..]) {
+                add(&mut acc[g], inter, id, w);
+            }
+        }
+        for (o, a) in out.chunks_exact_mut(B).zip(&acc) {
+            o.copy_from_slice(a);
         }
     }
 
