@@ -110,12 +110,15 @@ fn main() {
     // computes them.
     let t = Instant::now();
     let alphas: Vec<Vec<f32>> = fields.iter().map(|f| lean.optics.alpha(f).unwrap()).collect();
+    let alpha_s = t.elapsed().as_secs_f64();
     let views: Vec<&[f32]> = alphas.iter().map(Vec::as_slice).collect();
     std::hint::black_box(table.optical_depth_frames(&views).unwrap());
     println!(
-        "compute only, {} frames a pass over the table: {:.4} s for {} frames",
+        "compute only, {} frames a pass over the table: {:.4} s for {} frames (alpha {:.4} s, products {:.4} s)",
         sightline_render::table::FRAME_BATCH,
         t.elapsed().as_secs_f64(),
-        fields.len()
+        fields.len(),
+        alpha_s,
+        t.elapsed().as_secs_f64() - alpha_s
     );
 }

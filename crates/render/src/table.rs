@@ -458,39 +458,6 @@ impl RayTable {
         let rows = self.ray_count();
         let mut flat = vec![0.0f64; rows * B];
         let mut reach: Vec<Option<f64>> = vec![None; if walk.is_some() { rows * B } else { 0 }];
-        // The distances of row `r` given its sums: walked again only for the lanes that need it.
-        let walk_row = |r: usize, sums: &[f64], reached: &mut [Option<f64>]| {
-            let Some((l, always)) = walk else { return };
-            let (ids, ws) = self.row(r);
-            let mut open = [false; B];
-            for f in 0..lanes {
-                open[f] = always[f] || sums[f] >= l;
-            }
-            let mut left = open.iter().filter(|&&o| o).count();
-            let (mut tau, mut dist) = ([0.0f64; B], 0.0f64);
-            for (&id, &w) in ids.iter().zip(ws) {
-                if left == 0 {
-                    break;
-                }
-                let w = f64::from(w);
-                let at = id as usize * B;
-                for f in 0..lanes {
-                    if !open[f] {
-                        continue;
-                    }
-                    let a = f64::from(inter[at + f]);
-                    let next = tau[f] + w * a;
-                    if next >= l && a > 0.0 {
-                        reached[f] = Some(dist + (l - tau[f]) / a);
-                        open[f] = false;
-                        left -= 1;
-                    } else {
-                        tau[f] = next;
-                    }
-                }
-                dist += w;
-            }
-        };
         let chunk_rows = |c: usize, len: usize| c * RAYS_PER_CHUNK..c * RAYS_PER_CHUNK + len / B;
         if walk.is_some() {
             flat.par_chunks_mut(RAYS_PER_CHUNK * B)
@@ -499,8 +466,8 @@ impl RayTable {
                 .for_each(|(c, (chunk, reached))| {
                     let rows = chunk_rows(c, chunk.len());
                     self.lane_sums::<B>(rows.clone(), &inter, chunk);
-                    for ((r, sums), got) in rows.zip(chunk.chunks_exact(B)).zip(reached.chunks_exact_mut(B)) {
-                        walk_row(r, sums, got);
+                    if let Some((l, always)) = walk {
+                        self.lane_walks::<B>(rows, &inter, lanes, (l, &always), chunk, reached);
                     }
                 });
         } else {
@@ -548,6 +515,96 @@ impl RayTable {
     #[target_feature(enable = "avx2")]
     unsafe fn lane_sums_avx2<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
         self.lane_sums_plain::<B>(rows, inter, out)
+    }
+
+    /// The distances of rows `rows` at which each lane's τ reaches `l` (into `reached`, B per
+    /// row), walked again only for the lanes whose sum (`sums`) reaches it or that are walked
+    /// `always`: as [`RayTable::lane_sums`], with AVX2 where the processor has it (the same
+    /// bits).
+    fn lane_walks<const B: usize>(
+        &self,
+        rows: std::ops::Range<usize>,
+        inter: &[f32],
+        lanes: usize,
+        limit: (f64, &[bool; B]),
+        sums: &[f64],
+        reached: &mut [Option<f64>],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.lane_walks_avx2::<B>(rows, inter, lanes, limit, sums, reached) };
+        }
+        self.lane_walks_plain::<B>(rows, inter, lanes, limit, sums, reached)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn lane_walks_avx2<const B: usize>(
+        &self,
+        rows: std::ops::Range<usize>,
+        inter: &[f32],
+        lanes: usize,
+        limit: (f64, &[bool; B]),
+        sums: &[f64],
+        reached: &mut [Option<f64>],
+    ) {
+        self.lane_walks_plain::<B>(rows, inter, lanes, limit, sums, reached)
+    }
+
+    /// [`RayTable::lane_walks`]: per row, every lane's τ is stepped entry by entry together
+    /// (the additions of [`RayTable::reach`]); only an entry at which an open lane reaches `l`
+    /// is looked at lane by lane. A lane's τ before its crossing, and so its distance, is the
+    /// one-lane walk's.
+    #[inline(always)]
+    fn lane_walks_plain<const B: usize>(
+        &self,
+        rows: std::ops::Range<usize>,
+        inter: &[f32],
+        lanes: usize,
+        (l, always): (f64, &[bool; B]),
+        sums: &[f64],
+        reached: &mut [Option<f64>],
+    ) {
+        for ((r, sums), reached) in rows.zip(sums.chunks_exact(B)).zip(reached.chunks_exact_mut(B)) {
+            let mut open = [false; B];
+            for f in 0..lanes {
+                open[f] = always[f] || sums[f] >= l;
+            }
+            let mut left = open.iter().filter(|&&o| o).count();
+            if left == 0 {
+                continue;
+            }
+            let (ids, ws) = self.row(r);
+            let (mut tau, mut dist) = ([0.0f64; B], 0.0f64);
+            for (&id, &w) in ids.iter().zip(ws) {
+                let w = f64::from(w);
+                let at = id as usize * B;
+                // Ids were checked against `samples` when the table was built or read.
+                let a: &[f32; B] = inter[at..at + B].try_into().expect("a slice of B values");
+                let mut next = [0.0f64; B];
+                let mut crossed = false;
+                for f in 0..B {
+                    next[f] = tau[f] + w * f64::from(a[f]);
+                    crossed |= open[f] & (next[f] >= l);
+                }
+                if crossed {
+                    for f in 0..lanes {
+                        let af = f64::from(a[f]);
+                        if open[f] && next[f] >= l && af > 0.0 {
+                            reached[f] = Some(dist + (l - tau[f]) / af);
+                            open[f] = false;
+                            left -= 1;
+                        }
+                    }
+                    if left == 0 {
+                        break;
+                    }
+                }
+                tau = next;
+                dist += w;
+            }
+        }
     }
 
     /// [`RayTable::lane_sums`]: each row's additions in entry order, as
