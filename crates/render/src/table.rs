@@ -432,15 +432,14 @@ impl RayTable {
     fn interleaved<const B: usize>(&self, batch: &[&[f32]], limit: Option<f64>) -> Vec<TauAndReach> {
         const SAMPLES_PER_CHUNK: usize = 4096;
         // Sample-major: α of sample i for frame f at i·B + f (missing frames 0).
-        let mut inter = vec![0.0f32; self.samples * B];
+        let mut inter = vec![[0.0f32; B]; self.samples];
         inter
-            .par_chunks_mut(B * SAMPLES_PER_CHUNK)
+            .par_chunks_mut(SAMPLES_PER_CHUNK)
             .enumerate()
             .for_each(|(c, chunk)| {
-                let from = c * SAMPLES_PER_CHUNK;
-                let n = chunk.len() / B;
+                let (from, n) = (c * SAMPLES_PER_CHUNK, chunk.len());
                 for (f, a) in batch.iter().enumerate() {
-                    for (lanes, &v) in chunk.chunks_exact_mut(B).zip(&a[from..from + n]) {
+                    for (lanes, &v) in chunk.iter_mut().zip(&a[from..from + n]) {
                         lanes[f] = v;
                     }
                 }
@@ -502,7 +501,7 @@ impl RayTable {
     /// i·B + f) into `out`, B per row: with AVX2 where the processor has it, else the plain
     /// build of the same code. AVX2 only widens the vectors (no fused multiply-add is enabled),
     /// so both give the same bits.
-    fn lane_sums<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+    fn lane_sums<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[[f32; B]], out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, checked just above.
@@ -513,7 +512,7 @@ impl RayTable {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn lane_sums_avx2<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+    unsafe fn lane_sums_avx2<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[[f32; B]], out: &mut [f64]) {
         self.lane_sums_plain::<B>(rows, inter, out)
     }
 
@@ -524,7 +523,7 @@ impl RayTable {
     fn lane_walks<const B: usize>(
         &self,
         rows: std::ops::Range<usize>,
-        inter: &[f32],
+        inter: &[[f32; B]],
         lanes: usize,
         limit: (f64, &[bool; B]),
         sums: &[f64],
@@ -543,7 +542,7 @@ impl RayTable {
     unsafe fn lane_walks_avx2<const B: usize>(
         &self,
         rows: std::ops::Range<usize>,
-        inter: &[f32],
+        inter: &[[f32; B]],
         lanes: usize,
         limit: (f64, &[bool; B]),
         sums: &[f64],
@@ -560,7 +559,7 @@ impl RayTable {
     fn lane_walks_plain<const B: usize>(
         &self,
         rows: std::ops::Range<usize>,
-        inter: &[f32],
+        inter: &[[f32; B]],
         lanes: usize,
         (l, always): (f64, &[bool; B]),
         sums: &[f64],
@@ -579,9 +578,8 @@ impl RayTable {
             let (mut tau, mut dist) = ([0.0f64; B], 0.0f64);
             for (&id, &w) in ids.iter().zip(ws) {
                 let w = f64::from(w);
-                let at = id as usize * B;
                 // Ids were checked against `samples` when the table was built or read.
-                let a: &[f32; B] = inter[at..at + B].try_into().expect("a slice of B values");
+                let a = &inter[id as usize];
                 let mut next = [0.0f64; B];
                 let mut crossed = false;
                 for f in 0..B {
@@ -612,7 +610,7 @@ impl RayTable {
     /// stepped together while all have entries, so that several chains of dependent additions
     /// overlap; each row keeps its own order, hence the same bits as one row at a time.
     #[inline(always)]
-    fn lane_sums_plain<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[f32], out: &mut [f64]) {
+    fn lane_sums_plain<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[[f32; B]], out: &mut [f64]) {
         let mut r = rows.start;
         let mut out = out;
         while r < rows.end {
@@ -634,13 +632,12 @@ impl RayTable {
 
     /// The sums of the `G` rows from `first` into `out` (B per row), stepped together.
     #[inline(always)]
-    fn row_group<const B: usize, const G: usize>(&self, first: usize, inter: &[f32], out: &mut [f64]) {
+    fn row_group<const B: usize, const G: usize>(&self, first: usize, inter: &[[f32; B]], out: &mut [f64]) {
         #[inline(always)]
-        fn add<const B: usize>(acc: &mut [f64; B], inter: &[f32], id: u32, w: f32) {
+        fn add<const B: usize>(acc: &mut [f64; B], inter: &[[f32; B]], id: u32, w: f32) {
             let w = f64::from(w);
-            let at = id as usize * B;
             // Ids were checked against `samples` when the table was built or read.
-            let a: &[f32; B] = inter[at..at + B].try_into().expect("a slice of B values");
+            let a = &inter[id as usize];
             for f in 0..B {
                 acc[f] += w * f64::from(a[f]);
             }
@@ -933,8 +930,8 @@ mod tests {
             from in 0usize..4,
         ) {
             let t = table(samples, &rows);
-            let mut inter = vec![0.0f32; samples * 8];
-            for (i, lanes) in inter.chunks_exact_mut(8).enumerate() {
+            let mut inter = vec![[0.0f32; 8]; samples];
+            for (i, lanes) in inter.iter_mut().enumerate() {
                 for (f, lane) in lanes.iter_mut().enumerate() {
                     *lane = alphas[f][i];
                 }
