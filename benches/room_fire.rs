@@ -106,10 +106,14 @@ fn main() {
         t.elapsed().as_secs_f64(),
         fields.len()
     );
-    // The same with the products of FRAME_BATCH frames in each pass over the table, as a run
-    // computes them.
+    // The same as a run computes them: α of the frames in parallel, then the products of
+    // FRAME_BATCH frames in each pass over the table.
     let t = Instant::now();
-    let alphas: Vec<Vec<f32>> = fields.iter().map(|f| lean.optics.alpha(f).unwrap()).collect();
+    // α of the frames in parallel, as a run makes them (`Job::compute_batch`).
+    let alphas: Vec<Vec<f32>> = {
+        use rayon::prelude::*;
+        fields.par_iter().map(|f| lean.optics.alpha(f).unwrap()).collect()
+    };
     let alpha_s = t.elapsed().as_secs_f64();
     let views: Vec<&[f32]> = alphas.iter().map(Vec::as_slice).collect();
     std::hint::black_box(table.optical_depth_frames(&views).unwrap());

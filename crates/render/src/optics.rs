@@ -170,13 +170,21 @@ impl Optics {
                 scaled(v, am)
             }
             SmokeFrame::DensityAndMassFraction { density, mass_fraction } => {
-                finite(density)?;
-                finite(mass_fraction)?;
-                density
+                // One pass that also notes any value not finite (then the first one is named).
+                let mut bad = false;
+                let alpha: Vec<f32> = density
                     .iter()
                     .zip(mass_fraction)
-                    .map(|(&rho, &w)| (am * f64::from(rho.max(0.0)) * f64::from(w.max(0.0))) as f32)
-                    .collect()
+                    .map(|(&rho, &w)| {
+                        bad |= !(rho.is_finite() & w.is_finite());
+                        (am * f64::from(rho.max(0.0)) * f64::from(w.max(0.0))) as f32
+                    })
+                    .collect();
+                if bad || density.len() != mass_fraction.len() {
+                    finite(density)?;
+                    finite(mass_fraction)?;
+                }
+                alpha
             }
             SmokeFrame::FuelConcentration(v) => {
                 finite(v)?;
