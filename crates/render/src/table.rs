@@ -474,6 +474,9 @@ impl RayTable {
                 .enumerate()
                 .for_each(|(c, chunk)| self.lane_sums::<B>(chunk_rows(c, chunk.len()), &inter, chunk));
         }
+        // The frames' interleaved copy is not needed any more: freed before the results are
+        // made, which lowers the run's peak.
+        drop(inter);
         // Lane-major again, in one pass over the rows.
         let mut taus: Vec<Vec<f64>> = (0..lanes).map(|_| Vec::with_capacity(rows)).collect();
         for sums in flat.chunks_exact(B) {
