@@ -5,7 +5,7 @@
 //! inputs modified too recently to trust their stamps, raw binary sources and
 //! `cache_frames = false` write none.
 mod common;
-use common::cache::{reseal_at, run_outputs, run_outputs_with};
+use common::cache::{check_catalogue, inode, reseal_at, run_outputs, run_outputs_with, run_warnings, CleanRun};
 use common::*;
 use std::path::{Path, PathBuf};
 
@@ -14,16 +14,6 @@ const FRAMES: &str = "times_s = [60.0, 120.0, 150.0, 240.0]";
 /// The frames cache of the run in `dir/out`.
 fn cache_of(dir: &Path) -> PathBuf {
     dir.join("out/frames_cache.bin")
-}
-
-/// `run.json`'s warnings.
-fn run_warnings(dir: &Path) -> serde_json::Value {
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("out/run.json")).unwrap()).unwrap();
-    v["warnings"].clone()
-}
-
-fn inode(p: &Path) -> u64 {
-    std::os::unix::fs::MetadataExt::ino(&std::fs::metadata(p).unwrap())
 }
 
 /// Header 8 + 32 + 8 + 8 + 32 bytes, then per frame: negatives u64, α f32 × samples, BLAKE3.
@@ -144,37 +134,22 @@ fn issue_10_a_damaged_frames_cache_is_rebuilt_rewritten_and_said() {
 
     let (stale, damaged) = catalogue(&original, &other_times, &grafted);
     assert!(damaged.len() >= 15, "{} corruptions", damaged.len());
-    for (what, bytes, said) in stale
-        .into_iter()
-        .map(|(w, b)| (w, b, false))
-        .chain(damaged.into_iter().map(|(w, b)| (w, b, true)))
-    {
-        std::fs::write(&cache, &bytes).unwrap();
-        let (err, outputs) = run_outputs(&scene);
-        assert_eq!(
-            err.contains("saved frames cache is damaged") && err.contains("rewritten"),
-            said,
-            "{what}: {err}"
-        );
-        assert_eq!(
-            err.lines().count(),
-            clean_err.lines().count() + usize::from(said),
-            "{what}: one line more: {err}"
-        );
-        assert_eq!(outputs, clean, "{what}: results as from a clean run");
-        assert!(
-            std::fs::read(&cache).unwrap() == original,
-            "{what}: the cache is rewritten"
-        );
-        let mut warnings = run_warnings(dir.path());
-        if said {
-            warnings
-                .as_array_mut()
-                .unwrap()
-                .retain(|w| !w.as_str().unwrap().contains("frames cache"));
-        }
-        assert_eq!(warnings, clean_warnings, "{what}: the same warnings otherwise");
-    }
+    let clean_run = CleanRun {
+        dir: dir.path(),
+        scene: &scene,
+        cache: &cache,
+        original: &original,
+        err: &clean_err,
+        outputs: &clean,
+        warnings: &clean_warnings,
+    };
+    check_catalogue(
+        &clean_run,
+        stale,
+        damaged,
+        "saved frames cache is damaged",
+        "frames cache",
+    );
 }
 
 /// Caches saved for other inputs (not used, silently) and damaged ones (not used, said).

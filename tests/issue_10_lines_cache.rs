@@ -4,7 +4,7 @@
 //! damaged files is reported, traced again and rewritten with outputs equal to a clean run; a
 //! file saved for other maps is not used; `reuse_table = false` writes none.
 mod common;
-use common::cache::{reseal_at, run_outputs, run_outputs_with};
+use common::cache::{check_catalogue, inode, reseal_at, run_outputs, run_outputs_with, run_warnings, CleanRun};
 use common::*;
 use std::path::{Path, PathBuf};
 
@@ -49,15 +49,6 @@ fn scene(dir: &Path, output: &str, spacing: &str) -> PathBuf {
 
 fn cache_of(dir: &Path) -> PathBuf {
     dir.join("out/lines_cache.bin")
-}
-
-fn run_warnings(dir: &Path) -> serde_json::Value {
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("out/run.json")).unwrap()).unwrap();
-    v["warnings"].clone()
-}
-
-fn inode(p: &Path) -> u64 {
-    std::os::unix::fs::MetadataExt::ino(&std::fs::metadata(p).unwrap())
 }
 
 /// Magic 8, key 32, set count 8.
@@ -213,37 +204,22 @@ fn issue_10_a_damaged_lines_cache_is_traced_again_rewritten_and_said() {
         ("zeros", vec![0u8; end]),
     ];
     assert!(damaged.len() >= 15, "{} corruptions", damaged.len());
-    for (what, bytes, said) in stale
-        .into_iter()
-        .map(|(w, b)| (w, b, false))
-        .chain(damaged.into_iter().map(|(w, b)| (w, b, true)))
-    {
-        std::fs::write(&cache, &bytes).unwrap();
-        let (err, outputs) = run_outputs(&scene);
-        assert_eq!(
-            err.contains("lines of sight of the maps and routes") && err.contains("rewritten"),
-            said,
-            "{what}: {err}"
-        );
-        assert_eq!(
-            err.lines().count(),
-            clean_err.lines().count() + usize::from(said),
-            "{what}: one line more: {err}"
-        );
-        assert_eq!(outputs, clean, "{what}: results as from a clean run");
-        assert!(
-            std::fs::read(&cache).unwrap() == original,
-            "{what}: the file is rewritten"
-        );
-        let mut warnings = run_warnings(dir.path());
-        if said {
-            warnings
-                .as_array_mut()
-                .unwrap()
-                .retain(|w| !w.as_str().unwrap().contains("lines of sight"));
-        }
-        assert_eq!(warnings, clean_warnings, "{what}: the same warnings otherwise");
-    }
+    let clean_run = CleanRun {
+        dir: dir.path(),
+        scene: &scene,
+        cache: &cache,
+        original: &original,
+        err: &clean_err,
+        outputs: &clean,
+        warnings: &clean_warnings,
+    };
+    check_catalogue(
+        &clean_run,
+        stale,
+        damaged,
+        "lines of sight of the maps and routes",
+        "lines of sight",
+    );
 }
 
 /// The scene with the map's points 2.5 m apart instead of 2 m.

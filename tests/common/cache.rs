@@ -58,3 +58,73 @@ pub fn reseal_at(mut b: Vec<u8>, from: usize, at: usize) -> Vec<u8> {
     b[at..at + 32].copy_from_slice(sum.as_bytes());
     b
 }
+
+/// `run.json`'s warnings of the run in `dir/out`.
+pub fn run_warnings(dir: &Path) -> serde_json::Value {
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("out/run.json")).unwrap()).unwrap();
+    v["warnings"].clone()
+}
+
+/// The inode of `p` (a cache taken over by the next run is hard-linked, not copied).
+pub fn inode(p: &Path) -> u64 {
+    std::os::unix::fs::MetadataExt::ino(&std::fs::metadata(p).unwrap())
+}
+
+/// A clean run of `scene` (in `dir`) whose cache file `cache` holds `original`: what each run
+/// on a corrupted cache is held to.
+pub struct CleanRun<'a> {
+    pub dir: &'a Path,
+    pub scene: &'a Path,
+    pub cache: &'a Path,
+    pub original: &'a [u8],
+    /// The clean run's stderr and outputs ([`run_outputs`]).
+    pub err: &'a str,
+    pub outputs: &'a [(String, usize, u64)],
+    /// The clean run's `run.json` warnings.
+    pub warnings: &'a serde_json::Value,
+}
+
+/// Writes each cache of `stale` (saved for other inputs: not used, silently) and of `damaged`
+/// (not used, said) over the clean one and reruns: a damaged one gives exactly one line more
+/// on stderr, holding `said` and "rewritten", and one warning more in `run.json` holding
+/// `warned`; a stale one gives none; the outputs equal the clean run's and the cache is
+/// rewritten to the clean bytes every time.
+pub fn check_catalogue(
+    clean: &CleanRun,
+    stale: Vec<(&str, Vec<u8>)>,
+    damaged: Vec<(&str, Vec<u8>)>,
+    said: &str,
+    warned: &str,
+) {
+    for (what, bytes, is_damaged) in stale
+        .into_iter()
+        .map(|(w, b)| (w, b, false))
+        .chain(damaged.into_iter().map(|(w, b)| (w, b, true)))
+    {
+        std::fs::write(clean.cache, &bytes).unwrap();
+        let (err, outputs) = run_outputs(clean.scene);
+        assert_eq!(
+            err.contains(said) && err.contains("rewritten"),
+            is_damaged,
+            "{what}: {err}"
+        );
+        assert_eq!(
+            err.lines().count(),
+            clean.err.lines().count() + usize::from(is_damaged),
+            "{what}: one line more: {err}"
+        );
+        assert_eq!(outputs, clean.outputs, "{what}: results as from a clean run");
+        assert!(
+            std::fs::read(clean.cache).unwrap() == clean.original,
+            "{what}: the cache is rewritten"
+        );
+        let mut warnings = run_warnings(clean.dir);
+        if is_damaged {
+            warnings
+                .as_array_mut()
+                .unwrap()
+                .retain(|w| !w.as_str().unwrap().contains(warned));
+        }
+        assert_eq!(&warnings, clean.warnings, "{what}: the same warnings otherwise");
+    }
+}

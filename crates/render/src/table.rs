@@ -770,6 +770,37 @@ impl RayTable {
         Ok(())
     }
 
+    /// A table of cell data over `samples` samples from its rows of (sample id, weight m), in
+    /// order, checked as a saved table is (ids below `samples`, weights finite and
+    /// non-negative).
+    pub fn from_rows(samples: usize, rows: &[Vec<(u32, f32)>]) -> Result<RayTable, TableError> {
+        let corrupt = |m: &str| TableError::Corrupt(m.to_string());
+        let entries: usize = rows.iter().map(Vec::len).sum();
+        let mut offsets = Vec::with_capacity(rows.len() + 1);
+        let (mut ids, mut weights) = (Vec::with_capacity(entries), Vec::with_capacity(entries));
+        offsets.push(0u64);
+        for row in rows {
+            for &(id, w) in row {
+                if id as usize >= samples {
+                    return Err(corrupt("sample id out of range"));
+                }
+                if !(w.is_finite() && w >= 0.0) {
+                    return Err(corrupt("a weight that is negative or not finite"));
+                }
+                ids.push(id);
+                weights.push(w);
+            }
+            offsets.push(ids.len() as u64);
+        }
+        Ok(RayTable {
+            offsets,
+            ids,
+            weights,
+            location: Location::Cell,
+            samples,
+        })
+    }
+
     /// Reads what [`RayTable::write_to`] wrote, which may be at most `max_bytes` long: the sizes
     /// are checked against that before anything is allocated, and the contents are validated
     /// while they are read (row offsets from 0, increasing, ending at the entry count; ids below
@@ -897,26 +928,19 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// A cell table with these rows (through its on-disk layout).
-    fn table(samples: usize, rows: &[Vec<(u32, f32)>]) -> RayTable {
-        let entries: usize = rows.iter().map(Vec::len).sum();
-        let mut bytes = vec![0u8];
-        for n in [samples, rows.len(), entries] {
-            bytes.extend_from_slice(&(n as u64).to_le_bytes());
-        }
-        let mut offset = 0u64;
-        bytes.extend_from_slice(&offset.to_le_bytes());
-        for r in rows {
-            offset += r.len() as u64;
-            bytes.extend_from_slice(&offset.to_le_bytes());
-        }
-        rows.iter()
-            .flatten()
-            .for_each(|(id, _)| bytes.extend_from_slice(&id.to_le_bytes()));
-        rows.iter()
-            .flatten()
-            .for_each(|(_, w)| bytes.extend_from_slice(&w.to_le_bytes()));
-        RayTable::read_from(&mut bytes.as_slice(), bytes.len() as u64).expect("a valid table")
+    #[test]
+    fn from_rows_checks_as_a_saved_table_and_round_trips() {
+        assert!(RayTable::from_rows(2, &[vec![(2, 1.0)]]).is_err(), "id out of range");
+        assert!(RayTable::from_rows(2, &[vec![(0, -1.0)]]).is_err(), "negative weight");
+        assert!(RayTable::from_rows(2, &[vec![(0, f32::NAN)]]).is_err(), "NaN weight");
+        let t = RayTable::from_rows(3, &[vec![(0, 1.0), (2, 0.5)], vec![], vec![(1, 2.0)]]).unwrap();
+        assert_eq!((t.ray_count(), t.entry_count(), t.sample_count()), (3, 3, 3));
+        assert_eq!(t.row(0), (&[0u32, 2][..], &[1.0f32, 0.5][..]));
+        let mut bytes = Vec::new();
+        t.write_to(&mut bytes).unwrap();
+        let back = RayTable::read_from(&mut bytes.as_slice(), bytes.len() as u64).unwrap();
+        assert_eq!(back.offsets, t.offsets);
+        assert_eq!((back.ids, back.weights), (t.ids.clone(), t.weights.clone()));
     }
 
     proptest! {
@@ -932,7 +956,7 @@ mod tests {
             )),
             from in 0usize..4,
         ) {
-            let t = table(samples, &rows);
+            let t = RayTable::from_rows(samples, &rows).unwrap();
             let mut inter = vec![[0.0f32; 8]; samples];
             for (i, lanes) in inter.iter_mut().enumerate() {
                 for (f, lane) in lanes.iter_mut().enumerate() {

@@ -5,27 +5,9 @@
 use proptest::prelude::*;
 use sightline_render::table::RayTable;
 
-/// A cell table with these rows, through its on-disk layout (the only public way to make one
-/// from raw rows).
+/// A cell table with these rows.
 fn table(samples: usize, rows: &[Vec<(u32, f32)>]) -> RayTable {
-    let entries: usize = rows.iter().map(Vec::len).sum();
-    let mut bytes = vec![0u8];
-    for n in [samples, rows.len(), entries] {
-        bytes.extend_from_slice(&(n as u64).to_le_bytes());
-    }
-    let mut offset = 0u64;
-    bytes.extend_from_slice(&offset.to_le_bytes());
-    for r in rows {
-        offset += r.len() as u64;
-        bytes.extend_from_slice(&offset.to_le_bytes());
-    }
-    rows.iter()
-        .flatten()
-        .for_each(|(id, _)| bytes.extend_from_slice(&id.to_le_bytes()));
-    rows.iter()
-        .flatten()
-        .for_each(|(_, w)| bytes.extend_from_slice(&w.to_le_bytes()));
-    RayTable::read_from(&mut bytes.as_slice(), bytes.len() as u64).expect("a valid table")
+    RayTable::from_rows(samples, rows).expect("a valid table")
 }
 
 /// Rows of (sample id, weight m).
