@@ -5,7 +5,9 @@
 //! inputs modified too recently to trust their stamps, raw binary sources and
 //! `cache_frames = false` write none.
 mod common;
-use common::cache::{check_catalogue, inode, reseal_at, run_outputs, run_outputs_with, run_warnings, CleanRun};
+use common::cache::{
+    assert_listed_by_size, assert_reruns_reuse, check_catalogue, reseal_at, run_outputs, run_warnings, CleanRun,
+};
 use common::*;
 use std::path::{Path, PathBuf};
 
@@ -59,31 +61,16 @@ fn issue_10_frames_cache_rerun_is_byte_identical_at_any_thread_count() {
     let saved = std::fs::read(&cache).unwrap();
     let (frames, _, _) = layout(&saved);
     assert_eq!(frames, 4);
-    let listed = std::fs::read_to_string(dir.path().join("out/run.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&listed).unwrap();
-    let entry = v["files"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|f| f["path"] == "frames_cache.bin")
-        .expect("run.json lists the frames cache");
-    assert_eq!(entry["bytes"].as_u64(), Some(saved.len() as u64));
-    assert!(entry["sha256"].is_null(), "listed by size only, like the table");
+    assert_listed_by_size(dir.path(), "frames_cache.bin", saved.len());
     assert_eq!(run_warnings(dir.path()), run_warnings(off.path()));
-
-    for threads in ["1", "2"] {
-        let before = inode(&cache);
-        let (err, again) = run_outputs_with(&scene, &[("RAYON_NUM_THREADS", threads)]);
-        assert!(!err.contains("damaged"), "{err}");
-        assert_eq!(again, reference, "{threads} thread(s)");
-        assert_eq!(
-            inode(&cache),
-            before,
-            "the verified cache goes on into the new run (linked)"
-        );
-        assert_eq!(std::fs::read(&cache).unwrap(), saved);
-        assert_eq!(run_warnings(dir.path()), run_warnings(off.path()));
-    }
+    assert_reruns_reuse(
+        dir.path(),
+        &scene,
+        &cache,
+        &saved,
+        &reference,
+        &run_warnings(off.path()),
+    );
 
     // Proof that a rerun takes α from the cache: a cache whose α is doubled and whose checksums
     // were recomputed (values still valid, so nothing can tell) changes the results.

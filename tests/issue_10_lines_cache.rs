@@ -4,7 +4,9 @@
 //! damaged files is reported, traced again and rewritten with outputs equal to a clean run; a
 //! file saved for other maps is not used; `reuse_table = false` writes none.
 mod common;
-use common::cache::{check_catalogue, inode, reseal_at, run_outputs, run_outputs_with, run_warnings, CleanRun};
+use common::cache::{
+    assert_listed_by_size, assert_reruns_reuse, check_catalogue, reseal_at, run_outputs, run_warnings, CleanRun,
+};
 use common::*;
 use std::path::{Path, PathBuf};
 
@@ -96,30 +98,16 @@ fn issue_10_lines_cache_rerun_is_byte_identical_at_any_thread_count() {
     // The map's two targets, then the route's one; 15 x 15 map points.
     assert_eq!(layout.iter().map(|s| s.1).collect::<Vec<_>>()[..2], [225, 225]);
     assert_eq!(layout.len(), 3);
-    let v: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.path().join("out/run.json")).unwrap()).unwrap();
-    let entry = v["files"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|f| f["path"] == "lines_cache.bin")
-        .expect("run.json lists the lines cache");
-    assert_eq!(entry["bytes"].as_u64(), Some(saved.len() as u64));
-    assert!(entry["sha256"].is_null(), "listed by size only, like the table");
+    assert_listed_by_size(dir.path(), "lines_cache.bin", saved.len());
     assert_eq!(run_warnings(dir.path()), run_warnings(off.path()));
-
-    for threads in ["1", "2"] {
-        let before = inode(&cache);
-        let (err, again) = run_outputs_with(&scene, &[("RAYON_NUM_THREADS", threads)]);
-        assert!(!err.contains("damaged"), "{err}");
-        assert_eq!(again, reference, "{threads} thread(s)");
-        assert_eq!(
-            inode(&cache),
-            before,
-            "the verified file goes on into the new run (linked)"
-        );
-        assert_eq!(std::fs::read(&cache).unwrap(), saved);
-    }
+    assert_reruns_reuse(
+        dir.path(),
+        &scene,
+        &cache,
+        &saved,
+        &reference,
+        &run_warnings(off.path()),
+    );
 
     // Proof that a rerun takes its lines from the file: every point state of the map's first
     // target forged to "blocked" (still a valid state, checksum recomputed) changes the map.

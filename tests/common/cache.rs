@@ -128,3 +128,46 @@ pub fn check_catalogue(
         assert_eq!(&warnings, clean.warnings, "{what}: the same warnings otherwise");
     }
 }
+
+/// `run.json` of the run in `dir/out` lists the cache `name` by its size `bytes` only (no
+/// SHA-256: the cache carries its own checksums).
+pub fn assert_listed_by_size(dir: &Path, name: &str, bytes: usize) {
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("out/run.json")).unwrap()).unwrap();
+    let entry = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["path"] == name)
+        .unwrap_or_else(|| panic!("run.json lists {name}"));
+    assert_eq!(entry["bytes"].as_u64(), Some(bytes as u64));
+    assert!(entry["sha256"].is_null(), "listed by size only, like the table");
+}
+
+/// Reruns `scene` (in `dir`) at 1 and 2 threads: each reuses the cache file `cache` (no
+/// warning: `run.json`'s warnings stay `warnings`), gives the `reference` outputs, and takes the
+/// verified file over into the new run by a link, its bytes still `saved`.
+pub fn assert_reruns_reuse(
+    dir: &Path,
+    scene: &Path,
+    cache: &Path,
+    saved: &[u8],
+    reference: &[(String, usize, u64)],
+    warnings: &serde_json::Value,
+) {
+    for threads in ["1", "2"] {
+        let before = inode(cache);
+        let (err, again) = run_outputs_with(scene, &[("RAYON_NUM_THREADS", threads)]);
+        assert!(!err.contains("damaged"), "{err}");
+        assert_eq!(again, reference, "{threads} thread(s)");
+        assert_eq!(
+            inode(cache),
+            before,
+            "the verified cache goes on into the new run (linked)"
+        );
+        assert!(
+            std::fs::read(cache).unwrap() == saved,
+            "{threads} thread(s): the cache is unchanged"
+        );
+        assert_eq!(&run_warnings(dir), warnings, "{threads} thread(s): the same warnings");
+    }
+}
