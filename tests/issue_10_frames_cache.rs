@@ -62,7 +62,6 @@ fn issue_10_frames_cache_rerun_is_byte_identical_at_any_thread_count() {
     let (frames, _, _) = layout(&saved);
     assert_eq!(frames, 4);
     assert_listed_by_size(dir.path(), "frames_cache.bin", saved.len());
-    assert_eq!(run_warnings(dir.path()), run_warnings(off.path()));
     assert_reruns_reuse(
         dir.path(),
         &scene,

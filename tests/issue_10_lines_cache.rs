@@ -99,7 +99,6 @@ fn issue_10_lines_cache_rerun_is_byte_identical_at_any_thread_count() {
     assert_eq!(layout.iter().map(|s| s.1).collect::<Vec<_>>()[..2], [225, 225]);
     assert_eq!(layout.len(), 3);
     assert_listed_by_size(dir.path(), "lines_cache.bin", saved.len());
-    assert_eq!(run_warnings(dir.path()), run_warnings(off.path()));
     assert_reruns_reuse(
         dir.path(),
         &scene,

@@ -143,7 +143,7 @@ pub fn assert_listed_by_size(dir: &Path, name: &str, bytes: usize) {
     assert!(entry["sha256"].is_null(), "listed by size only, like the table");
 }
 
-/// Reruns `scene` (in `dir`) at 1 and 2 threads: each reuses the cache file `cache` (no
+/// The run of `scene` (in `dir`) has the `warnings`; reruns at 1 and 2 threads: each reuses the cache file `cache` (no
 /// warning: `run.json`'s warnings stay `warnings`), gives the `reference` outputs, and takes the
 /// verified file over into the new run by a link, its bytes still `saved`.
 pub fn assert_reruns_reuse(
@@ -154,6 +154,7 @@ pub fn assert_reruns_reuse(
     reference: &[(String, usize, u64)],
     warnings: &serde_json::Value,
 ) {
+    assert_eq!(&run_warnings(dir), warnings, "the first run's warnings");
     for threads in ["1", "2"] {
         let before = inode(cache);
         let (err, again) = run_outputs_with(scene, &[("RAYON_NUM_THREADS", threads)]);

@@ -19,6 +19,11 @@ const RAYS_PER_CHUNK: usize = 256;
 /// τ per ray and, per ray, the distance at which τ reaches a limit (see
 /// [`RayTable::optical_depth_and_distance`]).
 pub type TauAndReach = (Vec<f64>, Vec<Option<f64>>);
+
+/// A distance walk of the batched product: the limit τ, per lane whether every row is walked
+/// (not only those whose sum reaches the limit), and the lanes in use.
+type LaneWalk<'a, const B: usize> = (f64, &'a [bool; B], usize);
+
 /// Frames whose products [`RayTable::optical_depth_frames`] computes in one pass over a table.
 pub const FRAME_BATCH: usize = 8;
 
@@ -463,16 +468,13 @@ impl RayTable {
                 .zip(reach.par_chunks_mut(RAYS_PER_CHUNK * B))
                 .enumerate()
                 .for_each(|(c, (chunk, reached))| {
-                    let rows = chunk_rows(c, chunk.len());
-                    self.lane_sums::<B>(rows.clone(), &inter, chunk);
-                    if let Some((l, always)) = walk {
-                        self.lane_walks::<B>(rows, &inter, lanes, (l, &always), chunk, reached);
-                    }
+                    let lane_walk = walk.as_ref().map(|(l, always)| (*l, always, lanes));
+                    self.lane_chunk::<B>(chunk_rows(c, chunk.len()), &inter, lane_walk, chunk, reached);
                 });
         } else {
             flat.par_chunks_mut(RAYS_PER_CHUNK * B)
                 .enumerate()
-                .for_each(|(c, chunk)| self.lane_sums::<B>(chunk_rows(c, chunk.len()), &inter, chunk));
+                .for_each(|(c, chunk)| self.lane_chunk::<B>(chunk_rows(c, chunk.len()), &inter, None, chunk, &mut []));
         }
         // The frames' interleaved copy is not needed any more: freed before the results are
         // made, which lowers the run's peak.
@@ -500,71 +502,67 @@ impl RayTable {
         taus.into_iter().zip(gots.drain(..)).collect()
     }
 
-    /// The sums of rows `rows` for `B` interleaved frames (`inter`: α of sample i for frame f at
-    /// i·B + f) into `out`, B per row: with AVX2 where the processor has it, else the plain
-    /// build of the same code. AVX2 only widens the vectors (no fused multiply-add is enabled),
-    /// so both give the same bits.
-    fn lane_sums<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[[f32; B]], out: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            return unsafe { self.lane_sums_avx2::<B>(rows, inter, out) };
-        }
-        self.lane_sums_plain::<B>(rows, inter, out)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn lane_sums_avx2<const B: usize>(&self, rows: std::ops::Range<usize>, inter: &[[f32; B]], out: &mut [f64]) {
-        self.lane_sums_plain::<B>(rows, inter, out)
-    }
-
-    /// The distances of rows `rows` at which each lane's τ reaches `l` (into `reached`, B per
-    /// row), walked again only for the lanes whose sum (`sums`) reaches it or that are walked
-    /// `always`: as [`RayTable::lane_sums`], with AVX2 where the processor has it (the same
-    /// bits).
-    fn lane_walks<const B: usize>(
+    /// One chunk of rows of the batched product: the sums of rows `rows` for `B` interleaved
+    /// frames (`inter`: α of sample i, one lane per frame) into `sums` (B per row), then with
+    /// `walk` the distances into `reached` ([`RayTable::lane_walks_plain`]). Built with AVX2
+    /// where the processor has it, else plainly: AVX2 only widens the vectors (no fused
+    /// multiply-add is enabled), so both give the same bits.
+    fn lane_chunk<const B: usize>(
         &self,
         rows: std::ops::Range<usize>,
         inter: &[[f32; B]],
-        lanes: usize,
-        limit: (f64, &[bool; B]),
-        sums: &[f64],
+        walk: Option<LaneWalk<'_, B>>,
+        sums: &mut [f64],
         reached: &mut [Option<f64>],
     ) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, checked just above.
-            return unsafe { self.lane_walks_avx2::<B>(rows, inter, lanes, limit, sums, reached) };
+            return unsafe { self.lane_chunk_avx2::<B>(rows, inter, walk, sums, reached) };
         }
-        self.lane_walks_plain::<B>(rows, inter, lanes, limit, sums, reached)
+        self.lane_chunk_plain::<B>(rows, inter, walk, sums, reached)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn lane_walks_avx2<const B: usize>(
+    unsafe fn lane_chunk_avx2<const B: usize>(
         &self,
         rows: std::ops::Range<usize>,
         inter: &[[f32; B]],
-        lanes: usize,
-        limit: (f64, &[bool; B]),
-        sums: &[f64],
+        walk: Option<LaneWalk<'_, B>>,
+        sums: &mut [f64],
         reached: &mut [Option<f64>],
     ) {
-        self.lane_walks_plain::<B>(rows, inter, lanes, limit, sums, reached)
+        self.lane_chunk_plain::<B>(rows, inter, walk, sums, reached)
     }
 
-    /// [`RayTable::lane_walks`]: per row, every lane's τ is stepped entry by entry together
-    /// (the additions of [`RayTable::reach`]); only an entry at which an open lane reaches `l`
-    /// is looked at lane by lane. A lane's τ before its crossing, and so its distance, is the
-    /// one-lane walk's.
+    #[inline(always)]
+    fn lane_chunk_plain<const B: usize>(
+        &self,
+        rows: std::ops::Range<usize>,
+        inter: &[[f32; B]],
+        walk: Option<LaneWalk<'_, B>>,
+        sums: &mut [f64],
+        reached: &mut [Option<f64>],
+    ) {
+        self.lane_sums_plain::<B>(rows.clone(), inter, sums);
+        if let Some(walk) = walk {
+            self.lane_walks_plain::<B>(rows, inter, walk, sums, reached);
+        }
+    }
+
+    /// The distances of rows `rows` at which each lane's τ reaches the walk's limit `l` (into
+    /// `reached`, B per row), walked again only for the lanes in use whose sum (`sums`) reaches
+    /// it or that are walked `always`. Per row, every lane's τ is stepped entry by entry
+    /// together (the additions of [`RayTable::reach`]); only an entry at which an open lane
+    /// reaches `l` is looked at lane by lane. A lane's τ before its crossing, and so its
+    /// distance, is the one-lane walk's.
     #[inline(always)]
     fn lane_walks_plain<const B: usize>(
         &self,
         rows: std::ops::Range<usize>,
         inter: &[[f32; B]],
-        lanes: usize,
-        (l, always): (f64, &[bool; B]),
+        (l, always, lanes): LaneWalk<'_, B>,
         sums: &[f64],
         reached: &mut [Option<f64>],
     ) {
@@ -608,7 +606,7 @@ impl RayTable {
         }
     }
 
-    /// [`RayTable::lane_sums`]: each row's additions in entry order, as
+    /// The sums of rows `rows` into `out`, B per row: each row's additions in entry order, as
     /// [`RayTable::optical_depth`] makes them. Rows go four (then two, then one) at a time,
     /// stepped together while all have entries, so that several chains of dependent additions
     /// overlap; each row keeps its own order, hence the same bits as one row at a time.
@@ -968,7 +966,7 @@ mod tests {
             let mut plain = vec![0.0f64; range.len() * 8];
             let mut chosen = vec![0.0f64; range.len() * 8];
             t.lane_sums_plain::<8>(range.clone(), &inter, &mut plain);
-            t.lane_sums::<8>(range.clone(), &inter, &mut chosen);
+            t.lane_chunk::<8>(range.clone(), &inter, None, &mut chosen, &mut []);
             for (k, r) in range.enumerate() {
                 for f in 0..8 {
                     prop_assert_eq!(plain[k * 8 + f].to_bits(), per_frame[f][r].to_bits());
