@@ -6,9 +6,13 @@
 //! [`AtomicFile::commit`], the temporary file is removed and the output path is untouched. The
 //! temporary file's random name never appears inside any output, so outputs stay deterministic.
 //!
-//! Inside a staging folder registered with [`defer_sync_under`] the per-file fsyncs are skipped:
-//! the folder is published whole by a rename, after one [`sync_tree`] of everything in it.
+//! Inside a staging folder registered with [`defer_sync_under`] the folder itself is the atomic
+//! unit: it is published whole by a rename after one [`sync_tree`] of everything in it. There a
+//! file is written under its own name (created new; removed when not committed), with no
+//! temporary name, rename or fsync of its own; committing it only starts its write-back, so the
+//! folder's one sync finds little left to write.
 
+use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -18,21 +22,61 @@ use crate::error::{ReportError, Result};
 /// [`AtomicFile::commit`]. Dropping it without committing discards everything.
 pub struct AtomicFile {
     path: PathBuf,
-    writer: BufWriter<tempfile::NamedTempFile>,
+    /// `None` once committed.
+    writer: Option<BufWriter<Target>>,
+}
+
+/// Where an [`AtomicFile`]'s bytes go.
+enum Target {
+    /// A temporary file, renamed over the output by the commit.
+    Temp(tempfile::NamedTempFile),
+    /// The output itself, inside a staging folder that is published whole.
+    Staged(File),
+}
+
+impl Target {
+    fn file(&self) -> &File {
+        match self {
+            Target::Temp(t) => t.as_file(),
+            Target::Staged(f) => f,
+        }
+    }
+}
+
+impl Write for Target {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match self {
+            Target::Temp(t) => t.write(buf),
+            Target::Staged(f) => f.write(buf),
+        }
+    }
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        match self {
+            Target::Temp(t) => t.write_all(buf),
+            Target::Staged(f) => f.write_all(buf),
+        }
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        match self {
+            Target::Temp(t) => t.flush(),
+            Target::Staged(f) => f.flush(),
+        }
+    }
 }
 
 impl std::fmt::Debug for AtomicFile {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("AtomicFile")
             .field("path", &self.path)
-            .field("temp", &self.writer.get_ref().path())
+            .field("temp", &self.temp_path())
             .finish()
     }
 }
 
 impl AtomicFile {
-    /// Starts writing `path`: creates `.<name>.<random>.tmp` in the same directory. The directory
-    /// must exist. The file gets mode 0644 (less the umask) on Unix, like `File::create`.
+    /// Starts writing `path`: creates `.<name>.<random>.tmp` in the same directory (in a staging
+    /// folder, `path` itself, which must not exist). The directory must exist. The file gets
+    /// mode 0644 (less the umask) on Unix, like `File::create`.
     pub fn create(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
         let dir = match path.parent() {
@@ -46,22 +90,34 @@ impl AtomicFile {
         if crate::publish::stopped() {
             return Err(ReportError::input(path, "the run was stopped"));
         }
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o644));
-        }
-        let tmp = builder.tempfile_in(&dir).map_err(|source| ReportError::CreateTemp {
+        let create_err = |source| ReportError::CreateTemp {
             path: path.to_path_buf(),
             dir: dir.clone(),
             source,
-        })?;
+        };
+        let target = if is_deferred(path) {
+            let mut options = std::fs::OpenOptions::new();
+            options.write(true).create_new(true);
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::OpenOptionsExt;
+                options.mode(0o644);
+            }
+            Target::Staged(options.open(path).map_err(create_err)?)
+        } else {
+            let prefix = format!(".{name}.");
+            let mut builder = tempfile::Builder::new();
+            builder.prefix(&prefix).suffix(".tmp");
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                builder.permissions(std::fs::Permissions::from_mode(0o644));
+            }
+            Target::Temp(builder.tempfile_in(&dir).map_err(create_err)?)
+        };
         Ok(AtomicFile {
             path: path.to_path_buf(),
-            writer: BufWriter::with_capacity(1 << 16, tmp),
+            writer: Some(BufWriter::with_capacity(1 << 16, target)),
         })
     }
 
@@ -70,48 +126,107 @@ impl AtomicFile {
         &self.path
     }
 
-    /// The temporary file's path (removed or renamed when this value is committed or dropped).
+    /// The path the bytes are written to until the commit: the temporary file's (removed or
+    /// renamed when this value is committed or dropped), or in a staging folder the output's.
     pub fn temp_path(&self) -> &Path {
-        self.writer.get_ref().path()
+        match self.writer.as_ref().map(BufWriter::get_ref) {
+            Some(Target::Temp(t)) => t.path(),
+            _ => &self.path,
+        }
+    }
+
+    /// Hands what was written so far to the system and starts writing it to the disk, without
+    /// waiting (Linux; elsewhere only the hand-over). For a long file in a staging folder, so
+    /// that its sync at the end has little left to do.
+    pub fn start_writeback(&mut self) -> io::Result<()> {
+        if let Some(w) = &mut self.writer {
+            w.flush()?;
+            start_writeback(w.get_ref().file());
+        }
+        Ok(())
     }
 
     /// Flushes, fsyncs and renames the temporary file onto the output path, then fsyncs the
     /// directory (best effort: some file systems refuse to sync a directory, which is ignored).
-    pub fn commit(self) -> Result<()> {
-        let path = self.path;
-        let tmp = self.writer.into_inner().map_err(|e| ReportError::Write {
+    /// In a staging folder: flushes and starts the file's write-back.
+    pub fn commit(mut self) -> Result<()> {
+        let path = std::mem::take(&mut self.path);
+        let Some(writer) = self.writer.take() else {
+            return Ok(());
+        };
+        let target = writer.into_inner().map_err(|e| ReportError::Write {
             path: path.clone(),
             what: "flushing",
             source: e.into_error(),
         })?;
-        let deferred = is_deferred(&path);
-        if !deferred {
-            tmp.as_file().sync_all().map_err(|source| ReportError::Write {
-                path: path.clone(),
-                what: "fsync",
-                source,
-            })?;
+        match target {
+            Target::Staged(file) => {
+                start_writeback(&file);
+                Ok(())
+            }
+            Target::Temp(tmp) => {
+                tmp.as_file().sync_all().map_err(|source| ReportError::Write {
+                    path: path.clone(),
+                    what: "fsync",
+                    source,
+                })?;
+                tmp.persist(&path).map_err(|e| ReportError::Persist {
+                    path: path.clone(),
+                    source: e.error,
+                })?;
+                sync_parent(&path);
+                Ok(())
+            }
         }
-        tmp.persist(&path).map_err(|e| ReportError::Persist {
-            path: path.clone(),
-            source: e.error,
-        })?;
-        if !deferred {
-            sync_parent(&path);
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        // A temporary file removes itself; a staged output not committed is removed here.
+        if let Some(w) = self.writer.take() {
+            if matches!(w.get_ref(), Target::Staged(_)) {
+                drop(w);
+                let _ = std::fs::remove_file(&self.path);
+            }
         }
-        Ok(())
+    }
+}
+
+/// Starts writing the file's dirty pages to the disk and returns at once (Linux
+/// `sync_file_range(SYNC_FILE_RANGE_WRITE)`; best effort, nothing elsewhere). Durability still
+/// comes from [`sync_tree`].
+fn start_writeback(file: &File) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: `file` is an open descriptor for the duration of the call; the call only
+        // queues write-back of its pages and touches no memory of this process.
+        unsafe {
+            libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = file;
+}
+
+impl AtomicFile {
+    fn writer(&mut self) -> io::Result<&mut BufWriter<Target>> {
+        self.writer
+            .as_mut()
+            .ok_or_else(|| io::Error::other("the file was already committed"))
     }
 }
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.writer.write(buf)
+        self.writer()?.write(buf)
     }
     fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
-        self.writer.write_all(buf)
+        self.writer()?.write_all(buf)
     }
     fn flush(&mut self) -> io::Result<()> {
-        self.writer.flush()
+        self.writer()?.flush()
     }
 }
 

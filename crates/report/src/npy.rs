@@ -109,6 +109,9 @@ pub fn write_npy_f64_nd(path: impl AsRef<Path>, shape: &[usize], data: &[f64]) -
     write_npy(path.as_ref(), shape, data)
 }
 
+/// How many bytes of a stack are written between two starts of its write-back.
+const WRITEBACK_BYTES: u64 = 1 << 20;
+
 /// A float32 array of shape `[frames, rows, cols]` written one frame at a time, in order (a
 /// run's `optical_depth.npy`, T×H×W). The header is written first, so memory stays one frame;
 /// [`NpyStack::finish`] checks that exactly `frames` frames came and commits the file. The bytes
@@ -120,6 +123,8 @@ pub struct NpyStack {
     buf: Vec<u8>,
     hash: sha2::Sha256,
     bytes: u64,
+    /// Bytes written since the last [`AtomicFile::start_writeback`](crate::atomic::AtomicFile::start_writeback).
+    unflushed: u64,
 }
 
 impl std::fmt::Debug for NpyStack {
@@ -157,6 +162,7 @@ impl NpyStack {
             buf: Vec::with_capacity(frame_len * 4),
             hash: sha2::Sha256::new_with_prefix(&head),
             bytes: head.len() as u64,
+            unflushed: 0,
         })
     }
 
@@ -186,7 +192,17 @@ impl NpyStack {
         })?;
         sha2::Digest::update(&mut self.hash, &self.buf);
         self.bytes += self.buf.len() as u64;
+        self.unflushed += self.buf.len() as u64;
         self.left -= 1;
+        // A long stack goes to the disk as it grows, not all at the run's sync.
+        if self.unflushed >= WRITEBACK_BYTES {
+            self.unflushed = 0;
+            self.file.start_writeback().map_err(|source| ReportError::Write {
+                path: self.file.path().to_path_buf(),
+                what: "writing NPY",
+                source,
+            })?;
+        }
         Ok(())
     }
 

@@ -105,3 +105,45 @@ fn rename_onto_a_directory_fails_cleanly() {
     assert!(matches!(e, ReportError::Persist { .. }), "{e}");
     assert_eq!(names(dir.path()), vec!["taken"], "temporary file removed");
 }
+
+#[test]
+fn in_a_staging_folder_files_are_written_under_their_own_names() {
+    let dir = scratch();
+    sightline_report::defer_sync_under(dir.path());
+    let path = dir.path().join("frame.png");
+    {
+        let mut f = AtomicFile::create(&path).unwrap();
+        f.write_all(&[7u8; 300_000]).unwrap();
+        f.start_writeback().unwrap();
+        assert_eq!(
+            f.temp_path(),
+            path.as_path(),
+            "no temporary name inside a staging folder"
+        );
+        assert_eq!(names(dir.path()), vec!["frame.png"]);
+    }
+    assert!(names(dir.path()).is_empty(), "an uncommitted staged file is removed");
+    let mut f = AtomicFile::create(&path).unwrap();
+    f.write_all(b"data").unwrap();
+    f.commit().unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"data");
+    // A staged file is created new: one that is there already is never overwritten.
+    let e = AtomicFile::create(&path).unwrap_err();
+    assert!(matches!(e, ReportError::CreateTemp { .. }), "{e}");
+    assert_eq!(std::fs::read(&path).unwrap(), b"data");
+    let e = atomic_write(&path, |w| w.write_all(b"other")).unwrap_err();
+    assert!(e.to_string().contains("frame.png"), "{e}");
+    assert_eq!(std::fs::read(&path).unwrap(), b"data");
+    // A failed write leaves nothing.
+    let other = dir.path().join("other.npy");
+    let _ = atomic_write(&other, |w| {
+        w.write_all(&[0u8; 100_000])?;
+        Err(io::Error::other("boom"))
+    });
+    assert!(!other.exists());
+    sightline_report::stop_deferring(dir.path());
+    // Outside a staging folder the usual rename replaces the file.
+    atomic_write(&path, |w| w.write_all(b"new")).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"new");
+    assert_eq!(names(dir.path()), vec!["frame.png"]);
+}
