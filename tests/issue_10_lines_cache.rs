@@ -213,3 +213,97 @@ fn issue_10_a_damaged_lines_cache_is_traced_again_rewritten_and_said() {
 fn scene_in(dir: &Path) -> PathBuf {
     scene(dir, "", "spacing_m = 2.5")
 }
+
+/// The scene with a contour figure at 150 s (plane y = 15 m), with or without the observers.
+fn contour_scene(dir: &Path, output: &str, observers: bool) -> PathBuf {
+    let path = room_fire_scene(dir, "out", FRAMES, &format!("animation = \"none\"\n{output}"));
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text += "\n[figures]\ncontour_times_s = [150.0]\ncontour_plane = [\"y\", 15.0]\n";
+    if observers {
+        text += OBSERVERS;
+    }
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn issue_10_the_contour_plane_cells_are_kept_with_the_lines_and_checked() {
+    for observers in [true, false] {
+        let off = tempfile::tempdir().unwrap();
+        let (_, reference) = run_outputs(&contour_scene(off.path(), "reuse_table = false", observers));
+        assert!(reference.iter().any(|(n, ..)| n == "contour_t0150.png"));
+        assert!(!cache_of(off.path()).exists(), "reuse_table = false writes none");
+
+        let dir = tempfile::tempdir().unwrap();
+        let scene = contour_scene(dir.path(), "", observers);
+        let (clean_err, clean) = run_outputs(&scene);
+        assert_eq!(clean, reference, "{clean_err}");
+        let cache = cache_of(dir.path());
+        let saved = std::fs::read(&cache).unwrap();
+        let layout = sets(&saved);
+        // The plane is the last set: one row per pixel of the 480 x 160 picture (30 x 10 m).
+        assert_eq!(layout.len(), if observers { 4 } else { 1 });
+        let (plane, pixels, states) = *layout.last().unwrap();
+        assert_eq!(pixels, 480 * 160);
+        assert_reruns_reuse(
+            dir.path(),
+            &scene,
+            &cache,
+            &saved,
+            &reference,
+            &run_warnings(off.path()),
+        );
+
+        // Proof that a rerun takes the plane from the file: every pixel's cell moved to the
+        // first cell (still valid, resealed) changes the contour figure and nothing else.
+        let ids = plane + 25 + 8 * (pixels + 1);
+        let entries = u64::from_le_bytes(saved[plane + 17..plane + 25].try_into().unwrap()) as usize;
+        assert!(entries > pixels / 2, "most pixels are in the gas");
+        let mut forged = saved.clone();
+        forged[ids..ids + 4 * entries].fill(0);
+        std::fs::write(&cache, reseal(forged)).unwrap();
+        let (_, changed) = run_outputs(&scene);
+        let differ: Vec<&str> = changed
+            .iter()
+            .zip(&reference)
+            .filter(|(a, b)| a != b)
+            .map(|(a, _)| a.0.as_str())
+            .collect();
+        assert_eq!(differ, ["contour_t0150.png"], "the rerun read the plane from the file");
+
+        // Damage only the plane's set can show: each is said, traced again and rewritten.
+        let weights = ids + 4 * entries;
+        let with = |f: &dyn Fn(&mut Vec<u8>)| {
+            let mut b = saved.clone();
+            f(&mut b);
+            reseal(b)
+        };
+        let first_open = states + saved[states..states + pixels].iter().position(|&s| s == 2).unwrap();
+        let first_empty = states + saved[states..states + pixels].iter().position(|&s| s == 0).unwrap();
+        let damaged: Vec<(&str, Vec<u8>)> = vec![
+            (
+                "a pixel's weight 2, resealed",
+                with(&|b| b[weights..weights + 4].copy_from_slice(&2.0f32.to_le_bytes())),
+            ),
+            (
+                "a pixel with a cell marked no data, resealed",
+                with(&|b| b[first_open] = 0),
+            ),
+            (
+                "a pixel with no cell marked open, resealed",
+                with(&|b| b[first_empty] = 2),
+            ),
+            ("a pixel marked blocked, resealed", with(&|b| b[first_open] = 1)),
+        ];
+        let clean_run = CleanRun {
+            dir: dir.path(),
+            scene: &scene,
+            cache: &cache,
+            original: &saved,
+            err: &clean_err,
+            outputs: &clean,
+            warnings: &run_warnings(off.path()),
+        };
+        check_catalogue(&clean_run, Vec::new(), damaged, "contour plane", "lines of sight");
+    }
+}

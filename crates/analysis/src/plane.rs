@@ -44,9 +44,202 @@ pub fn plane_axes(axis: usize) -> (usize, usize) {
     }
 }
 
+/// Where each pixel of a plane picture falls: its cell, found by the exact traversal once, so
+/// that any number of cell-centred frames are then sampled by indexing ([`PlaneCells::sample`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneCells {
+    /// The axis normal to the plane (0 x, 1 y, 2 z) and its coordinate (m).
+    pub plane: (usize, f64),
+    /// The horizontal and vertical axes of the picture.
+    pub axes: (usize, usize),
+    /// Columns.
+    pub nx: usize,
+    /// Rows.
+    pub ny: usize,
+    /// Per pixel (row 0 at the bottom), its cell, or [`PlaneCells::NO_CELL`] where there is no
+    /// gas.
+    pub cells: Vec<u32>,
+    /// Horizontal extent (m).
+    pub x_extent: (f64, f64),
+    /// Vertical extent (m).
+    pub y_extent: (f64, f64),
+}
+
+impl PlaneCells {
+    /// The cell of a pixel with no gas (in a solid, outside the domain, between two solids).
+    pub const NO_CELL: u32 = u32::MAX;
+
+    /// The plane `axis` = `coord` (m) through `domain` with these cells per pixel (as
+    /// [`plane_cells`] would give them, saved by an earlier run): checked to be one per pixel
+    /// of the picture, each a cell of the domain or [`PlaneCells::NO_CELL`].
+    pub fn with_cells(domain: &Domain, axis: usize, coord: f64, cells: Vec<u32>) -> Result<PlaneCells, String> {
+        let (lo, hi) = domain.bounds();
+        let (ha, va) = plane_axes(axis);
+        let (nx, ny) = picture_size(lo, hi, axis);
+        if cells.len() != nx * ny {
+            return Err(format!("{} pixels where the picture has {}", cells.len(), nx * ny));
+        }
+        let count = domain.sample_count(Location::Cell).unwrap_or(0);
+        if let Some(p) = cells.iter().position(|&c| c != Self::NO_CELL && c as usize >= count) {
+            return Err(format!("pixel {p} names cell {} of {count}", cells[p]));
+        }
+        Ok(PlaneCells {
+            plane: (axis, coord),
+            axes: (ha, va),
+            nx,
+            ny,
+            cells,
+            x_extent: (lo[ha], hi[ha]),
+            y_extent: (lo[va], hi[va]),
+        })
+    }
+
+    /// The picture of cell-centred `values` (one per cell).
+    pub fn sample(&self, values: &[f32]) -> PlaneSample {
+        let values = self
+            .cells
+            .iter()
+            .map(|&c| values.get(c as usize).copied().unwrap_or(f32::NAN))
+            .collect();
+        PlaneSample {
+            plane: self.plane,
+            axes: self.axes,
+            nx: self.nx,
+            ny: self.ny,
+            values,
+            x_extent: self.x_extent,
+            y_extent: self.y_extent,
+        }
+    }
+}
+
+/// The picture size of a plane normal to `axis` through a domain of bounds `lo`..`hi`.
+fn picture_size(lo: [f64; 3], hi: [f64; 3], axis: usize) -> (usize, usize) {
+    let (ha, va) = plane_axes(axis);
+    let nx = PLANE_WIDTH;
+    let ny = ((nx as f64 * (hi[va] - lo[va]) / (hi[ha] - lo[ha])).round() as usize).clamp(8, 960);
+    (nx, ny)
+}
+
+/// The number of pixels of the plane picture normal to `axis` through `domain` (what
+/// [`plane_cells`] gives and a saved [`PlaneCells`] must hold).
+pub fn plane_pixel_count(domain: &Domain, axis: usize) -> usize {
+    let (lo, hi) = domain.bounds();
+    let (nx, ny) = picture_size(lo, hi, axis);
+    nx * ny
+}
+
+/// Walks the rows of the plane picture: for each row and direction, the ray and its segments
+/// up to the solid it meets. `visit(row, forward, ray, origin, hit_t, segments)` fills the row
+/// and says whether the row still has pixels to fill from the high side.
+fn walk_rows(
+    tracer: &Tracer,
+    axis: usize,
+    coord: f64,
+    (nx, ny): (usize, usize),
+    mut visit: impl FnMut(usize, bool, &Ray, &[f64; 3], f64, &[sightline_render::Segment]) -> bool,
+) {
+    let (lo, hi) = tracer.domain().bounds();
+    let (ha, va) = plane_axes(axis);
+    let (hext, vext) = (hi[ha] - lo[ha], hi[va] - lo[va]);
+    let dh = hext / nx as f64;
+    // Rays start a hundredth of a pixel inside the domain.
+    let inset = 0.01 * dh;
+    let mut segs = Vec::new();
+    for r in 0..ny {
+        for forward in [true, false] {
+            let mut origin = [0.0; 3];
+            origin[axis] = coord;
+            origin[va] = lo[va] + (r as f64 + 0.5) / ny as f64 * vext;
+            origin[ha] = if forward { lo[ha] + inset } else { hi[ha] - inset };
+            let mut dir = [0.0; 3];
+            dir[ha] = if forward { 1.0 } else { -1.0 };
+            let Some(ray) = Ray::new(origin, dir) else { continue };
+            segs.clear();
+            let Ok(hit) = tracer.trace(&ray, &mut segs) else {
+                continue;
+            };
+            if !visit(r, forward, &ray, &origin, hit.t, &segs) {
+                break;
+            }
+        }
+    }
+}
+
+/// The columns (in walking order) whose centres lie in `seg` of a row ray and before the solid
+/// at `hit_t`, each with its distance along the ray (m).
+fn columns_of(
+    seg: &sightline_render::Segment,
+    forward: bool,
+    start: f64,
+    dh: f64,
+    nx: usize,
+    hit_t: f64,
+) -> impl Iterator<Item = (usize, f64)> {
+    let (a, b) = if forward {
+        (start + seg.t0, start + seg.t1)
+    } else {
+        (start - seg.t1, start - seg.t0)
+    };
+    let first = (a / dh - 0.5).ceil().max(0.0) as usize;
+    let last = (b / dh - 0.5).floor();
+    let range = if last < 0.0 {
+        0..0
+    } else {
+        first..(last as usize).min(nx - 1) + 1
+    };
+    range.filter_map(move |col| {
+        let t = if forward {
+            (col as f64 + 0.5) * dh - start
+        } else {
+            start - (col as f64 + 0.5) * dh
+        };
+        (t <= hit_t).then_some((col, t))
+    })
+}
+
+/// The cell of every pixel of the plane `axis` = `coord` (m). `tracer` must be exact
+/// ([`Tracer::step`] is `None`): each pixel takes the cell of the segment its centre lies in.
+pub fn plane_cells(tracer: &Tracer, axis: usize, coord: f64) -> PlaneCells {
+    debug_assert!(tracer.step().is_none(), "planes are sampled with the exact traversal");
+    let (lo, hi) = tracer.domain().bounds();
+    let (ha, va) = plane_axes(axis);
+    let (nx, ny) = picture_size(lo, hi, axis);
+    let dh = (hi[ha] - lo[ha]) / nx as f64;
+    let mut cells = vec![PlaneCells::NO_CELL; nx * ny];
+    walk_rows(
+        tracer,
+        axis,
+        coord,
+        (nx, ny),
+        |r, forward, _ray, origin, hit_t, segs| {
+            let row = &mut cells[r * nx..(r + 1) * nx];
+            for seg in segs {
+                for (col, _) in columns_of(seg, forward, origin[ha] - lo[ha], dh, nx, hit_t) {
+                    if row[col] == PlaneCells::NO_CELL {
+                        row[col] = seg.cell;
+                    }
+                }
+            }
+            // The high side is walked only when the low side's ray stopped short of it.
+            forward && row.last() == Some(&PlaneCells::NO_CELL)
+        },
+    );
+    PlaneCells {
+        plane: (axis, coord),
+        axes: (ha, va),
+        nx,
+        ny,
+        cells,
+        x_extent: (lo[ha], hi[ha]),
+        y_extent: (lo[va], hi[va]),
+    }
+}
+
 /// Samples `values` (one per cell or node of the tracer's domain, as `location` says) on the
 /// plane `axis` = `coord` (m). `tracer` must be exact ([`Tracer::step`] is `None`): the picture
-/// takes each pixel's cell from the segments it walks.
+/// takes each pixel's cell from the segments it walks (cell data: [`plane_cells`] then
+/// [`PlaneCells::sample`]; node data: the trilinear interpolant at the pixel's centre).
 pub fn sample_plane(
     tracer: &Tracer,
     location: Location,
@@ -56,69 +249,32 @@ pub fn sample_plane(
 ) -> Result<PlaneSample, TraceError> {
     debug_assert!(tracer.step().is_none(), "planes are sampled with the exact traversal");
     let domain = tracer.domain();
+    if location == Location::Cell {
+        return Ok(plane_cells(tracer, axis, coord).sample(values));
+    }
     let (lo, hi) = domain.bounds();
     let (ha, va) = plane_axes(axis);
-    let (hext, vext) = (hi[ha] - lo[ha], hi[va] - lo[va]);
-    let nx = PLANE_WIDTH;
-    let ny = ((nx as f64 * vext / hext).round() as usize).clamp(8, 960);
+    let (nx, ny) = picture_size(lo, hi, axis);
+    let dh = (hi[ha] - lo[ha]) / nx as f64;
     let mut out = vec![f32::NAN; nx * ny];
-    let mut segs = Vec::new();
-    let dh = hext / nx as f64;
-    // Rays start a hundredth of a pixel inside the domain.
-    let inset = 0.01 * dh;
-    for r in 0..ny {
+    walk_rows(tracer, axis, coord, (nx, ny), |r, forward, ray, origin, hit_t, segs| {
         let row = &mut out[r * nx..(r + 1) * nx];
-        for forward in [true, false] {
-            if !forward && row.last().is_some_and(|v| !v.is_nan()) {
-                break;
-            }
-            let mut origin = [0.0; 3];
-            origin[axis] = coord;
-            origin[va] = lo[va] + (r as f64 + 0.5) / ny as f64 * vext;
-            origin[ha] = if forward { lo[ha] + inset } else { hi[ha] - inset };
-            let mut dir = [0.0; 3];
-            dir[ha] = if forward { 1.0 } else { -1.0 };
-            let Some(ray) = Ray::new(origin, dir) else { continue };
-            let Ok(hit) = tracer.trace(&ray, &mut segs) else {
-                continue;
-            };
-            for seg in &segs {
-                // Columns whose centres lie in this segment.
-                let (a, b) = if forward {
-                    (origin[ha] + seg.t0 - lo[ha], origin[ha] + seg.t1 - lo[ha])
-                } else {
-                    (origin[ha] - seg.t1 - lo[ha], origin[ha] - seg.t0 - lo[ha])
-                };
-                let first = (a / dh - 0.5).ceil().max(0.0) as usize;
-                let last = (b / dh - 0.5).floor();
-                if last < 0.0 {
+        for seg in segs {
+            for (col, t) in columns_of(seg, forward, origin[ha] - lo[ha], dh, nx, hit_t) {
+                if !row[col].is_nan() {
                     continue;
                 }
-                let last = (last as usize).min(nx - 1);
-                for (col, value) in row.iter_mut().enumerate().take(last + 1).skip(first) {
-                    if !value.is_nan() {
-                        continue;
-                    }
-                    let t = if forward {
-                        (col as f64 + 0.5) * dh - (origin[ha] - lo[ha])
-                    } else {
-                        (origin[ha] - lo[ha]) - (col as f64 + 0.5) * dh
-                    };
-                    if t > hit.t {
-                        continue;
-                    }
-                    *value = match (location, domain) {
-                        (Location::Cell, _) => values[seg.cell as usize],
-                        (Location::Node, Domain::Rectilinear(mm)) => trilinear_basis(mm, seg.cell, ray.at(t))
-                            .iter()
-                            .map(|&(node, w)| w * f64::from(values[node as usize]))
-                            .sum::<f64>() as f32,
-                        (Location::Node, Domain::Polyhedral(_)) => f32::NAN,
-                    };
-                }
+                row[col] = match domain {
+                    Domain::Rectilinear(mm) => trilinear_basis(mm, seg.cell, ray.at(t))
+                        .iter()
+                        .map(|&(node, w)| w * f64::from(values[node as usize]))
+                        .sum::<f64>() as f32,
+                    Domain::Polyhedral(_) => f32::NAN,
+                };
             }
         }
-    }
+        forward && row.last().is_some_and(|v| v.is_nan())
+    });
     Ok(PlaneSample {
         plane: (axis, coord),
         axes: (ha, va),
@@ -135,6 +291,40 @@ mod tests {
     use super::*;
     use sightline_field::{MultiMesh, RectGrid};
     use sightline_render::traverse::Method;
+
+    #[test]
+    fn each_pixel_takes_the_cell_its_centre_lies_in() {
+        // A 4 x 1 x 2 m box of 0.5 m cells, the plane y = 0.3 (cell layer j = 0): pixel (r, c)
+        // lies in cell (floor(x / 0.5), 0, floor(z / 0.5)); the values are the cell indices.
+        let grid = RectGrid::uniform("box", [0.0; 3], [4.0, 1.0, 2.0], [8, 2, 4]).unwrap();
+        let index = |i: usize, k: usize| grid.cell_index(i, 0, k) as u32;
+        let cells = 8 * 2 * 4;
+        let values: Vec<f32> = (0..cells).map(|c| c as f32).collect();
+        let expected: Vec<u32> = (0..240)
+            .flat_map(|r| {
+                (0..480).map(move |c| {
+                    let (x, z) = ((c as f64 + 0.5) / 480.0 * 4.0, (r as f64 + 0.5) / 240.0 * 2.0);
+                    ((x / 0.5) as usize, (z / 0.5) as usize)
+                })
+            })
+            .map(|(i, k)| index(i, k))
+            .collect();
+        let domain = Domain::Rectilinear(MultiMesh::new(vec![grid.clone()], vec![], vec![]).unwrap());
+        let tracer = Tracer::new(&domain, Method::Exact).unwrap();
+        let planes = plane_cells(&tracer, 1, 0.3);
+        assert_eq!((planes.axes, planes.nx, planes.ny), ((0, 2), 480, 240));
+        assert_eq!(planes.cells.len(), plane_pixel_count(&domain, 1));
+        assert_eq!(planes.cells, expected);
+        // Cell data is sampled by indexing: the same picture as sample_plane's.
+        let sample = sample_plane(&tracer, Location::Cell, &values, 1, 0.3).unwrap();
+        assert_eq!(sample, planes.sample(&values));
+        let as_values: Vec<f32> = expected.iter().map(|&c| c as f32).collect();
+        assert_eq!(sample.values, as_values);
+        // A pixel with no cell is no data.
+        let mut holed = planes.clone();
+        holed.cells[7] = PlaneCells::NO_CELL;
+        assert!(holed.sample(&values).values[7].is_nan());
+    }
 
     #[test]
     fn a_linear_node_field_is_sampled_exactly() {

@@ -22,7 +22,7 @@ use crate::sink::{
 };
 use rayon::prelude::*;
 use sightline_analysis::maps::{slug, Looked, MapGrid, MapView, RouteView, LOSS_BLOCKED, LOSS_NO_DATA, MAX_MAP_POINTS};
-use sightline_analysis::plane::sample_plane;
+use sightline_analysis::plane::{plane_cells, sample_plane, PlaneCells};
 use sightline_analysis::{BeamView, ImageStats, LineOfSight, LossClock, TargetResult};
 use sightline_field::{Domain, Location, SmokeFrame};
 use sightline_input::{Case, FrameReader, SourceInfo};
@@ -99,6 +99,9 @@ pub struct Job {
     lines_key: Option<[u8; 32]>,
     /// Whether those lines came from the lines cache.
     lines_reused: bool,
+    /// The cells of the contour plane's pixels in the first state, when they are kept with
+    /// those lines (cell data, exact traversal, contour figures asked for).
+    contour_cells: Option<PlaneCells>,
 }
 
 impl std::fmt::Debug for Job {
@@ -169,6 +172,7 @@ impl Job {
         // The first state's lines of sight of the maps and routes: their key (when kept for
         // later runs) and whether they came from the lines cache.
         let (mut first_lines_key, mut lines_reused) = (None, false);
+        let mut contour_cells = None;
         let mut budget = TableBudget {
             table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&case.domain, info.location)),
             notes: Vec::new(),
@@ -202,24 +206,30 @@ impl Job {
             }
             let groups = observers::observer_groups(&plan, domain)?;
             let sets = observers::line_sets(&groups);
-            // Only the first state's lines are cached.
-            let saved_lines = if i == 0 {
-                first_lines_key = observers::key_of(&plan, &sets, info.location, domain);
+            // Only the first state's lines (and contour plane cells) are cached.
+            let plane = if i == 0 {
+                kept_contour_plane(&plan, domain, info.location)
+            } else {
+                None
+            };
+            let (saved_lines, saved_plane) = if i == 0 {
+                first_lines_key = observers::key_of(&plan, &sets, plane, info.location, domain);
                 let saved = match (cache, &first_lines_key) {
                     (Some(cache), Some(key)) => {
-                        observers::cached_lines(cache, key, &sets, domain, info.location, &mut warnings)
+                        observers::cached_lines(cache, key, &sets, plane, domain, info.location, &mut warnings)
                     }
                     _ => None,
                 };
                 lines_reused = saved.is_some();
-                saved
+                saved.map_or((None, None), |(lines, plane)| (Some(lines), plane))
             } else {
-                None
+                (None, None)
             };
             // The traversal is set up only when this state traces now.
             let traces = cached_views.iter().any(Option::is_none)
                 || info.location == Location::Node
                 || (!sets.is_empty() && saved_lines.is_none())
+                || (plane.is_some() && saved_plane.is_none())
                 || !plan.beams.is_empty();
             drop(sets);
             let prepared = std::sync::OnceLock::new();
@@ -251,6 +261,13 @@ impl Job {
                 (None, None) => groups.iter().map(|_| Vec::new()).collect(),
             };
             let (maps, routes) = observers::views(groups, lines);
+            if let Some((axis, coord)) = plane {
+                contour_cells = match (saved_plane, &tracer) {
+                    (Some(saved), _) => Some(saved),
+                    (None, Some(tracer)) => Some(plane_cells(tracer, axis, coord)),
+                    (None, None) => None,
+                };
+            }
             let beams = match &tracer {
                 Some(tracer) if !plan.beams.is_empty() => Some(
                     BeamView::prepare(tracer, info.location, &plan.beams).map_err(|(i, e)| match e {
@@ -317,6 +334,7 @@ impl Job {
             frames_failed: Default::default(),
             lines_key: first_lines_key,
             lines_reused,
+            contour_cells,
         })
     }
 
@@ -774,8 +792,7 @@ impl Job {
     pub fn contours(&self) -> Result<Vec<Contour>, JobError> {
         let times: Vec<f64> = self.picks.iter().map(|p| p.time_s).collect();
         let domain = &self.case.domain;
-        let (lo, hi) = domain.bounds();
-        let (axis, coord) = self.plan.figures.contour_plane.unwrap_or((1, 0.5 * (lo[1] + hi[1])));
+        let (axis, coord) = contour_plane(&self.plan, domain);
         let location = self.source().location;
         // The states' own structures serve when they are exact; otherwise one exact set is made.
         let exact = if matches!(self.plan.method, Method::Exact) || self.plan.figures.contour_times_s.is_empty() {
@@ -793,12 +810,6 @@ impl Job {
             let k = nearest(&times, t);
             let p = &self.picks[k];
             let s = self.pick_state[k];
-            let state_domain = self.states[s].changed.as_ref().unwrap_or(domain);
-            let prepared = match &exact {
-                Some(e) => &e[s],
-                None => self.state_prepared(s)?,
-            };
-            let tracer = tracer_of(state_domain, prepared)?;
             let frame = self.reader().read(p.index)?;
             let (label, values) = display_field(&frame);
             let expected = domain.sample_count(location).unwrap_or(0);
@@ -809,8 +820,19 @@ impl Job {
                 }
                 .into());
             }
-            let sample = sample_plane(&tracer, location, values, axis, coord)
-                .map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?;
+            let sample = match (&self.contour_cells, s) {
+                (Some(cells), 0) => cells.sample(values),
+                _ => {
+                    let state_domain = self.states[s].changed.as_ref().unwrap_or(domain);
+                    let prepared = match &exact {
+                        Some(e) => &e[s],
+                        None => self.state_prepared(s)?,
+                    };
+                    let tracer = tracer_of(state_domain, prepared)?;
+                    sample_plane(&tracer, location, values, axis, coord)
+                        .map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?
+                }
+            };
             out.push(Contour {
                 time_s: p.time_s,
                 label: label.into(),
@@ -846,6 +868,14 @@ impl Job {
             ));
         }
         let first = &self.states[0];
+        // The contour plane's cells go into a lines cache this run saves, after the lines.
+        let plane_set = match &self.contour_cells {
+            Some(cells) if self.lines_key.is_some() && !self.lines_reused => {
+                let cells_count = self.state_domain(0).sample_count(Location::Cell).unwrap_or(0);
+                Some(observers::plane_set(cells, cells_count)?)
+            }
+            _ => None,
+        };
         let cameras = self
             .plan
             .cameras
@@ -898,7 +928,10 @@ impl Job {
             lines_cache: LinesCacheStart {
                 to_save: self.lines_key.filter(|_| !self.lines_reused).map(|key| SavedLines {
                     key,
-                    sets: observers::state_lines(&first.maps, &first.routes),
+                    sets: observers::state_lines(&first.maps, &first.routes)
+                        .into_iter()
+                        .chain(plane_set.as_ref().map(|(table, states)| (table, &states[..])))
+                        .collect(),
                 }),
                 reused: self.lines_reused,
             },
@@ -1063,6 +1096,22 @@ fn frames_cache(
     };
     let fits = header.file_bytes() <= budget_left;
     (saved, fits.then_some(header))
+}
+
+/// The contour plane (axis, coordinate in m) whose pixels' cells the job keeps with the lines
+/// of sight of the first state: when contour figures are asked for, of cell data, traced
+/// exactly. The plane is the plan's, or by default y at the middle of the domain.
+fn kept_contour_plane(plan: &Plan, domain: &Domain, location: Location) -> Option<(usize, f64)> {
+    if plan.figures.contour_times_s.is_empty() || location != Location::Cell || !matches!(plan.method, Method::Exact) {
+        return None;
+    }
+    Some(contour_plane(plan, domain))
+}
+
+/// The plane of the contour figures: the plan's, or y at the middle of the domain.
+fn contour_plane(plan: &Plan, domain: &Domain) -> (usize, f64) {
+    let (lo, hi) = domain.bounds();
+    plan.figures.contour_plane.unwrap_or((1, 0.5 * (lo[1] + hi[1])))
 }
 
 /// A batch of computed frames: the results of its units in order, and the α of its frames kept

@@ -1,10 +1,13 @@
-//! The saved lines of sight of the floor maps and routes (`lines_cache.bin`), so that a rerun
-//! on the same geometry traces none of them again (with the camera tables reused too, a rerun
-//! then needs no traversal set up at all unless it has beams or contours).
+//! The saved lines of sight of the floor maps and routes (`lines_cache.bin`), and the cells of
+//! the contour plane's pixels, so that a rerun on the same geometry traces none of them again
+//! (with the camera tables reused too, a rerun then needs no traversal set up at all unless it
+//! has beams).
 //!
 //! Each set is one observer group (a map's grid or a route's points) looking at one target:
 //! its [`RayTable`] of lines cut just before the target and each point's [`PointState`]. The
-//! limits τ ≤ C·cos θ are not saved: they are recomputed from the points and the target.
+//! limits τ ≤ C·cos θ are not saved: they are recomputed from the points and the target. The
+//! contour plane, when saved, is the last set: one row per pixel holding its cell with weight
+//! 1 (none where there is no gas), its points open where a cell is.
 //!
 //! Layout, little-endian: the magic `SLLINES1`, the key (32 bytes, [`lines_key`]), the number
 //! of sets (u64), then per set its table ([`RayTable::write_to`]) and one state byte per point
@@ -37,9 +40,15 @@ pub struct LineSet<'a> {
 }
 
 /// SHA-256 of everything the lines depend on: the traversal revision, method and data
-/// location, the domain (as in the camera table's key) and every set's points and goal, in
-/// order.
-pub fn lines_key(sets: &[LineSet], method: Method, location: Location, domain: &Domain) -> [u8; 32] {
+/// location, the domain (as in the camera table's key), every set's points and goal, in
+/// order, and the contour plane (axis, coordinate in m) when its pixels' cells are saved too.
+pub fn lines_key(
+    sets: &[LineSet],
+    plane: Option<(usize, f64)>,
+    method: Method,
+    location: Location,
+    domain: &Domain,
+) -> [u8; 32] {
     let mut h = Sha256::new();
     h.update(b"sightline lines of sight v1\n");
     h.update(format!("traversal revision {}\n", sightline_render::traverse::REVISION).as_bytes());
@@ -56,6 +65,10 @@ pub fn lines_key(sets: &[LineSet], method: Method, location: Location, domain: &
         for c in s.goal {
             h.update(c.to_le_bytes());
         }
+    }
+    if let Some((axis, coord)) = plane {
+        let pixels = sightline_analysis::plane::plane_pixel_count(domain, axis);
+        h.update(format!("contour plane cells v1: axis {axis} at {coord:?} m, {pixels} pixels\n").as_bytes());
     }
     h.finalize().into()
 }

@@ -7,6 +7,7 @@
 use super::*;
 use crate::lines_cache::{lines_key, read_lines, CachedLines, LineSet, SavedSet, LINES_CACHE};
 use sightline_analysis::maps::{centre, route_points, Observers, TargetLines};
+use sightline_analysis::plane::{plane_pixel_count, PlaneCells};
 
 /// Where a group's points come from.
 pub(super) enum Placed {
@@ -72,34 +73,99 @@ pub(super) fn line_sets<'a>(groups: &'a [ObserverGroup]) -> Vec<LineSet<'a>> {
         .collect()
 }
 
-/// The lines saved in `cache` for `sets`, if its file is this run's; a damaged file is a
-/// warning pushed to `warnings` (the lines are then traced again and the file rewritten).
+/// The lines saved in `cache` for `sets` (and the cells of `plane`'s pixels), if its file is
+/// this run's; a damaged file is a warning pushed to `warnings` (the lines are then traced
+/// again and the file rewritten).
 pub(super) fn cached_lines(
     cache: &dyn TableCache,
     key: &[u8; 32],
     sets: &[LineSet],
+    plane: Option<(usize, f64)>,
     domain: &Domain,
     location: Location,
     warnings: &mut Vec<String>,
-) -> Option<Vec<SavedSet>> {
+) -> Option<(Vec<SavedSet>, Option<PlaneCells>)> {
     let (mut reader, len) = cache.lines()?;
-    let points: Vec<usize> = sets.iter().map(|s| s.points.len()).collect();
+    let mut points: Vec<usize> = sets.iter().map(|s| s.points.len()).collect();
+    points.extend(plane.map(|(axis, _)| plane_pixel_count(domain, axis)));
     let samples = domain.sample_count(location).unwrap_or(0);
+    let damaged = |warnings: &mut Vec<String>, why: String| {
+        warnings.push(format!(
+            "the saved lines of sight of the maps and routes ({LINES_CACHE}) are damaged ({why}); traced again and rewritten"
+        ));
+        None
+    };
     match read_lines(&mut reader, len, key, &points, samples, location) {
-        CachedLines::Valid(saved) => Some(saved),
-        CachedLines::Stale => None,
-        CachedLines::Damaged(why) => {
-            warnings.push(format!(
-                "the saved lines of sight of the maps and routes ({LINES_CACHE}) are damaged ({why}); traced again and rewritten"
-            ));
-            None
+        CachedLines::Valid(mut saved) => {
+            let cells = match plane {
+                Some((axis, coord)) => match saved.pop().map(|set| plane_of_set(domain, axis, coord, set)) {
+                    Some(Ok(cells)) => Some(cells),
+                    Some(Err(why)) => return damaged(warnings, format!("the contour plane's set: {why}")),
+                    None => return damaged(warnings, "the contour plane's set is missing".into()),
+                },
+                None => None,
+            };
+            Some((saved, cells))
         }
+        CachedLines::Stale => None,
+        CachedLines::Damaged(why) => damaged(warnings, why),
     }
 }
 
-/// The key of the lines of `sets`, when the plan keeps them for later runs.
-pub(super) fn key_of(plan: &Plan, sets: &[LineSet], location: Location, domain: &Domain) -> Option<[u8; 32]> {
-    (plan.output.reuse_table && !sets.is_empty()).then(|| lines_key(sets, plan.method, location, domain))
+/// The key of the lines of `sets` (and of `plane`'s cells), when the plan keeps them for later
+/// runs.
+pub(super) fn key_of(
+    plan: &Plan,
+    sets: &[LineSet],
+    plane: Option<(usize, f64)>,
+    location: Location,
+    domain: &Domain,
+) -> Option<[u8; 32]> {
+    (plan.output.reuse_table && (!sets.is_empty() || plane.is_some()))
+        .then(|| lines_key(sets, plane, plan.method, location, domain))
+}
+
+/// The plane's cells as a set of the lines cache: one row per pixel with its cell at weight 1
+/// (none where there is no gas), the pixel open where it has a cell.
+pub(super) fn plane_set(cells: &PlaneCells, samples: usize) -> Result<SavedSet, JobError> {
+    let rows: Vec<Vec<(u32, f32)>> = cells
+        .cells
+        .iter()
+        .map(|&c| {
+            if c == PlaneCells::NO_CELL {
+                Vec::new()
+            } else {
+                vec![(c, 1.0)]
+            }
+        })
+        .collect();
+    let states = cells
+        .cells
+        .iter()
+        .map(|&c| {
+            if c == PlaneCells::NO_CELL {
+                PointState::NoData
+            } else {
+                PointState::Open
+            }
+        })
+        .collect();
+    Ok((RayTable::from_rows(samples, &rows)?, states))
+}
+
+/// The plane's cells from its saved set ([`plane_set`]'s layout, checked: at most one cell per
+/// pixel, at weight 1, and the pixel open exactly where it has one).
+fn plane_of_set(domain: &Domain, axis: usize, coord: f64, (table, states): SavedSet) -> Result<PlaneCells, String> {
+    let mut cells = Vec::with_capacity(table.ray_count());
+    for (p, state) in states.iter().enumerate() {
+        let cell = match (table.row(p), state) {
+            ((&[], _), PointState::NoData) => PlaneCells::NO_CELL,
+            ((&[c], &[1.0]), PointState::Open) => c,
+            _ => return Err(format!("pixel {p} is not one cell at weight 1 or no data")),
+        };
+        cells.push(cell);
+    }
+    PlaneCells::with_cells(domain, axis, coord, cells)
 }
 
 /// Each group's lines to each of its targets, traced through `tracer`.
