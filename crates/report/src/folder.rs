@@ -587,10 +587,12 @@ impl FolderSink {
         Ok(())
     }
 
-    /// Appends the batch to the stacked arrays, in order.
-    fn push_stacks(&mut self, batch: &[FrameResult]) -> ReportResult<()> {
+    /// The stacked arrays' planes of the batch: per stack of `self.stacks`, its planes in frame
+    /// order (stacks not yet made are made first).
+    fn stack_planes<'b>(&mut self, batch: &'b [FrameResult]) -> ReportResult<Vec<Vec<&'b [f32]>>> {
+        let mut per_stack: Vec<Vec<&[f32]>> = vec![Vec::new(); self.stacks.len()];
         if !self.plan.output.arrays {
-            return Ok(());
+            return Ok(per_stack);
         }
         let frames = self.picks.len();
         for f in batch {
@@ -617,13 +619,14 @@ impl FolderSink {
                     None => {
                         let stack = NpyStack::create(self.out(&name), frames, rows, cols)?;
                         self.stacks.push((name, stack));
+                        per_stack.push(Vec::new());
                         self.stacks.len() - 1
                     }
                 };
-                self.stacks[i].1.push(data)?;
+                per_stack[i].push(data);
             }
         }
-        Ok(())
+        Ok(per_stack)
     }
 
     /// Closes the stacks, writes `run.json`, syncs and swaps the staged run into the output
@@ -890,8 +893,23 @@ impl Sink for FolderSink {
     }
 
     fn frames(&mut self, batch: &[FrameResult]) -> Result<(), SinkError> {
-        batch.par_iter().try_for_each(|f| self.write_frame(f))?;
-        self.push_stacks(batch)?;
+        // The frames' pictures and each stack's planes (hashed as they go) are written side by
+        // side; each stack still takes its planes in order.
+        let planes = self.stack_planes(batch)?;
+        let mut stacks = std::mem::take(&mut self.stacks);
+        let this = &*self;
+        let (written, stacked) = rayon::join(
+            || batch.par_iter().try_for_each(|f| this.write_frame(f)),
+            || {
+                stacks
+                    .par_iter_mut()
+                    .zip(planes)
+                    .try_for_each(|((_, stack), planes)| planes.into_iter().try_for_each(|p| stack.push(p)))
+            },
+        );
+        self.stacks = stacks;
+        written?;
+        stacked?;
         for f in batch {
             self.add_rows(f);
         }
