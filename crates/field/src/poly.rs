@@ -216,43 +216,51 @@ impl PolyMesh {
         (centre, area)
     }
 
+    /// Cell centres and volumes by pyramid decomposition about each cell's face-centre average.
+    /// Faces and cells are independent, so both are computed in parallel; the error names the
+    /// lowest bad cell, as a serial pass would.
     fn compute_centres(&mut self) -> Result<(), FieldError> {
-        let mut centres = vec![[0.0; 3]; self.cell_count];
-        let mut volumes = vec![0.0; self.cell_count];
-        let faces: Vec<([f64; 3], [f64; 3])> = (0..self.owner.len()).map(|f| self.face_centre_and_area(f)).collect();
-        for c in 0..self.cell_count {
-            let fl = self.cell_faces(c);
-            let mut est = [0.0; 3];
-            for &f in fl {
-                for a in 0..3 {
-                    est[a] += faces[f as usize].0[a] / fl.len() as f64;
+        use rayon::prelude::*;
+        let faces: Vec<([f64; 3], [f64; 3])> = (0..self.owner.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|f| self.face_centre_and_area(f))
+            .collect();
+        let cells: Vec<([f64; 3], f64)> = (0..self.cell_count)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|c| {
+                let fl = self.cell_faces(c);
+                let mut est = [0.0; 3];
+                for &f in fl {
+                    for a in 0..3 {
+                        est[a] += faces[f as usize].0[a] / fl.len() as f64;
+                    }
                 }
-            }
-            let mut vol = 0.0;
-            let mut cen = [0.0; 3];
-            for &f in fl {
-                let (fc, fa) = faces[f as usize];
-                let sign = if self.owner[f as usize] as usize == c {
-                    1.0
-                } else {
-                    -1.0
-                };
-                let pyr = sign * dot(fa, sub(fc, est)) / 3.0;
-                for a in 0..3 {
-                    cen[a] += pyr * (0.75 * fc[a] + 0.25 * est[a]);
+                let mut vol = 0.0;
+                let mut cen = [0.0; 3];
+                for &f in fl {
+                    let (fc, fa) = faces[f as usize];
+                    let sign = if self.owner[f as usize] as usize == c {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let pyr = sign * dot(fa, sub(fc, est)) / 3.0;
+                    for a in 0..3 {
+                        cen[a] += pyr * (0.75 * fc[a] + 0.25 * est[a]);
+                    }
+                    vol += pyr;
                 }
-                vol += pyr;
-            }
-            if vol.is_nan() || vol <= 0.0 {
-                return Err(FieldError::Invalid(format!(
-                    "cell {c} has non-positive volume {vol:e} (faces inverted or not closed)"
-                )));
-            }
-            centres[c] = [cen[0] / vol, cen[1] / vol, cen[2] / vol];
-            volumes[c] = vol;
+                ([cen[0] / vol, cen[1] / vol, cen[2] / vol], vol)
+            })
+            .collect();
+        if let Some((c, &(_, vol))) = cells.iter().enumerate().find(|(_, (_, v))| v.is_nan() || *v <= 0.0) {
+            return Err(FieldError::Invalid(format!(
+                "cell {c} has non-positive volume {vol:e} (faces inverted or not closed)"
+            )));
         }
-        self.cell_centres = centres;
-        self.cell_volumes = volumes;
+        (self.cell_centres, self.cell_volumes) = cells.into_iter().unzip();
         Ok(())
     }
 

@@ -19,55 +19,97 @@ use sightline_render::traverse::Method;
 use sightline_render::Hit;
 use std::io::{Read, Write};
 
-/// SHA-256 of the table's inputs.
-pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &Domain) -> [u8; 32] {
+/// SHA-256 of the table's inputs: the camera, method, data location and the domain's digest.
+pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &DomainDigest) -> [u8; 32] {
     let mut h = Sha256::new();
-    h.update(b"sightline ray table v2\n");
+    h.update(b"sightline ray table v3\n");
     h.update(format!("traversal revision {}\n", sightline_render::traverse::REVISION).as_bytes());
     h.update(camera.fingerprint().as_bytes());
     h.update(format!("{method:?}{location:?}").as_bytes());
-    hash_domain(&mut h, domain);
+    h.update(domain.0);
     h.finalize().into()
 }
 
-/// Feeds everything a line of sight depends on in `domain` into `h`: mesh geometry, solids,
-/// openings and surfaces.
-pub fn hash_domain(h: &mut Sha256, domain: &Domain) {
+/// A digest (BLAKE3) of everything a line of sight depends on in a domain: mesh geometry,
+/// solids, openings and surfaces. A job makes it once; the cache keys take it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DomainDigest(pub [u8; 32]);
+
+/// The [`DomainDigest`] of `domain`. The geometry goes through a 1 MiB buffer, each full
+/// buffer hashed on every core.
+pub fn domain_digest(domain: &Domain) -> DomainDigest {
+    let mut w = DigestWriter {
+        hash: blake3::Hasher::new(),
+        buf: Vec::with_capacity(1 << 20),
+    };
     match domain {
         Domain::Rectilinear(mm) => {
+            w.put(b"rectilinear\n");
             for g in mm.meshes() {
                 for a in 0..3 {
-                    for x in g.nodes(a) {
-                        h.update(x.to_le_bytes());
+                    let nodes = g.nodes(a);
+                    w.put(&(nodes.len() as u64).to_le_bytes());
+                    for x in nodes {
+                        w.put(&x.to_le_bytes());
                     }
                 }
-                for b in g.blockers() {
-                    h.update(b.to_le_bytes());
+                let blockers = g.blockers();
+                w.put(&(blockers.len() as u64).to_le_bytes());
+                for b in blockers {
+                    w.put(&b.to_le_bytes());
                 }
             }
             for o in mm.openings() {
-                h.update(format!("{o:?}").as_bytes());
+                w.put(format!("{o:?}\n").as_bytes());
             }
         }
         Domain::Polyhedral(p) => {
+            w.put(b"polyhedral\n");
+            w.put(&(p.points().len() as u64).to_le_bytes());
             for pt in p.points() {
                 for c in pt {
-                    h.update(c.to_le_bytes());
+                    w.put(&c.to_le_bytes());
                 }
             }
+            w.put(&(p.face_count() as u64).to_le_bytes());
             for f in 0..p.face_count() {
-                for v in p.face(f) {
-                    h.update(v.to_le_bytes());
+                let face = p.face(f);
+                w.put(&(face.len() as u32).to_le_bytes());
+                for v in face {
+                    w.put(&v.to_le_bytes());
                 }
-                h.update(p.owner()[f].to_le_bytes());
+                w.put(&p.owner()[f].to_le_bytes());
             }
+            w.put(&(p.neighbour().len() as u64).to_le_bytes());
             for n in p.neighbour() {
-                h.update(n.to_le_bytes());
+                w.put(&n.to_le_bytes());
             }
         }
     }
     for s in domain.surfaces() {
-        h.update(format!("{}:{:?};", s.name, s.class).as_bytes());
+        w.put(format!("{}:{:?};", s.name, s.class).as_bytes());
+    }
+    w.finish()
+}
+
+/// Bytes gathered for a BLAKE3 hash, a buffer at a time.
+struct DigestWriter {
+    hash: blake3::Hasher,
+    buf: Vec<u8>,
+}
+
+impl DigestWriter {
+    fn put(&mut self, bytes: &[u8]) {
+        self.buf.extend_from_slice(bytes);
+        if self.buf.len() >= 1 << 20 {
+            hash_update(&mut self.hash, &self.buf);
+            self.buf.clear();
+        }
+    }
+
+    fn finish(mut self) -> DomainDigest {
+        hash_update(&mut self.hash, &self.buf);
+        DomainDigest(*self.hash.finalize().as_bytes())
     }
 }
 
@@ -114,6 +156,15 @@ pub struct SavedTable<'a> {
     pub hits: &'a [Hit],
 }
 
+/// Adds `bytes` to a BLAKE3 hash: long runs on every core (the same hash either way).
+pub(crate) fn hash_update(hash: &mut blake3::Hasher, bytes: &[u8]) {
+    if bytes.len() >= 1 << 17 {
+        hash.update_rayon(bytes);
+    } else {
+        hash.update(bytes);
+    }
+}
+
 /// A writer that hashes what passes through it.
 struct Hashing<'w> {
     inner: &'w mut dyn Write,
@@ -123,7 +174,7 @@ struct Hashing<'w> {
 impl Write for Hashing<'_> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let n = self.inner.write(buf)?;
-        self.hash.update(&buf[..n]);
+        hash_update(&mut self.hash, &buf[..n]);
         Ok(n)
     }
     fn flush(&mut self) -> std::io::Result<()> {
@@ -140,7 +191,7 @@ struct HashingRead<'r> {
 impl Read for HashingRead<'_> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;
-        self.hash.update(&buf[..n]);
+        hash_update(&mut self.hash, &buf[..n]);
         Ok(n)
     }
 }
@@ -207,7 +258,10 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
         hash: blake3::Hasher::new(),
     };
     h.hash.update(&head);
-    let body = len - 40 - 32 - (expected.rays * HIT_BYTES) as u64;
+    let hit_bytes = (expected.rays as u64).saturating_mul(HIT_BYTES as u64);
+    let Some(body) = len.checked_sub(40 + 32).and_then(|l| l.checked_sub(hit_bytes)) else {
+        return Cached::Damaged("it is too short for this camera's hit records".into());
+    };
     let table = match RayTable::read_from(&mut h, body) {
         Ok(t) => t,
         Err(e) => return Cached::Damaged(e.to_string()),
@@ -254,9 +308,12 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
 fn read_hits(r: &mut dyn Read, expected: &Expected) -> Result<Vec<Hit>, String> {
     let f64_at = |c: &[u8], o: usize| f64::from_le_bytes(c[o..o + 8].try_into().unwrap_or([0; 8]));
     let mut hits = Vec::with_capacity(expected.rays);
-    let mut c = [0u8; HIT_BYTES];
-    for _ in 0..expected.rays {
-        r.read_exact(&mut c).map_err(|_| "hit records cut short".to_string())?;
+    // The records are read (and hashed) in one piece: the caller has checked that the file's
+    // length holds them.
+    let mut all = vec![0u8; expected.rays * HIT_BYTES];
+    r.read_exact(&mut all)
+        .map_err(|_| "hit records cut short".to_string())?;
+    for c in all.chunks_exact(HIT_BYTES) {
         let class = match c[12] {
             0 => SurfaceClass::Wall,
             1 => SurfaceClass::Obstruction,
@@ -264,10 +321,10 @@ fn read_hits(r: &mut dyn Read, expected: &Expected) -> Result<Vec<Hit>, String> 
             _ => return Err("bad hit class".into()),
         };
         let hit = Hit {
-            t: f64_at(&c, 0),
+            t: f64_at(c, 0),
             surface: u32::from_le_bytes(c[8..12].try_into().unwrap_or([0; 4])),
             class,
-            normal: [f64_at(&c, 13), f64_at(&c, 21), f64_at(&c, 29)],
+            normal: [f64_at(c, 13), f64_at(c, 21), f64_at(c, 29)],
         };
         if !(hit.t.is_finite() && hit.t >= 0.0 && hit.normal.iter().all(|v| v.is_finite())) {
             return Err("a hit that is not finite".into());

@@ -102,6 +102,9 @@ pub struct Job {
     /// The cells of the contour plane's pixels in the first state, when they are kept with
     /// those lines (cell data, exact traversal, contour figures asked for).
     contour_cells: Option<PlaneCells>,
+    /// The first state's domain digest, the cache keys' part (`None` when the plan does not
+    /// reuse tables).
+    domain_digest: Option<crate::cache::DomainDigest>,
 }
 
 impl std::fmt::Debug for Job {
@@ -173,6 +176,7 @@ impl Job {
         // later runs) and whether they came from the lines cache.
         let (mut first_lines_key, mut lines_reused) = (None, false);
         let mut contour_cells = None;
+        let mut first_digest = None;
         let mut budget = TableBudget {
             table_bytes: memory_budget(&plan).saturating_sub(case_bytes(&case.domain, info.location)),
             notes: Vec::new(),
@@ -183,12 +187,16 @@ impl Job {
                 _ => None,
             };
             let domain = changed.as_ref().unwrap_or(&case.domain);
-            // Only the first state's camera tables are cached.
+            // Only the first state's camera tables (and lines) are cached, under keys made
+            // from its domain's digest.
+            if i == 0 && plan.output.reuse_table {
+                first_digest = Some(crate::cache::domain_digest(domain));
+            }
             let mut cached_views = Vec::with_capacity(plan.cameras.len());
             for c in 0..plan.cameras.len() {
-                let cached = match cache {
-                    Some(cache) if i == 0 && plan.output.reuse_table => {
-                        cached_table(&plan, c, cache, domain, info.location)
+                let cached = match (cache, &first_digest) {
+                    (Some(cache), Some(digest)) if i == 0 => {
+                        cached_table(&plan, c, cache, domain, digest, info.location)
                     }
                     _ => Cached::Stale,
                 };
@@ -213,7 +221,9 @@ impl Job {
                 None
             };
             let (saved_lines, saved_plane) = if i == 0 {
-                first_lines_key = observers::key_of(&plan, &sets, plane, info.location, domain);
+                first_lines_key = first_digest
+                    .as_ref()
+                    .and_then(|digest| observers::key_of(&plan, &sets, plane, info.location, domain, digest));
                 let saved = match (cache, &first_lines_key) {
                     (Some(cache), Some(key)) => {
                         observers::cached_lines(cache, key, &sets, plane, domain, info.location, &mut warnings)
@@ -335,6 +345,7 @@ impl Job {
             lines_key: first_lines_key,
             lines_reused,
             contour_cells,
+            domain_digest: first_digest,
         })
     }
 
@@ -444,13 +455,12 @@ impl Job {
             return None;
         }
         let view = self.states[0].cameras.get(c)?;
-        let domain = self.states[0].changed.as_ref().unwrap_or(&self.case.domain);
         Some(SavedTable {
             key: table_key(
                 &self.plan.cameras[c].camera,
                 self.plan.method,
                 self.source().location,
-                domain,
+                self.domain_digest.as_ref()?,
             ),
             table: view.table.as_ref()?,
             hits: &view.hits,
@@ -1301,13 +1311,20 @@ fn camera_error(plan: &Plan, c: usize, e: TraceError) -> JobError {
 }
 
 /// The cached table of camera `c`, checked against this camera, method and geometry.
-fn cached_table(plan: &Plan, c: usize, cache: &dyn TableCache, domain: &Domain, location: Location) -> Cached {
+fn cached_table(
+    plan: &Plan,
+    c: usize,
+    cache: &dyn TableCache,
+    domain: &Domain,
+    digest: &crate::cache::DomainDigest,
+    location: Location,
+) -> Cached {
     let Some((mut reader, len)) = cache.open(c) else {
         return Cached::Stale;
     };
     let camera = &plan.cameras[c].camera;
     let expected = Expected {
-        key: table_key(camera, plan.method, location, domain),
+        key: table_key(camera, plan.method, location, digest),
         rays: camera.pixel_count(),
         samples: domain.sample_count(location).unwrap_or(0),
         location,

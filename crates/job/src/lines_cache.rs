@@ -16,7 +16,7 @@
 //! table is valid (ids in range, finite non-negative weights) and the checksum holds; anything
 //! else is reported as damaged and the job traces the lines again and rewrites the file.
 //! Reading allocates only what the file's length allows.
-use crate::cache::hash_domain;
+use crate::cache::DomainDigest;
 use sha2::{Digest, Sha256};
 use sightline_analysis::maps::{PointState, TARGET_TOL};
 use sightline_field::{Domain, Location};
@@ -40,7 +40,7 @@ pub struct LineSet<'a> {
 }
 
 /// SHA-256 of everything the lines depend on: the traversal revision, method and data
-/// location, the domain (as in the camera table's key), every set's points and goal, in
+/// location, the domain's digest (as in the camera table's key), every set's points and goal, in
 /// order, and the contour plane (axis, coordinate in m) when its pixels' cells are saved too.
 pub fn lines_key(
     sets: &[LineSet],
@@ -48,12 +48,13 @@ pub fn lines_key(
     method: Method,
     location: Location,
     domain: &Domain,
+    digest: &DomainDigest,
 ) -> [u8; 32] {
     let mut h = Sha256::new();
-    h.update(b"sightline lines of sight v1\n");
+    h.update(b"sightline lines of sight v2\n");
     h.update(format!("traversal revision {}\n", sightline_render::traverse::REVISION).as_bytes());
     h.update(format!("{method:?}{location:?} cut {TARGET_TOL}\n").as_bytes());
-    hash_domain(&mut h, domain);
+    h.update(digest.0);
     h.update((sets.len() as u64).to_le_bytes());
     for s in sets {
         h.update((s.points.len() as u64).to_le_bytes());
@@ -109,7 +110,7 @@ impl SavedLines<'_> {
     pub fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
         let mut hash = blake3::Hasher::new();
         let mut put = |w: &mut dyn Write, bytes: &[u8]| -> std::io::Result<()> {
-            hash.update(bytes);
+            crate::cache::hash_update(&mut hash, bytes);
             w.write_all(bytes)
         };
         put(w, MAGIC)?;
@@ -137,7 +138,7 @@ struct Hashing<'r> {
 impl Read for Hashing<'_> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;
-        self.hash.update(&buf[..n]);
+        crate::cache::hash_update(&mut self.hash, &buf[..n]);
         self.read += n as u64;
         Ok(n)
     }

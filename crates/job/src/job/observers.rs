@@ -120,9 +120,10 @@ pub(super) fn key_of(
     plane: Option<(usize, f64)>,
     location: Location,
     domain: &Domain,
+    digest: &crate::cache::DomainDigest,
 ) -> Option<[u8; 32]> {
     (plan.output.reuse_table && (!sets.is_empty() || plane.is_some()))
-        .then(|| lines_key(sets, plane, plan.method, location, domain))
+        .then(|| lines_key(sets, plane, plan.method, location, domain, digest))
 }
 
 /// The plane's cells as a set of the lines cache: one row per pixel with its cell at weight 1
