@@ -157,20 +157,38 @@ impl MapPainter {
                 format!("{} colours for a {} × {} map", colours.len(), g.nx, g.ny),
             ));
         }
-        let (w, h) = self.size;
-        let mut buf = self.base.clone();
+        let (w, _) = self.size;
         let row_bytes = w as usize * 3;
-        for (sq, c) in self.squares.iter().zip(colours) {
-            let px = [srgb_encode8(c[0]), srgb_encode8(c[1]), srgb_encode8(c[2])];
-            for y in sq[1]..sq[3] {
-                let row = &mut buf[y as usize * row_bytes..][sq[0] as usize * 3..sq[2] as usize * 3];
-                for p in row.chunks_exact_mut(3) {
+        // The picture is drawn into this thread's buffer, kept from figure to figure (a fresh
+        // one would fault in every page again).
+        thread_local! {
+            static BUF: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        BUF.with_borrow_mut(|buf| {
+            buf.clear();
+            buf.extend_from_slice(&self.base);
+            // Each square's first row is filled pixel by pixel, its other rows copied from it.
+            for (sq, c) in self.squares.iter().zip(colours) {
+                let px = [srgb_encode8(c[0]), srgb_encode8(c[1]), srgb_encode8(c[2])];
+                let (x0, x1) = (sq[0] as usize * 3, sq[2] as usize * 3);
+                let first = sq[1] as usize * row_bytes;
+                for p in buf[first + x0..first + x1].chunks_exact_mut(3) {
                     p.copy_from_slice(&px);
                 }
+                for y in sq[1] + 1..sq[3] {
+                    let at = y as usize * row_bytes;
+                    buf.copy_within(first + x0..first + x1, at + x0);
+                }
             }
-        }
+            self.finish(path, title, buf)
+        })
+    }
+
+    /// Draws the title and the markers over the filled squares and writes the PNG.
+    fn finish(&self, path: &Path, title: &str, buf: &mut [u8]) -> Result<()> {
+        let (w, h) = self.size;
         guarded(path, || -> std::result::Result<(), String> {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let root = BitMapBackend::with_buffer(buf, (w, h)).into_drawing_area();
             let left_w = (w - LEGEND_W) as i32;
             let title_style = (FONT_FAMILY, 18)
                 .into_font()
@@ -196,7 +214,7 @@ impl MapPainter {
             }
             root.present().map_err(|e| e.to_string())
         })?;
-        write_png_raw(path, w, h, PixelFormat::Rgb8, &buf)
+        write_png_raw(path, w, h, PixelFormat::Rgb8, buf)
     }
 }
 
