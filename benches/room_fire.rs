@@ -107,22 +107,32 @@ fn main() {
         fields.len()
     );
     // The same as a run computes them: α of the frames in parallel, then the products of
-    // FRAME_BATCH frames in each pass over the table.
-    let t = Instant::now();
-    // α of the frames in parallel, as a run makes them (`Job::compute_batch`).
-    let alphas: Vec<Vec<f32>> = {
-        use rayon::prelude::*;
-        fields.par_iter().map(|f| lean.optics.alpha(f).unwrap()).collect()
-    };
-    let alpha_s = t.elapsed().as_secs_f64();
-    let views: Vec<&[f32]> = alphas.iter().map(Vec::as_slice).collect();
-    std::hint::black_box(table.optical_depth_frames(&views).unwrap());
+    // FRAME_BATCH frames in each pass over the table. The median of REPEATS runs (the NumPy
+    // side, tools/bench_paper_numpy.py, takes the median of as many).
+    const REPEATS: usize = 3;
+    let mut runs: Vec<(f64, f64)> = (0..REPEATS)
+        .map(|_| {
+            let t = Instant::now();
+            // α of the frames in parallel, as a run makes them (`Job::compute_batch`).
+            let alphas: Vec<Vec<f32>> = {
+                use rayon::prelude::*;
+                fields.par_iter().map(|f| lean.optics.alpha(f).unwrap()).collect()
+            };
+            let alpha_s = t.elapsed().as_secs_f64();
+            let views: Vec<&[f32]> = alphas.iter().map(Vec::as_slice).collect();
+            std::hint::black_box(table.optical_depth_frames(&views).unwrap());
+            (t.elapsed().as_secs_f64(), alpha_s)
+        })
+        .collect();
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (total_s, alpha_s) = runs[REPEATS / 2];
     println!(
-        "compute only, {} frames a pass over the table: {:.4} s for {} frames (alpha {:.4} s, products {:.4} s)",
+        "compute only, {} frames a pass over the table: {:.4} s for {} frames (alpha {:.4} s, products {:.4} s; median of {REPEATS} runs, fastest {:.4} s)",
         sightline_render::table::FRAME_BATCH,
-        t.elapsed().as_secs_f64(),
+        total_s,
         fields.len(),
         alpha_s,
-        t.elapsed().as_secs_f64() - alpha_s
+        total_s - alpha_s,
+        runs[0].0
     );
 }

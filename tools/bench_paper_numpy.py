@@ -47,6 +47,21 @@ sys.dont_write_bytecode = True  # no __pycache__ beside the tools
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_common as bc  # noqa: E402
 
+# Each side's compute-only timing is the median of this many runs (sightline's bench repeats its
+# batched products as often).
+REPEATS = 3
+
+
+def median_time(fn):
+    """The median wall time (s) of REPEATS calls of fn."""
+    times = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return sorted(times)[len(times) // 2]
+
+
 WALK_FRAMES = 5
 
 
@@ -198,27 +213,36 @@ def main():
 
     nf = len(times)
     tau_np = np.empty((nf, bc.HEIGHT, bc.WIDTH))
-    t0 = time.perf_counter()
-    for f in range(nf):
-        a = alpha_ext(rho[f], ys[f])
-        tau_np[f] = (step * a[table].sum(axis=1)).reshape(bc.HEIGHT, bc.WIDTH)
-    t_dense = time.perf_counter() - t0
+
+    def dense():
+        for f in range(nf):
+            a = alpha_ext(rho[f], ys[f])
+            tau_np[f] = (step * a[table].sum(axis=1)).reshape(bc.HEIGHT, bc.WIDTH)
+
+    t_dense = median_time(dense)
 
     ids, counts, offsets = run_length(table, n)
     w = step * counts
-    t0 = time.perf_counter()
-    for f in range(nf):
-        a = alpha_ext(rho[f], ys[f])
-        tau_rl = np.add.reduceat(a[ids] * w, offsets)
-    t_rl = time.perf_counter() - t0
+    last = {}
+
+    def run_length_f64():
+        for f in range(nf):
+            a = alpha_ext(rho[f], ys[f])
+            last["rl"] = np.add.reduceat(a[ids] * w, offsets)
+
+    t_rl = median_time(run_length_f64)
+    tau_rl = last["rl"]
     rl_last = np.abs(tau_rl.reshape(bc.HEIGHT, bc.WIDTH) - tau_np[-1]).max()
 
     ids32, w32 = ids.astype(np.int32), w.astype(np.float32)
-    t0 = time.perf_counter()
-    for f in range(nf):
-        a = alpha_ext(rho[f], ys[f], np.float32)
-        tau32 = np.add.reduceat(a[ids32] * w32, offsets)
-    t_rl32 = time.perf_counter() - t0
+
+    def run_length_f32():
+        for f in range(nf):
+            a = alpha_ext(rho[f], ys[f], np.float32)
+            last["rl32"] = np.add.reduceat(a[ids32] * w32, offsets)
+
+    t_rl32 = median_time(run_length_f32)
+    tau32 = last["rl32"]
     rl32_last = np.abs(tau32.reshape(bc.HEIGHT, bc.WIDTH) - tau_np[-1]).max()
 
     # Without the index table: the walk redone every frame (the paper's loop before its
@@ -232,7 +256,7 @@ def main():
     t_walk = (time.perf_counter() - t0) / WALK_FRAMES * nf
     walk_last = np.abs(tau_walk.reshape(bc.HEIGHT, bc.WIDTH) - tau_np[-1]).max()
 
-    print(f"NumPy compute only, {nf} frames (fields in memory), one thread:")
+    print(f"NumPy compute only, {nf} frames (fields in memory), one thread, median of {REPEATS} runs each:")
     print(f"  dense table, float64 gather + sum:     {t_dense:.3f} s ({t_dense / nf * 1e3:.2f} ms/frame) "
           f"+ table build {t_build:.3f} s = {t_dense + t_build:.3f} s")
     print(f"  run-length table ({len(ids)} runs), float64 reduceat: {t_rl:.3f} s ({t_rl / nf * 1e3:.2f} ms/frame), "
