@@ -270,8 +270,10 @@ impl TargetLines {
 
     /// The lines from `points` to `target` given their table and point states as
     /// [`TargetLines::prepare`] made them (saved by an earlier run): only the limits are
-    /// computed.
+    /// computed. Only open lines keep their rows: a blocked or data-less point's τ is never
+    /// looked at, so no product adds it up.
     pub fn from_saved(points: &[[f64; 3]], target: &Looked, table: RayTable, state: Vec<PointState>) -> TargetLines {
+        let table = table.with_rows_emptied(|p| state.get(p) == Some(&PointState::Open));
         let goal = centre(target.rect);
         let limit = points
             .iter()
@@ -497,12 +499,21 @@ impl LossClock {
     /// an open line (from [`Observers::has_data`] / [`Observers::all_blocked`]).
     pub fn record(&mut self, time_s: f64, frame: &MapFrame) {
         self.times.push(time_s);
-        for (p, &sees) in frame.sees.iter().enumerate().take(self.last_seen_s.len()) {
-            let v = frame.optical_depth[p];
-            self.data[p] |= !v.is_nan();
-            self.open[p] |= v.is_finite();
-            if sees && time_s > self.last_seen_s[p] {
-                self.last_seen_s[p] = time_s;
+        let n = self
+            .last_seen_s
+            .len()
+            .min(frame.sees.len())
+            .min(frame.optical_depth.len());
+        let points = frame.sees[..n]
+            .iter()
+            .zip(&frame.optical_depth[..n])
+            .zip(self.data[..n].iter_mut().zip(&mut self.open[..n]))
+            .zip(&mut self.last_seen_s[..n]);
+        for (((&sees, &v), (data, open)), last_seen) in points {
+            *data |= !v.is_nan();
+            *open |= v.is_finite();
+            if sees && time_s > *last_seen {
+                *last_seen = time_s;
             }
         }
     }

@@ -316,6 +316,39 @@ impl RayTable {
     pub fn size_bytes(&self) -> usize {
         self.offsets.len() * 8 + self.ids.len() * 4 + self.weights.len() * 4
     }
+    /// The table with the rows for which `keep` is false emptied (their τ then 0), the others
+    /// as they were; `self` itself when no row is to be emptied. For lines whose τ is never
+    /// looked at (a floor point whose line a surface blocks), so that no product adds them up.
+    pub fn with_rows_emptied(self, keep: impl Fn(usize) -> bool) -> RayTable {
+        let rows = self.ray_count();
+        let empties = |r: usize| !keep(r) && self.offsets[r + 1] > self.offsets[r];
+        if !(0..rows).any(empties) {
+            return self;
+        }
+        let kept: usize = (0..rows)
+            .filter(|&r| keep(r))
+            .map(|r| (self.offsets[r + 1] - self.offsets[r]) as usize)
+            .sum();
+        let mut offsets = Vec::with_capacity(rows + 1);
+        let (mut ids, mut weights) = (Vec::with_capacity(kept), Vec::with_capacity(kept));
+        offsets.push(0u64);
+        for r in 0..rows {
+            if keep(r) {
+                let (i, w) = self.row(r);
+                ids.extend_from_slice(i);
+                weights.extend_from_slice(w);
+            }
+            offsets.push(ids.len() as u64);
+        }
+        RayTable {
+            offsets,
+            ids,
+            weights,
+            location: self.location,
+            samples: self.samples,
+        }
+    }
+
     /// The (ids, weights) of ray `r`.
     pub fn row(&self, r: usize) -> (&[u32], &[f32]) {
         let (a, b) = (self.offsets[r] as usize, self.offsets[r + 1] as usize);
@@ -942,6 +975,29 @@ mod tests {
         let back = RayTable::read_from(&mut bytes.as_slice(), bytes.len() as u64).unwrap();
         assert_eq!(back.offsets, t.offsets);
         assert_eq!((back.ids, back.weights), (t.ids.clone(), t.weights.clone()));
+    }
+
+    #[test]
+    fn emptied_rows_sum_to_zero_and_the_others_are_kept() {
+        let rows = vec![
+            vec![(0, 1.0), (2, 0.5)],
+            vec![(1, 2.0)],
+            vec![],
+            vec![(3, 0.25), (0, 1.0)],
+        ];
+        let t = RayTable::from_rows(4, &rows).unwrap();
+        let alpha = [1.0f32, 2.0, 3.0, 4.0];
+        let before = t.optical_depth(&alpha).unwrap();
+        let kept = t.clone().with_rows_emptied(|r| r != 1);
+        assert_eq!(kept.ray_count(), 4);
+        assert_eq!(kept.entry_count(), 4);
+        assert_eq!(kept.row(1), (&[][..], &[][..]));
+        assert_eq!(kept.row(3), t.row(3));
+        let after = kept.optical_depth(&alpha).unwrap();
+        assert_eq!(after, vec![before[0], 0.0, before[2], before[3]]);
+        // Nothing to empty: the same table.
+        let same = t.clone().with_rows_emptied(|r| r != 2);
+        assert_eq!((same.offsets, same.ids), (t.offsets.clone(), t.ids.clone()));
     }
 
     proptest! {
