@@ -35,12 +35,13 @@ pub fn table_key(camera: &Camera, method: Method, location: Location, domain: &D
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DomainDigest(pub [u8; 32]);
 
-/// The [`DomainDigest`] of `domain`. The geometry goes through a 1 MiB buffer, each full
-/// buffer hashed on every core.
+/// The [`DomainDigest`] of `domain`. The geometry goes through a small buffer (under glibc's
+/// threshold for mapping an allocation: freeing a larger one raises that threshold, and the
+/// ray table built next then grows the heap far past its own size).
 pub fn domain_digest(domain: &Domain) -> DomainDigest {
     let mut w = DigestWriter {
         hash: blake3::Hasher::new(),
-        buf: Vec::with_capacity(1 << 20),
+        buf: Vec::with_capacity(DIGEST_BUFFER),
     };
     match domain {
         Domain::Rectilinear(mm) => {
@@ -92,6 +93,9 @@ pub fn domain_digest(domain: &Domain) -> DomainDigest {
     w.finish()
 }
 
+/// Bytes of [`DigestWriter`]'s buffer.
+const DIGEST_BUFFER: usize = 64 << 10;
+
 /// Bytes gathered for a BLAKE3 hash, a buffer at a time.
 struct DigestWriter {
     hash: blake3::Hasher,
@@ -100,15 +104,15 @@ struct DigestWriter {
 
 impl DigestWriter {
     fn put(&mut self, bytes: &[u8]) {
-        self.buf.extend_from_slice(bytes);
-        if self.buf.len() >= 1 << 20 {
-            hash_update(&mut self.hash, &self.buf);
+        if self.buf.len() + bytes.len() > DIGEST_BUFFER {
+            self.hash.update(&self.buf);
             self.buf.clear();
         }
+        self.buf.extend_from_slice(bytes);
     }
 
     fn finish(mut self) -> DomainDigest {
-        hash_update(&mut self.hash, &self.buf);
+        self.hash.update(&self.buf);
         DomainDigest(*self.hash.finalize().as_bytes())
     }
 }
@@ -306,14 +310,25 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
 }
 
 fn read_hits(r: &mut dyn Read, expected: &Expected) -> Result<Vec<Hit>, String> {
-    let f64_at = |c: &[u8], o: usize| f64::from_le_bytes(c[o..o + 8].try_into().unwrap_or([0; 8]));
     let mut hits = Vec::with_capacity(expected.rays);
-    // The records are read (and hashed) in one piece: the caller has checked that the file's
-    // length holds them.
-    let mut all = vec![0u8; expected.rays * HIT_BYTES];
-    r.read_exact(&mut all)
-        .map_err(|_| "hit records cut short".to_string())?;
-    for c in all.chunks_exact(HIT_BYTES) {
+    // The records are read (and hashed) 1024 at a time, not one by one; a buffer under glibc's
+    // threshold for mapping allocations (see `RayTable::read_from`).
+    let mut buf = vec![0u8; 1024 * HIT_BYTES];
+    let mut left = expected.rays;
+    while left > 0 {
+        let n = left.min(1024);
+        let chunk = &mut buf[..n * HIT_BYTES];
+        r.read_exact(chunk).map_err(|_| "hit records cut short".to_string())?;
+        left -= n;
+        read_hit_records(chunk, expected, &mut hits)?;
+    }
+    Ok(hits)
+}
+
+/// Decodes and checks whole hit records into `hits`.
+fn read_hit_records(chunk: &[u8], expected: &Expected, hits: &mut Vec<Hit>) -> Result<(), String> {
+    let f64_at = |c: &[u8], o: usize| f64::from_le_bytes(c[o..o + 8].try_into().unwrap_or([0; 8]));
+    for c in chunk.chunks_exact(HIT_BYTES) {
         let class = match c[12] {
             0 => SurfaceClass::Wall,
             1 => SurfaceClass::Obstruction,
@@ -334,5 +349,5 @@ fn read_hits(r: &mut dyn Read, expected: &Expected) -> Result<Vec<Hit>, String> 
         }
         hits.push(hit);
     }
-    Ok(hits)
+    Ok(())
 }

@@ -857,23 +857,23 @@ impl RayTable {
         if need > max_bytes || samples > u64::from(u32::MAX) + 1 {
             return Err(corrupt("sizes disagree with the file length"));
         }
-        // Chunks of 1 MiB, each decoded and checked on every core (the checks are the same
-        // whatever the chunking).
-        let mut buf = vec![0u8; 1 << 20];
+        // Chunks of 64 KiB: a larger buffer, freed, would raise glibc's threshold for mapping
+        // allocations, and a camera table built later in the run (maps' lines read from a
+        // cache, the camera moved) would then grow the heap far past its own size.
+        let mut buf = vec![0u8; 1 << 16];
         let mut offsets = Vec::with_capacity(rays as usize + 1);
+        // Each chunk is decoded whole, then checked whole (loops the compiler can vectorise).
         read_chunks(r, &mut buf, rays as usize + 1, 8, |c| {
             let from = offsets.len();
-            offsets.par_extend(
-                c.par_chunks_exact(8)
+            offsets.extend(
+                c.chunks_exact(8)
                     .map(|b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
             );
             let first_ok = from > 0 || offsets[0] == 0;
             let prev = if from > 0 { offsets[from - 1] } else { 0 };
             let new = &offsets[from..];
-            let ordered = new.first().is_none_or(|&o| o >= prev)
-                && new.par_windows(2).all(|p| p[0] <= p[1])
-                && new.par_iter().all(|&o| o <= entries);
-            if !first_ok || !ordered {
+            let ordered = new.first().is_none_or(|&o| o >= prev) && new.windows(2).all(|p| p[0] <= p[1]);
+            if !first_ok || !ordered || new.iter().any(|&o| o > entries) {
                 return Err(corrupt("row offsets are not monotone"));
             }
             Ok(())
@@ -884,14 +884,14 @@ impl RayTable {
         let mut ids: Vec<u32> = Vec::with_capacity(entries as usize);
         read_chunks(r, &mut buf, entries as usize, 4, |c| {
             let from = ids.len();
-            ids.par_extend(
-                c.par_chunks_exact(4)
+            ids.extend(
+                c.chunks_exact(4)
                     .map(|b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4]))),
             );
-            let bad = ids[from..]
-                .par_chunks(1 << 14)
-                .any(|part| part.iter().fold(false, |bad, &id| bad | (u64::from(id) >= samples)));
-            if bad {
+            if ids[from..]
+                .iter()
+                .fold(false, |bad, &id| bad | (u64::from(id) >= samples))
+            {
                 return Err(corrupt("sample id out of range"));
             }
             Ok(())
@@ -899,14 +899,14 @@ impl RayTable {
         let mut weights: Vec<f32> = Vec::with_capacity(entries as usize);
         read_chunks(r, &mut buf, entries as usize, 4, |c| {
             let from = weights.len();
-            weights.par_extend(
-                c.par_chunks_exact(4)
+            weights.extend(
+                c.chunks_exact(4)
                     .map(|b| f32::from_le_bytes(b.try_into().unwrap_or([0; 4]))),
             );
-            let bad = weights[from..]
-                .par_chunks(1 << 14)
-                .any(|part| part.iter().fold(false, |bad, &w| bad | !(w.is_finite() && w >= 0.0)));
-            if bad {
+            if weights[from..]
+                .iter()
+                .fold(false, |bad, &w| bad | !(w.is_finite() && w >= 0.0))
+            {
                 return Err(corrupt("a weight that is negative or not finite"));
             }
             Ok(())
