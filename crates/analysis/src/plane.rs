@@ -48,21 +48,11 @@ pub fn plane_axes(axis: usize) -> (usize, usize) {
 /// that any number of cell-centred frames are then sampled by indexing ([`PlaneCells::sample`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlaneCells {
-    /// The axis normal to the plane (0 x, 1 y, 2 z) and its coordinate (m).
-    pub plane: (usize, f64),
-    /// The horizontal and vertical axes of the picture.
-    pub axes: (usize, usize),
-    /// Columns.
-    pub nx: usize,
-    /// Rows.
-    pub ny: usize,
+    /// The picture: its plane, axes, size and extents (its values empty).
+    pub picture: PlaneSample,
     /// Per pixel (row 0 at the bottom), its cell, or [`PlaneCells::NO_CELL`] where there is no
     /// gas.
     pub cells: Vec<u32>,
-    /// Horizontal extent (m).
-    pub x_extent: (f64, f64),
-    /// Vertical extent (m).
-    pub y_extent: (f64, f64),
 }
 
 impl PlaneCells {
@@ -73,25 +63,16 @@ impl PlaneCells {
     /// [`plane_cells`] would give them, saved by an earlier run): checked to be one per pixel
     /// of the picture, each a cell of the domain or [`PlaneCells::NO_CELL`].
     pub fn with_cells(domain: &Domain, axis: usize, coord: f64, cells: Vec<u32>) -> Result<PlaneCells, String> {
-        let (lo, hi) = domain.bounds();
-        let (ha, va) = plane_axes(axis);
-        let (nx, ny) = picture_size(lo, hi, axis);
-        if cells.len() != nx * ny {
-            return Err(format!("{} pixels where the picture has {}", cells.len(), nx * ny));
+        let picture = picture(domain, axis, coord);
+        let pixels = picture.nx * picture.ny;
+        if cells.len() != pixels {
+            return Err(format!("{} pixels where the picture has {pixels}", cells.len()));
         }
         let count = domain.sample_count(Location::Cell).unwrap_or(0);
         if let Some(p) = cells.iter().position(|&c| c != Self::NO_CELL && c as usize >= count) {
             return Err(format!("pixel {p} names cell {} of {count}", cells[p]));
         }
-        Ok(PlaneCells {
-            plane: (axis, coord),
-            axes: (ha, va),
-            nx,
-            ny,
-            cells,
-            x_extent: (lo[ha], hi[ha]),
-            y_extent: (lo[va], hi[va]),
-        })
+        Ok(PlaneCells { picture, cells })
     }
 
     /// The picture of cell-centred `values` (one per cell).
@@ -102,47 +83,48 @@ impl PlaneCells {
             .map(|&c| values.get(c as usize).copied().unwrap_or(f32::NAN))
             .collect();
         PlaneSample {
-            plane: self.plane,
-            axes: self.axes,
-            nx: self.nx,
-            ny: self.ny,
             values,
-            x_extent: self.x_extent,
-            y_extent: self.y_extent,
+            ..self.picture.clone()
         }
     }
 }
 
-/// The picture size of a plane normal to `axis` through a domain of bounds `lo`..`hi`.
-fn picture_size(lo: [f64; 3], hi: [f64; 3], axis: usize) -> (usize, usize) {
+/// The picture of the plane `axis` = `coord` (m) through `domain`, its values empty: 480
+/// pixels wide, as high as the plane's aspect makes it (8 to 960).
+fn picture(domain: &Domain, axis: usize, coord: f64) -> PlaneSample {
+    let (lo, hi) = domain.bounds();
     let (ha, va) = plane_axes(axis);
     let nx = PLANE_WIDTH;
     let ny = ((nx as f64 * (hi[va] - lo[va]) / (hi[ha] - lo[ha])).round() as usize).clamp(8, 960);
-    (nx, ny)
+    PlaneSample {
+        plane: (axis, coord),
+        axes: (ha, va),
+        nx,
+        ny,
+        values: Vec::new(),
+        x_extent: (lo[ha], hi[ha]),
+        y_extent: (lo[va], hi[va]),
+    }
 }
 
 /// The number of pixels of the plane picture normal to `axis` through `domain` (what
 /// [`plane_cells`] gives and a saved [`PlaneCells`] must hold).
 pub fn plane_pixel_count(domain: &Domain, axis: usize) -> usize {
-    let (lo, hi) = domain.bounds();
-    let (nx, ny) = picture_size(lo, hi, axis);
-    nx * ny
+    let p = picture(domain, axis, 0.0);
+    p.nx * p.ny
 }
 
-/// Walks the rows of the plane picture: for each row and direction, the ray and its segments
-/// up to the solid it meets. `visit(row, forward, ray, origin, hit_t, segments)` fills the row
-/// and says whether the row still has pixels to fill from the high side.
+/// Walks the rows of `picture`: for each row and direction, the ray and its segments up to the
+/// solid it meets. `visit(row, forward, ray, origin, hit_t, segments)` fills the row and says
+/// whether the row still has pixels to fill from the high side.
 fn walk_rows(
     tracer: &Tracer,
-    axis: usize,
-    coord: f64,
-    (nx, ny): (usize, usize),
+    picture: &PlaneSample,
     mut visit: impl FnMut(usize, bool, &Ray, &[f64; 3], f64, &[sightline_render::Segment]) -> bool,
 ) {
-    let (lo, hi) = tracer.domain().bounds();
-    let (ha, va) = plane_axes(axis);
-    let (hext, vext) = (hi[ha] - lo[ha], hi[va] - lo[va]);
-    let dh = hext / nx as f64;
+    let ((axis, coord), (ha, va), (nx, ny)) = (picture.plane, picture.axes, (picture.nx, picture.ny));
+    let ((h_lo, h_hi), (v_lo, v_hi)) = (picture.x_extent, picture.y_extent);
+    let dh = (h_hi - h_lo) / nx as f64;
     // Rays start a hundredth of a pixel inside the domain.
     let inset = 0.01 * dh;
     let mut segs = Vec::new();
@@ -150,8 +132,8 @@ fn walk_rows(
         for forward in [true, false] {
             let mut origin = [0.0; 3];
             origin[axis] = coord;
-            origin[va] = lo[va] + (r as f64 + 0.5) / ny as f64 * vext;
-            origin[ha] = if forward { lo[ha] + inset } else { hi[ha] - inset };
+            origin[va] = v_lo + (r as f64 + 0.5) / ny as f64 * (v_hi - v_lo);
+            origin[ha] = if forward { h_lo + inset } else { h_hi - inset };
             let mut dir = [0.0; 3];
             dir[ha] = if forward { 1.0 } else { -1.0 };
             let Some(ray) = Ray::new(origin, dir) else { continue };
@@ -202,38 +184,24 @@ fn columns_of(
 /// ([`Tracer::step`] is `None`): each pixel takes the cell of the segment its centre lies in.
 pub fn plane_cells(tracer: &Tracer, axis: usize, coord: f64) -> PlaneCells {
     debug_assert!(tracer.step().is_none(), "planes are sampled with the exact traversal");
-    let (lo, hi) = tracer.domain().bounds();
-    let (ha, va) = plane_axes(axis);
-    let (nx, ny) = picture_size(lo, hi, axis);
-    let dh = (hi[ha] - lo[ha]) / nx as f64;
+    let picture = picture(tracer.domain(), axis, coord);
+    let (nx, ny, ha) = (picture.nx, picture.ny, picture.axes.0);
+    let lo = picture.x_extent.0;
+    let dh = (picture.x_extent.1 - lo) / nx as f64;
     let mut cells = vec![PlaneCells::NO_CELL; nx * ny];
-    walk_rows(
-        tracer,
-        axis,
-        coord,
-        (nx, ny),
-        |r, forward, _ray, origin, hit_t, segs| {
-            let row = &mut cells[r * nx..(r + 1) * nx];
-            for seg in segs {
-                for (col, _) in columns_of(seg, forward, origin[ha] - lo[ha], dh, nx, hit_t) {
-                    if row[col] == PlaneCells::NO_CELL {
-                        row[col] = seg.cell;
-                    }
+    walk_rows(tracer, &picture, |r, forward, _ray, origin, hit_t, segs| {
+        let row = &mut cells[r * nx..(r + 1) * nx];
+        for seg in segs {
+            for (col, _) in columns_of(seg, forward, origin[ha] - lo, dh, nx, hit_t) {
+                if row[col] == PlaneCells::NO_CELL {
+                    row[col] = seg.cell;
                 }
             }
-            // The high side is walked only when the low side's ray stopped short of it.
-            forward && row.last() == Some(&PlaneCells::NO_CELL)
-        },
-    );
-    PlaneCells {
-        plane: (axis, coord),
-        axes: (ha, va),
-        nx,
-        ny,
-        cells,
-        x_extent: (lo[ha], hi[ha]),
-        y_extent: (lo[va], hi[va]),
-    }
+        }
+        // The high side is walked only when the low side's ray stopped short of it.
+        forward && row.last() == Some(&PlaneCells::NO_CELL)
+    });
+    PlaneCells { picture, cells }
 }
 
 /// Samples `values` (one per cell or node of the tracer's domain, as `location` says) on the
@@ -252,15 +220,15 @@ pub fn sample_plane(
     if location == Location::Cell {
         return Ok(plane_cells(tracer, axis, coord).sample(values));
     }
-    let (lo, hi) = domain.bounds();
-    let (ha, va) = plane_axes(axis);
-    let (nx, ny) = picture_size(lo, hi, axis);
-    let dh = (hi[ha] - lo[ha]) / nx as f64;
+    let picture = picture(domain, axis, coord);
+    let (nx, ny, ha) = (picture.nx, picture.ny, picture.axes.0);
+    let lo = picture.x_extent.0;
+    let dh = (picture.x_extent.1 - lo) / nx as f64;
     let mut out = vec![f32::NAN; nx * ny];
-    walk_rows(tracer, axis, coord, (nx, ny), |r, forward, ray, origin, hit_t, segs| {
+    walk_rows(tracer, &picture, |r, forward, ray, origin, hit_t, segs| {
         let row = &mut out[r * nx..(r + 1) * nx];
         for seg in segs {
-            for (col, t) in columns_of(seg, forward, origin[ha] - lo[ha], dh, nx, hit_t) {
+            for (col, t) in columns_of(seg, forward, origin[ha] - lo, dh, nx, hit_t) {
                 if !row[col].is_nan() {
                     continue;
                 }
@@ -275,15 +243,7 @@ pub fn sample_plane(
         }
         forward && row.last().is_some_and(|v| v.is_nan())
     });
-    Ok(PlaneSample {
-        plane: (axis, coord),
-        axes: (ha, va),
-        nx,
-        ny,
-        values: out,
-        x_extent: (lo[ha], hi[ha]),
-        y_extent: (lo[va], hi[va]),
-    })
+    Ok(PlaneSample { values: out, ..picture })
 }
 
 #[cfg(test)]
@@ -312,7 +272,10 @@ mod tests {
         let domain = Domain::Rectilinear(MultiMesh::new(vec![grid.clone()], vec![], vec![]).unwrap());
         let tracer = Tracer::new(&domain, Method::Exact).unwrap();
         let planes = plane_cells(&tracer, 1, 0.3);
-        assert_eq!((planes.axes, planes.nx, planes.ny), ((0, 2), 480, 240));
+        assert_eq!(
+            (planes.picture.axes, planes.picture.nx, planes.picture.ny),
+            ((0, 2), 480, 240)
+        );
         assert_eq!(planes.cells.len(), plane_pixel_count(&domain, 1));
         assert_eq!(planes.cells, expected);
         // Cell data is sampled by indexing: the same picture as sample_plane's.
