@@ -114,13 +114,16 @@ pub fn plane_pixel_count(domain: &Domain, axis: usize) -> usize {
     p.nx * p.ny
 }
 
-/// Walks the rows of `picture`: for each row and direction, the ray and its segments up to the
-/// solid it meets. `visit(row, forward, ray, origin, hit_t, segments)` fills the row and says
-/// whether the row still has pixels to fill from the high side.
-fn walk_rows(
+/// Fills `out` (one value per pixel of `picture`, row 0 at the bottom) by walking each row with
+/// a ray from the low side and, if a solid stops it short of the high side, one from the high
+/// side: each pixel whose centre lies in a segment before the solid, and is still `empty`, gets
+/// `fill(segment, ray, distance along the ray in m)`.
+fn fill_pixels<T>(
     tracer: &Tracer,
     picture: &PlaneSample,
-    mut visit: impl FnMut(usize, bool, &Ray, &[f64; 3], f64, &[sightline_render::Segment]) -> bool,
+    out: &mut [T],
+    empty: impl Fn(&T) -> bool,
+    mut fill: impl FnMut(&sightline_render::Segment, &Ray, f64) -> T,
 ) {
     let ((axis, coord), (ha, va), (nx, ny)) = (picture.plane, picture.axes, (picture.nx, picture.ny));
     let ((h_lo, h_hi), (v_lo, v_hi)) = (picture.x_extent, picture.y_extent);
@@ -128,8 +131,12 @@ fn walk_rows(
     // Rays start a hundredth of a pixel inside the domain.
     let inset = 0.01 * dh;
     let mut segs = Vec::new();
-    for r in 0..ny {
+    for (r, row) in out.chunks_exact_mut(nx).enumerate().take(ny) {
         for forward in [true, false] {
+            // The high side is walked only when the low side's ray stopped short of it.
+            if !forward && row.last().is_some_and(|v| !empty(v)) {
+                break;
+            }
             let mut origin = [0.0; 3];
             origin[axis] = coord;
             origin[va] = v_lo + (r as f64 + 0.5) / ny as f64 * (v_hi - v_lo);
@@ -137,47 +144,38 @@ fn walk_rows(
             let mut dir = [0.0; 3];
             dir[ha] = if forward { 1.0 } else { -1.0 };
             let Some(ray) = Ray::new(origin, dir) else { continue };
-            segs.clear();
             let Ok(hit) = tracer.trace(&ray, &mut segs) else {
                 continue;
             };
-            if !visit(r, forward, &ray, &origin, hit.t, &segs) {
-                break;
+            let start = origin[ha] - h_lo;
+            for seg in &segs {
+                // Columns whose centres lie in this segment.
+                let (a, b) = if forward {
+                    (start + seg.t0, start + seg.t1)
+                } else {
+                    (start - seg.t1, start - seg.t0)
+                };
+                let first = (a / dh - 0.5).ceil().max(0.0) as usize;
+                let last = (b / dh - 0.5).floor();
+                if last < 0.0 {
+                    continue;
+                }
+                for (col, value) in row.iter_mut().enumerate().take(last as usize + 1).skip(first) {
+                    if !empty(value) {
+                        continue;
+                    }
+                    let t = if forward {
+                        (col as f64 + 0.5) * dh - start
+                    } else {
+                        start - (col as f64 + 0.5) * dh
+                    };
+                    if t <= hit.t {
+                        *value = fill(seg, &ray, t);
+                    }
+                }
             }
         }
     }
-}
-
-/// The columns (in walking order) whose centres lie in `seg` of a row ray and before the solid
-/// at `hit_t`, each with its distance along the ray (m).
-fn columns_of(
-    seg: &sightline_render::Segment,
-    forward: bool,
-    start: f64,
-    dh: f64,
-    nx: usize,
-    hit_t: f64,
-) -> impl Iterator<Item = (usize, f64)> {
-    let (a, b) = if forward {
-        (start + seg.t0, start + seg.t1)
-    } else {
-        (start - seg.t1, start - seg.t0)
-    };
-    let first = (a / dh - 0.5).ceil().max(0.0) as usize;
-    let last = (b / dh - 0.5).floor();
-    let range = if last < 0.0 {
-        0..0
-    } else {
-        first..(last as usize).min(nx - 1) + 1
-    };
-    range.filter_map(move |col| {
-        let t = if forward {
-            (col as f64 + 0.5) * dh - start
-        } else {
-            start - (col as f64 + 0.5) * dh
-        };
-        (t <= hit_t).then_some((col, t))
-    })
 }
 
 /// The cell of every pixel of the plane `axis` = `coord` (m). `tracer` must be exact
@@ -185,22 +183,14 @@ fn columns_of(
 pub fn plane_cells(tracer: &Tracer, axis: usize, coord: f64) -> PlaneCells {
     debug_assert!(tracer.step().is_none(), "planes are sampled with the exact traversal");
     let picture = picture(tracer.domain(), axis, coord);
-    let (nx, ny, ha) = (picture.nx, picture.ny, picture.axes.0);
-    let lo = picture.x_extent.0;
-    let dh = (picture.x_extent.1 - lo) / nx as f64;
-    let mut cells = vec![PlaneCells::NO_CELL; nx * ny];
-    walk_rows(tracer, &picture, |r, forward, _ray, origin, hit_t, segs| {
-        let row = &mut cells[r * nx..(r + 1) * nx];
-        for seg in segs {
-            for (col, _) in columns_of(seg, forward, origin[ha] - lo, dh, nx, hit_t) {
-                if row[col] == PlaneCells::NO_CELL {
-                    row[col] = seg.cell;
-                }
-            }
-        }
-        // The high side is walked only when the low side's ray stopped short of it.
-        forward && row.last() == Some(&PlaneCells::NO_CELL)
-    });
+    let mut cells = vec![PlaneCells::NO_CELL; picture.nx * picture.ny];
+    fill_pixels(
+        tracer,
+        &picture,
+        &mut cells,
+        |&c| c == PlaneCells::NO_CELL,
+        |seg, _, _| seg.cell,
+    );
     PlaneCells { picture, cells }
 }
 
@@ -221,28 +211,20 @@ pub fn sample_plane(
         return Ok(plane_cells(tracer, axis, coord).sample(values));
     }
     let picture = picture(domain, axis, coord);
-    let (nx, ny, ha) = (picture.nx, picture.ny, picture.axes.0);
-    let lo = picture.x_extent.0;
-    let dh = (picture.x_extent.1 - lo) / nx as f64;
-    let mut out = vec![f32::NAN; nx * ny];
-    walk_rows(tracer, &picture, |r, forward, ray, origin, hit_t, segs| {
-        let row = &mut out[r * nx..(r + 1) * nx];
-        for seg in segs {
-            for (col, t) in columns_of(seg, forward, origin[ha] - lo, dh, nx, hit_t) {
-                if !row[col].is_nan() {
-                    continue;
-                }
-                row[col] = match domain {
-                    Domain::Rectilinear(mm) => trilinear_basis(mm, seg.cell, ray.at(t))
-                        .iter()
-                        .map(|&(node, w)| w * f64::from(values[node as usize]))
-                        .sum::<f64>() as f32,
-                    Domain::Polyhedral(_) => f32::NAN,
-                };
-            }
-        }
-        forward && row.last().is_some_and(|v| v.is_nan())
-    });
+    let mut out = vec![f32::NAN; picture.nx * picture.ny];
+    fill_pixels(
+        tracer,
+        &picture,
+        &mut out,
+        |v| v.is_nan(),
+        |seg, ray, t| match domain {
+            Domain::Rectilinear(mm) => trilinear_basis(mm, seg.cell, ray.at(t))
+                .iter()
+                .map(|&(node, w)| w * f64::from(values[node as usize]))
+                .sum::<f64>() as f32,
+            Domain::Polyhedral(_) => f32::NAN,
+        },
+    );
     Ok(PlaneSample { values: out, ..picture })
 }
 
