@@ -422,6 +422,16 @@ fn times_outside_the_data_nan_figure_times_and_optics_units_are_caught() {
     let job = Job::new(p, partition_box(|_| 0.1, times.clone()), None).unwrap();
     let w = job.warnings().join("\n");
     assert!(w.contains("50 s, 70 s all show the same frame (60 s)"), "{w}");
+    // Contour times on one frame make one figure, and say so.
+    let p = plan(&format!("{base}[figures]\ncontour_times_s = [170, 180]\n"), dir.path());
+    let job = Job::new(p, partition_box(|_| 0.1, times.clone()), None).unwrap();
+    let w = job.warnings().join("\n");
+    assert!(
+        w.contains("170 s, 180 s all show the same frame (180 s); one contour figure"),
+        "{w}"
+    );
+    let contours = job.contours().unwrap();
+    assert_eq!(contours.iter().map(|c| c.time_s).collect::<Vec<_>>(), [180.0]);
     assert!(w.contains("mass_extinction_m2_per_g is not used"), "{w}");
     // α_m in m²/kg typed into the m²/g key, on soot density data.
     let partition = common::Solid {

@@ -816,8 +816,14 @@ impl Job {
             Some(prepared.map_err(|e| self.plan.bad("figures.contour_plane", e.to_string()))?)
         };
         let mut out = Vec::new();
+        let mut done = Vec::new();
         for &t in &self.plan.figures.contour_times_s {
             let k = nearest(&times, t);
+            // Two figure times nearest the same frame make one figure.
+            if done.contains(&k) {
+                continue;
+            }
+            done.push(k);
             let p = &self.picks[k];
             let s = self.pick_state[k];
             let frame = self.reader().read(p.index)?;
@@ -1230,9 +1236,17 @@ fn figure_notes(plan: &Plan, picks: &[FramePick]) -> Vec<String> {
     let times: Vec<f64> = picks.iter().map(|p| p.time_s).collect();
     let (first, last) = (times[0], times[times.len() - 1]);
     let mut notes = Vec::new();
-    for (key, asked) in [
-        ("figures.grid_times_s", &plan.figures.grid_times_s),
-        ("figures.contour_times_s", &plan.figures.contour_times_s),
+    for (key, asked, shown) in [
+        (
+            "figures.grid_times_s",
+            &plan.figures.grid_times_s,
+            "the panels will be identical",
+        ),
+        (
+            "figures.contour_times_s",
+            &plan.figures.contour_times_s,
+            "one contour figure shows it",
+        ),
     ] {
         let mut by_frame: Vec<(usize, Vec<f64>)> = Vec::new();
         for &t in asked {
@@ -1245,7 +1259,7 @@ fn figure_notes(plan: &Plan, picks: &[FramePick]) -> Vec<String> {
         for (k, ts) in by_frame.iter().filter(|(_, ts)| ts.len() > 1) {
             let list: Vec<String> = ts.iter().map(|t| format!("{t} s")).collect();
             notes.push(format!(
-                "{key}: {} all show the same frame ({} s); the panels will be identical",
+                "{key}: {} all show the same frame ({} s); {shown}",
                 list.join(", "),
                 times[*k]
             ));

@@ -8,9 +8,10 @@
 //!
 //! Inside a staging folder registered with [`defer_sync_under`] the folder itself is the atomic
 //! unit: it is published whole by a rename after one [`sync_tree`] of everything in it. There a
-//! file is written under its own name (created new; removed when not committed), with no
-//! temporary name, rename or fsync of its own; committing it only starts its write-back, so the
-//! folder's one sync finds little left to write.
+//! file is written under its own name (made new: a name already there is unlinked first, so a
+//! file linked in from elsewhere is never written through; removed when not committed), with
+//! no temporary name, rename or fsync of its own; committing it only starts its write-back, so
+//! the folder's one sync finds little left to write.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -75,7 +76,7 @@ impl std::fmt::Debug for AtomicFile {
 
 impl AtomicFile {
     /// Starts writing `path`: creates `.<name>.<random>.tmp` in the same directory (in a staging
-    /// folder, `path` itself, which must not exist). The directory must exist. The file gets
+    /// folder, `path` itself, made new). The directory must exist. The file gets
     /// mode 0644 (less the umask) on Unix, like `File::create`.
     pub fn create(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
@@ -103,7 +104,17 @@ impl AtomicFile {
                 use std::os::unix::fs::OpenOptionsExt;
                 options.mode(0o644);
             }
-            Target::Staged(options.open(path).map_err(create_err)?)
+            // A name written before in this run is replaced, as a rename would: unlinked, then
+            // made new, so that a file linked in from the previous run (a reused cache) is
+            // never written through.
+            let file = match options.open(path) {
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
+                    std::fs::remove_file(path).map_err(create_err)?;
+                    options.open(path)
+                }
+                opened => opened,
+            };
+            Target::Staged(file.map_err(create_err)?)
         } else {
             let prefix = format!(".{name}.");
             let mut builder = tempfile::Builder::new();

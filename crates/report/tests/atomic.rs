@@ -127,13 +127,19 @@ fn in_a_staging_folder_files_are_written_under_their_own_names() {
     f.write_all(b"data").unwrap();
     f.commit().unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), b"data");
-    // A staged file is created new: one that is there already is never overwritten.
-    let e = AtomicFile::create(&path).unwrap_err();
-    assert!(matches!(e, ReportError::CreateTemp { .. }), "{e}");
-    assert_eq!(std::fs::read(&path).unwrap(), b"data");
-    let e = atomic_write(&path, |w| w.write_all(b"other")).unwrap_err();
-    assert!(e.to_string().contains("frame.png"), "{e}");
-    assert_eq!(std::fs::read(&path).unwrap(), b"data");
+    // A name written again is replaced as a rename would replace it: a file linked in from
+    // outside the folder (a cache taken over from the previous run) keeps its bytes.
+    let outside = scratch();
+    let old = outside.path().join("ray_table.bin");
+    std::fs::write(&old, b"previous run").unwrap();
+    let linked = dir.path().join("ray_table.bin");
+    std::fs::hard_link(&old, &linked).unwrap();
+    atomic_write(&linked, |w| w.write_all(b"this run")).unwrap();
+    assert_eq!(std::fs::read(&linked).unwrap(), b"this run");
+    assert_eq!(std::fs::read(&old).unwrap(), b"previous run", "never written through");
+    std::fs::remove_file(&linked).unwrap();
+    atomic_write(&path, |w| w.write_all(b"again")).unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"again");
     // A failed write leaves nothing.
     let other = dir.path().join("other.npy");
     let _ = atomic_write(&other, |w| {
