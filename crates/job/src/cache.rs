@@ -186,16 +186,45 @@ impl Write for Hashing<'_> {
     }
 }
 
-/// A reader that hashes what passes through it.
-struct HashingRead<'r> {
-    inner: &'r mut dyn Read,
-    hash: blake3::Hasher,
+/// A reader that hashes what passes through it and counts it (the caches' checksummed bodies).
+pub(crate) struct HashingRead<'r> {
+    pub(crate) inner: &'r mut dyn Read,
+    pub(crate) hash: blake3::Hasher,
+    /// Bytes read so far.
+    pub(crate) read: u64,
+}
+
+impl<'r> HashingRead<'r> {
+    /// A reader of `inner` whose hash starts with `head` (already read, counted).
+    pub(crate) fn after(inner: &'r mut dyn Read, head: &[u8]) -> HashingRead<'r> {
+        let mut hash = blake3::Hasher::new();
+        hash.update(head);
+        HashingRead {
+            inner,
+            hash,
+            read: head.len() as u64,
+        }
+    }
+
+    /// Checks the BLAKE3 trailer that follows the body (and that nothing follows it).
+    pub(crate) fn check_trailer(self) -> Result<(), &'static str> {
+        let sum = *self.hash.finalize().as_bytes();
+        let mut stored = [0u8; 32];
+        if self.inner.read_exact(&mut stored).is_err() || stored != sum {
+            return Err("its checksum does not match its contents");
+        }
+        if self.inner.read(&mut [0u8; 1]).map_or(true, |n| n != 0) {
+            return Err("bytes after its checksum");
+        }
+        Ok(())
+    }
 }
 
 impl Read for HashingRead<'_> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;
         hash_update(&mut self.hash, &buf[..n]);
+        self.read += n as u64;
         Ok(n)
     }
 }
@@ -257,11 +286,7 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
     if head[8..40] != expected.key {
         return Cached::Stale;
     }
-    let mut h = HashingRead {
-        inner: r,
-        hash: blake3::Hasher::new(),
-    };
-    h.hash.update(&head);
+    let mut h = HashingRead::after(r, &head);
     let hit_bytes = (expected.rays as u64).saturating_mul(HIT_BYTES as u64);
     let Some(body) = len.checked_sub(40 + 32).and_then(|l| l.checked_sub(hit_bytes)) else {
         return Cached::Damaged("it is too short for this camera's hit records".into());
@@ -298,15 +323,10 @@ pub fn read_table(r: &mut dyn Read, len: u64, expected: &Expected) -> Cached {
         Ok(hits) => hits,
         Err(why) => return Cached::Damaged(why),
     };
-    let sum = *h.hash.finalize().as_bytes();
-    let mut stored = [0u8; 32];
-    if r.read_exact(&mut stored).is_err() || stored != sum {
-        return Cached::Damaged("its checksum does not match its contents".into());
+    match h.check_trailer() {
+        Ok(()) => Cached::Valid(table, hits),
+        Err(why) => Cached::Damaged(why.into()),
     }
-    if r.read(&mut [0u8; 1]).map_or(true, |n| n != 0) {
-        return Cached::Damaged("bytes after its checksum".into());
-    }
-    Cached::Valid(table, hits)
 }
 
 fn read_hits(r: &mut dyn Read, expected: &Expected) -> Result<Vec<Hit>, String> {

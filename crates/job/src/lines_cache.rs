@@ -16,7 +16,7 @@
 //! table is valid (ids in range, finite non-negative weights) and the checksum holds; anything
 //! else is reported as damaged and the job traces the lines again and rewrites the file.
 //! Reading allocates only what the file's length allows.
-use crate::cache::DomainDigest;
+use crate::cache::{DomainDigest, HashingRead};
 use sha2::{Digest, Sha256};
 use sightline_analysis::maps::{PointState, TARGET_TOL};
 use sightline_field::{Domain, Location};
@@ -128,22 +128,6 @@ impl SavedLines<'_> {
     }
 }
 
-/// A reader that hashes what passes through it and counts it.
-struct Hashing<'r> {
-    inner: &'r mut dyn Read,
-    hash: blake3::Hasher,
-    read: u64,
-}
-
-impl Read for Hashing<'_> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.inner.read(buf)?;
-        crate::cache::hash_update(&mut self.hash, &buf[..n]);
-        self.read += n as u64;
-        Ok(n)
-    }
-}
-
 /// Reads a saved lines file of `len` bytes from `r`, checked against the `key` and the sets'
 /// point counts `points` (in order) for data of `samples` values at `location`.
 pub fn read_lines(
@@ -165,12 +149,7 @@ pub fn read_lines(
     if count != points.len() as u64 {
         return CachedLines::Damaged(format!("it holds {count} sets of lines, the plan has {}", points.len()));
     }
-    let mut h = Hashing {
-        inner: r,
-        hash: blake3::Hasher::new(),
-        read: 48,
-    };
-    h.hash.update(&head);
+    let mut h = HashingRead::after(r, &head);
     let mut sets = Vec::with_capacity(points.len());
     for (k, &n) in points.iter().enumerate() {
         let left = (len - 32).saturating_sub(h.read);
@@ -210,13 +189,8 @@ pub fn read_lines(
     if h.read != len - 32 {
         return CachedLines::Damaged("its length disagrees with its counts".into());
     }
-    let sum = *h.hash.finalize().as_bytes();
-    let mut stored = [0u8; 32];
-    if r.read_exact(&mut stored).is_err() || stored != sum {
-        return CachedLines::Damaged("its checksum does not match its contents".into());
+    match h.check_trailer() {
+        Ok(()) => CachedLines::Valid(sets),
+        Err(why) => CachedLines::Damaged(why.into()),
     }
-    if r.read(&mut [0u8; 1]).map_or(true, |n| n != 0) {
-        return CachedLines::Damaged("bytes after its checksum".into());
-    }
-    CachedLines::Valid(sets)
 }
